@@ -1,0 +1,53 @@
+# physiod: the stair-session physiology daemon and its `physio` companion.
+# One library target per folder; the layer rules of DESIGN.md are the link graph:
+#   model   -> Eigen only
+#   drivers -> model          db -> model (+ SQLite)
+#   api     -> model (+ Boost.Beast, nlohmann-json), declares the backend interface it needs
+#   daemon  -> everything; nothing links daemon.
+cmake_minimum_required(VERSION 3.25)
+project(physiod VERSION 0.1.0 DESCRIPTION "Stair-session physiology daemon" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PHYSIOD_WERROR "Treat compiler warnings as errors" ON)
+option(PHYSIOD_TESTS "Build the tests" ON)
+option(PHYSIOD_BENCH "Build the benchmarks" ON)
+
+add_library(physiod_warnings INTERFACE)
+target_compile_options(physiod_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${PHYSIOD_WERROR}>:-Werror>
+  # GCC 12 reports false -Wrestrict positives inside libstdc++'s string concatenation
+  # at -O2/-O3 (GCC bug 105329); the warning says nothing about our code.
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+
+# Everything includes from the repository root: #include "model/signal/resample.h".
+set(PHYSIOD_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+set(PHYSIOD_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Shared reference data (tests only)")
+
+include(GNUInstallDirs)
+add_subdirectory(model)
+add_subdirectory(drivers)
+add_subdirectory(db)
+add_subdirectory(api)
+add_subdirectory(daemon)
+add_subdirectory(systemd)
+install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/physiod/web)
+
+if(PHYSIOD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PHYSIOD_BENCH)
+  add_subdirectory(bench)
+endif()

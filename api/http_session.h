@@ -1,0 +1,36 @@
+// One HTTP connection: read a request, route it, write the response, repeat.
+// Parse errors are answered (400, 413, 431) before the connection is closed.
+#pragma once
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <memory>
+#include <optional>
+
+#include "api/http_types.h"
+#include "api/router.h"
+#include "api/server_options.h"
+
+namespace physiod::api {
+
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(boost::asio::ip::tcp::socket socket, const RouteContext& ctx, const ServerOptions& options);
+  void run();
+
+ private:
+  void read();
+  void on_read(boost::beast::error_code ec, std::size_t bytes);
+  void write(Response res);
+  void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
+  void close();
+
+  boost::beast::tcp_stream stream_;
+  boost::beast::flat_buffer buffer_;
+  const RouteContext& ctx_;
+  const ServerOptions& options_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::shared_ptr<Response> pending_;
+};
+
+}  // namespace physiod::api

@@ -1,0 +1,24 @@
+// JSON and error responses.
+#include "api/http_types.h"
+
+namespace physiod::api {
+
+Response json_response(http::status status, const nlohmann::json& body, unsigned version, bool keep_alive) {
+  Response res{status, version};
+  res.set(http::field::content_type, "application/json");
+  res.set(http::field::cache_control, "no-store");
+  res.keep_alive(keep_alive);
+  res.body() = body.dump();
+  res.prepare_payload();
+  return res;
+}
+
+Response error_response(http::status status, std::string_view message, unsigned version, bool keep_alive) {
+  const nlohmann::json body = {{"error",
+                                {{"status", static_cast<unsigned>(status)},
+                                 {"reason", std::string(http::obsolete_reason(status))},
+                                 {"message", std::string(message)}}}};
+  return json_response(status, body, version, keep_alive);
+}
+
+}  // namespace physiod::api

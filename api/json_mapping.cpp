@@ -1,0 +1,28 @@
+// HealthReport -> JSON.
+#include "api/json_mapping.h"
+
+namespace physiod::api {
+
+nlohmann::json to_json(const HealthReport& h) {
+  nlohmann::json devices = nlohmann::json::array();
+  bool all_ok = h.database.state == "open" && h.database.integrity == "ok";
+  for (const DeviceHealth& d : h.devices) {
+    devices.push_back({{"name", d.name}, {"source", d.source}, {"state", d.state}, {"detail", d.detail}});
+    if (d.state == "failed") all_ok = false;
+  }
+  return {
+      {"status", all_ok ? "ok" : "degraded"},
+      {"version", h.version},
+      {"uptime_s", h.uptime_s},
+      {"database",
+       {{"path", h.database.path},
+        {"state", h.database.state},
+        {"schema_version", h.database.schema_version},
+        {"journal_mode", h.database.journal_mode},
+        {"foreign_keys", h.database.foreign_keys},
+        {"integrity", h.database.integrity}}},
+      {"devices", devices},
+  };
+}
+
+}  // namespace physiod::api

@@ -1,0 +1,71 @@
+// The route table of the REST API and the static dashboard files.
+#include "api/router.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "api/json_mapping.h"
+#include "api/target.h"
+
+namespace physiod::api {
+namespace {
+
+constexpr std::string_view kApiPrefix = "/api/";
+
+bool is_read(const Request& req) { return req.method() == http::verb::get || req.method() == http::verb::head; }
+
+Response method_not_allowed(const Request& req, std::string_view allow) {
+  Response res = error_response(http::status::method_not_allowed,
+                                "method " + std::string(req.method_string()) + " not allowed here",
+                                req.version(), req.keep_alive());
+  res.set(http::field::allow, allow);
+  return res;
+}
+
+Response serve_file(const Request& req, const StaticFiles& files, const std::string& path) {
+  const StaticFile f = files.lookup(path);
+  if (f.status == FileLookup::forbidden)
+    return error_response(http::status::forbidden, "path not allowed", req.version(), req.keep_alive());
+  if (f.status == FileLookup::not_found)
+    return error_response(http::status::not_found, "no such file: " + path, req.version(), req.keep_alive());
+  std::ifstream in(f.path, std::ios::binary);
+  std::ostringstream body;
+  body << in.rdbuf();
+  if (!in && !in.eof())
+    return error_response(http::status::internal_server_error, "cannot read file", req.version(), req.keep_alive());
+  Response res{http::status::ok, req.version()};
+  res.set(http::field::content_type, f.content_type);
+  res.set(http::field::cache_control, "no-cache");
+  res.keep_alive(req.keep_alive());
+  res.body() = std::move(body).str();
+  res.prepare_payload();
+  return res;
+}
+
+}  // namespace
+
+Response route(const Request& req, const RouteContext& ctx) {
+  const auto target = parse_target(req.target());
+  if (!target) return error_response(http::status::bad_request, "malformed request target", req.version(), false);
+  const std::string& path = target->path;
+
+  Response res = [&]() -> Response {
+    if (path == "/api/v1/health") {
+      if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
+      return json_response(http::status::ok, to_json(ctx.backend.health()), req.version(), req.keep_alive());
+    }
+    if (path.starts_with(kApiPrefix))
+      return error_response(http::status::not_found, "no such endpoint: " + path, req.version(), req.keep_alive());
+    if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
+    return serve_file(req, ctx.files, path);
+  }();
+
+  if (req.method() == http::verb::head) {
+    const auto length = res.body().size();
+    res.body().clear();
+    res.content_length(length);
+  }
+  return res;
+}
+
+}  // namespace physiod::api

@@ -1,0 +1,47 @@
+// Request-target parsing.
+#include "api/target.h"
+
+namespace physiod::api {
+namespace {
+
+int hex_value(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+}  // namespace
+
+std::optional<std::string> percent_decode(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] != '%') {
+      out.push_back(s[i]);
+      continue;
+    }
+    if (i + 2 >= s.size()) return std::nullopt;
+    const int hi = hex_value(s[i + 1]);
+    const int lo = hex_value(s[i + 2]);
+    if (hi < 0 || lo < 0) return std::nullopt;
+    const char c = static_cast<char>(hi * 16 + lo);
+    if (c == '\0') return std::nullopt;
+    out.push_back(c);
+    i += 2;
+  }
+  return out;
+}
+
+std::optional<Target> parse_target(std::string_view raw) {
+  if (raw.empty() || raw.front() != '/') return std::nullopt;
+  const auto q = raw.find('?');
+  auto path = percent_decode(raw.substr(0, q));
+  if (!path) return std::nullopt;
+  Target t;
+  t.path = std::move(*path);
+  if (q != std::string_view::npos) t.query = std::string(raw.substr(q + 1));
+  return t;
+}
+
+}  // namespace physiod::api

@@ -1,0 +1,25 @@
+// Routing cost of the health endpoint and of a static file lookup (no sockets).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "api/router.h"
+
+namespace {
+
+using namespace physiod::api;
+
+class StubBackend final : public Backend {
+ public:
+  HealthReport health() const override { return {"0", 1.0, {"db", "open", 1, "wal", true, "ok"}, {}}; }
+};
+
+void BM_RouteHealth(benchmark::State& state) {
+  StubBackend backend;
+  const StaticFiles files(std::filesystem::temp_directory_path());
+  const Request req{http::verb::get, "/api/v1/health", 11};
+  for (auto _ : state) benchmark::DoNotOptimize(route(req, RouteContext{backend, files}));
+}
+BENCHMARK(BM_RouteHealth);
+
+}  // namespace

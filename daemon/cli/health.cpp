@@ -1,0 +1,36 @@
+// physio health: asks a running physiod for its health and prints it.
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "daemon/cli/command.h"
+#include "daemon/cli/http_client.h"
+
+namespace physiod::cli {
+namespace {
+
+int run(const Args& args, Io& io) {
+  std::string url = "http://127.0.0.1:8080";
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--url" && i + 1 < args.size()) {
+      url = args[++i];
+    } else {
+      io.err << "physio health: unexpected argument '" << args[i] << "'\nusage: physio health [--url URL]\n";
+      return kExitUsage;
+    }
+  }
+  while (!url.empty() && url.back() == '/') url.pop_back();
+  Url u = parse_url(url + "/api/v1/health");
+  const HttpReply reply = http_get(u);
+  const auto body = nlohmann::json::parse(reply.body, nullptr, false);
+  if (reply.status != 200 || body.is_discarded()) {
+    io.err << "physio health: " << url << " answered " << reply.status << ": " << reply.body << '\n';
+    return kExitFailure;
+  }
+  io.out << body.dump(2) << '\n';
+  return body.value("status", "") == "ok" ? kExitOk : kExitFailure;
+}
+
+const Registration kReg{{"health", "query a running physiod's health (exit 1 unless ok)", "[--url http://HOST:PORT]", run}};
+
+}  // namespace
+}  // namespace physiod::cli

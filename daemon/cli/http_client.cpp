@@ -1,0 +1,59 @@
+// Synchronous GET over Boost.Beast.
+#include "daemon/cli/http_client.h"
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <stdexcept>
+
+namespace physiod::cli {
+namespace beast = boost::beast;
+namespace http = beast::http;
+
+Url parse_url(const std::string& url) {
+  constexpr std::string_view kScheme = "http://";
+  if (!url.starts_with(kScheme)) throw std::invalid_argument("URL must start with http://: " + url);
+  const std::string rest = url.substr(kScheme.size());
+  const auto slash = rest.find('/');
+  const std::string authority = rest.substr(0, slash);
+  Url u;
+  u.path = slash == std::string::npos ? "/" : rest.substr(slash);
+  const auto colon = authority.rfind(':');
+  const bool bracketed = !authority.empty() && authority.front() == '[';
+  if (colon != std::string::npos && (!bracketed || authority[colon - 1] == ']')) {
+    u.host = authority.substr(0, colon);
+    u.port = authority.substr(colon + 1);
+  } else {
+    u.host = authority;
+    u.port = "80";
+  }
+  if (bracketed && u.host.size() > 2) u.host = u.host.substr(1, u.host.size() - 2);
+  if (u.host.empty() || u.port.empty()) throw std::invalid_argument("URL has no host or port: " + url);
+  return u;
+}
+
+HttpReply http_get(const Url& url, int timeout_s) {
+  boost::asio::io_context ioc;
+  beast::tcp_stream stream(ioc);
+  beast::error_code ec;
+  boost::asio::ip::tcp::resolver resolver(ioc);
+  const auto results = resolver.resolve(url.host, url.port, ec);
+  if (ec) throw std::runtime_error("cannot resolve " + url.host + ": " + ec.message());
+  stream.expires_after(std::chrono::seconds(timeout_s));
+  stream.connect(results, ec);
+  if (ec) throw std::runtime_error("cannot connect to " + url.host + ":" + url.port + ": " + ec.message());
+  http::request<http::empty_body> req{http::verb::get, url.path, 11};
+  req.set(http::field::host, url.host);
+  req.set(http::field::user_agent, "physio");
+  http::write(stream, req, ec);
+  if (ec) throw std::runtime_error("cannot send request: " + ec.message());
+  beast::flat_buffer buffer;
+  http::response<http::string_body> res;
+  http::read(stream, buffer, res, ec);
+  if (ec) throw std::runtime_error("no valid reply from " + url.host + ":" + url.port + ": " + ec.message());
+  stream.socket().shutdown(boost::asio::ip::tcp::socket::shutdown_both, ec);
+  return {res.result_int(), std::string(res[http::field::content_type]), std::move(res.body())};
+}
+
+}  // namespace physiod::cli

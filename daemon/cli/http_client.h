@@ -1,0 +1,26 @@
+// A small synchronous HTTP client for physio's daemon commands (Boost.Beast).
+#pragma once
+
+#include <string>
+
+namespace physiod::cli {
+
+struct Url {
+  std::string host;
+  std::string port;
+  std::string path;  // target, starts with '/'
+};
+
+// Accepts http://host[:port][/path]; throws std::invalid_argument otherwise.
+Url parse_url(const std::string& url);
+
+struct HttpReply {
+  unsigned status = 0;
+  std::string content_type;
+  std::string body;
+};
+
+// Throws std::runtime_error with a clear message (connection refused, timeout, ...).
+HttpReply http_get(const Url& url, int timeout_s = 5);
+
+}  // namespace physiod::cli

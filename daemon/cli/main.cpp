@@ -1,0 +1,56 @@
+// physio: the command-line companion of physiod (offline tools and a client of the daemon).
+#include <iostream>
+
+#include "daemon/cli/command.h"
+#include "physiod_version.h"
+
+namespace {
+
+using physiod::cli::commands;
+
+void print_help(std::ostream& out) {
+  out << "usage: physio COMMAND [ARGS]\n       physio help [COMMAND]\n       physio --version\n\ncommands:\n";
+  for (const auto& c : commands()) out << "  " << c.name << std::string(c.name.size() < 14 ? 14 - c.name.size() : 1, ' ') << c.summary << '\n';
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace physiod::cli;
+  const Args all(argv + 1, argv + argc);
+  if (all.empty()) {
+    print_help(std::cerr);
+    return kExitUsage;
+  }
+  const std::string& name = all.front();
+  if (name == "--version" || name == "version") {
+    std::cout << "physio (" << physiod::kSoftware << ")\n";
+    return kExitOk;
+  }
+  if (name == "help" || name == "--help" || name == "-h") {
+    if (all.size() > 1) {
+      const Command* c = find_command(all[1]);
+      if (!c) {
+        std::cerr << "physio: no command '" << all[1] << "'\n";
+        return kExitUsage;
+      }
+      std::cout << "physio " << c->name << ": " << c->summary << "\nusage: physio " << c->name << ' ' << c->usage
+                << '\n';
+      return kExitOk;
+    }
+    print_help(std::cout);
+    return kExitOk;
+  }
+  const Command* c = find_command(name);
+  if (!c) {
+    std::cerr << "physio: unknown command '" << name << "' (physio help lists them)\n";
+    return kExitUsage;
+  }
+  Io io{std::cin, std::cout, std::cerr};
+  try {
+    return c->run(Args(all.begin() + 1, all.end()), io);
+  } catch (const std::exception& e) {
+    std::cerr << "physio " << name << ": " << e.what() << '\n';
+    return kExitFailure;
+  }
+}

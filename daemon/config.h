@@ -1,0 +1,49 @@
+// physiod's configuration: a JSON file of documented defaults, validated at start.
+// The table in config.cpp is the one place where keys, types, ranges and defaults live;
+// `physiod --help` prints it. Unknown keys, wrong types and out-of-range values are
+// refused with one message naming the key.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace physiod::daemon {
+
+struct Config {
+  std::string listen = "127.0.0.1:8080";   // host:port of the HTTP/WebSocket server
+  std::string database;                    // empty: $STATE_DIRECTORY/physiod.db or ./state/physiod.db
+  std::string web_root;                    // empty: the dashboard folder of this build
+  bool simulate = false;                   // simulated IMU and gas analyser
+  std::string log_level = "info";          // error | warning | info | debug
+  std::uint64_t http_body_limit_bytes = 1 << 20;
+  struct Imu {
+    std::string i2c_bus = "/dev/i2c-1";
+    int i2c_address = 0x68;
+    std::string drdy_chip = "gpiochip0";
+    int drdy_line = -1;                      // -1: no data-ready line, poll on a timer
+  } imu;
+  struct Gas {
+    std::string port = "/dev/ttyUSB0";
+    int baud = 115200;
+  } gas;
+};
+
+struct ConfigResult {
+  std::optional<Config> config;  // set when valid
+  std::string error;             // one line naming the key, when not
+};
+
+// Validates `j` (an object) on top of the defaults.
+ConfigResult config_from_json(const nlohmann::json& j);
+// Reads and validates a file; a missing file or a JSON syntax error is an error too.
+ConfigResult load_config(const std::filesystem::path& path);
+
+// Key reference for --help: "key (type, default): description" lines.
+std::string config_reference();
+
+}  // namespace physiod::daemon

@@ -1,0 +1,144 @@
+// Wiring of the daemon's parts on one Asio event loop.
+#include "daemon/daemon.h"
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+
+#include "api/listener.h"
+#include "api/static_files.h"
+#include "daemon/config.h"
+#include "daemon/daemon_backend.h"
+#include "daemon/endpoint.h"
+#include "daemon/sd_notify.h"
+#include "db/database.h"
+#include "physiod_version.h"
+
+namespace physiod::daemon {
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path database_path(const Config& c) {
+  if (!c.database.empty()) return c.database;
+  if (const char* dir = std::getenv("STATE_DIRECTORY"); dir && *dir) {
+    // systemd may pass several colon-separated folders; the first is ours.
+    std::string first(dir);
+    return fs::path(first.substr(0, first.find(':'))) / "physiod.db";
+  }
+  return fs::path("state") / "physiod.db";
+}
+
+LogLevel level_from(const std::string& name) {
+  if (name == "error") return LogLevel::error;
+  if (name == "warning") return LogLevel::warning;
+  if (name == "debug") return LogLevel::debug;
+  return LogLevel::info;
+}
+
+std::vector<drivers::DeviceStatus> initial_devices(const Config& c) {
+  const auto source = c.simulate ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware;
+  return {
+      {"imu", source, drivers::DeviceState::not_started,
+       c.simulate ? "simulator not built into this version" : "driver not built into this version (" + c.imu.i2c_bus + ")"},
+      {"gas", source, drivers::DeviceState::not_started,
+       c.simulate ? "simulator not built into this version" : "driver not built into this version (" + c.gas.port + ")"},
+  };
+}
+
+}  // namespace
+
+int run_daemon(const CommandLine& args, Logger& log) {
+  ConfigResult loaded = args.config_path ? load_config(*args.config_path) : config_from_json(nlohmann::json::object());
+  if (!loaded.config) {
+    log.error("physiod: configuration error: " + loaded.error);
+    return 2;
+  }
+  Config config = *loaded.config;
+  if (args.database) config.database = *args.database;
+  if (args.listen) config.listen = *args.listen;
+  if (args.simulate) config.simulate = true;
+  log.set_threshold(level_from(config.log_level));
+
+  const auto endpoint = parse_endpoint(config.listen);
+  if (!endpoint) {
+    log.error("physiod: configuration error: key 'listen': '" + config.listen + "' is not HOST:PORT");
+    return 2;
+  }
+
+  const fs::path db_path = database_path(config);
+  std::error_code ec;
+  if (db_path.has_parent_path()) fs::create_directories(db_path.parent_path(), ec);
+  if (ec) {
+    log.error("physiod: cannot create the folder of " + db_path.string() + ": " + ec.message());
+    return 1;
+  }
+  std::optional<db::Database> database;
+  try {
+    database.emplace(db::Database::open(db_path));
+  } catch (const db::DbError& e) {
+    log.error(std::string("physiod: ") + e.what());
+    return 1;
+  }
+  const db::OpenReport& report = database->report();
+  log.info("physiod " + std::string(kVersion) + ": database " + db_path.string() + " schema " +
+           std::to_string(report.schema_version) + " (was " + std::to_string(report.found_schema_version) +
+           "), integrity " + report.integrity);
+  if (report.integrity != "ok") log.error("physiod: database integrity check failed: " + report.integrity);
+
+  DaemonBackend backend(*database, initial_devices(config));
+  const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
+  if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
+  const api::RouteContext routes{backend, files};
+  api::ServerOptions server_options;
+  server_options.body_limit_bytes = config.http_body_limit_bytes;
+  server_options.log = [&log](int priority, std::string_view m) { log.log(static_cast<LogLevel>(priority), m); };
+
+  boost::asio::io_context ioc;
+  std::shared_ptr<api::Listener> listener;
+  try {
+    listener = std::make_shared<api::Listener>(ioc, *endpoint, routes, server_options);
+  } catch (const boost::system::system_error& e) {
+    log.error("physiod: cannot listen on " + config.listen + ": " + e.code().message());
+    return 1;
+  }
+  listener->start();
+  const std::string url = url_for(listener->local_endpoint());
+  log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") + "; dashboard at " + url);
+
+  Notifier notifier;
+  notifier.send("READY=1\nSTATUS=serving " + url);
+
+  boost::asio::steady_timer watchdog(ioc);
+  std::function<void()> arm_watchdog = [&] {
+    if (!notifier.watchdog_interval()) return;
+    watchdog.expires_after(*notifier.watchdog_interval());
+    watchdog.async_wait([&](boost::system::error_code e) {
+      if (e) return;
+      notifier.send("WATCHDOG=1");
+      arm_watchdog();
+    });
+  };
+  arm_watchdog();
+
+  boost::asio::signal_set signals(ioc, SIGTERM, SIGINT);
+  signals.async_wait([&](boost::system::error_code e, int signo) {
+    if (e) return;
+    log.info(std::string("physiod: ") + (signo == SIGTERM ? "SIGTERM" : "SIGINT") + ", stopping");
+    notifier.send("STOPPING=1");
+    listener->stop();
+    watchdog.cancel();
+    ioc.stop();
+  });
+
+  ioc.run();
+  listener.reset();
+  database.reset();
+  log.info("physiod: stopped, database closed");
+  return 0;
+}
+
+}  // namespace physiod::daemon

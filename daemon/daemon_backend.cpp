@@ -1,0 +1,23 @@
+// Health from the database report and the device states.
+#include "daemon/daemon_backend.h"
+
+#include "physiod_version.h"
+
+namespace physiod::daemon {
+
+DaemonBackend::DaemonBackend(const db::Database& database, std::vector<drivers::DeviceStatus> devices)
+    : database_(database), devices_(std::move(devices)) {}
+
+api::HealthReport DaemonBackend::health() const {
+  api::HealthReport h;
+  h.version = kVersion;
+  h.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  const db::OpenReport& r = database_.report();
+  h.database = {database_.path().string(), "open", r.schema_version, r.journal_mode, r.foreign_keys, r.integrity};
+  for (const drivers::DeviceStatus& d : devices_) {
+    h.devices.push_back({d.name, std::string(to_string(d.source)), std::string(to_string(d.state)), d.detail});
+  }
+  return h;
+}
+
+}  // namespace physiod::daemon

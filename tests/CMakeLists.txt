@@ -1,0 +1,31 @@
+# tests/: one GoogleTest executable per folder of the tree; each *_test.cpp of a
+# folder belongs to it. Tests read reference data from ../shared (PHYSIOD_SHARED_DIR).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(physiod_test_support STATIC support/process.cpp support/raw_http.cpp support/temp_dir.cpp)
+target_include_directories(physiod_test_support PUBLIC ${PHYSIOD_ROOT})
+target_link_libraries(physiod_test_support PUBLIC GTest::gtest PRIVATE physiod_warnings)
+
+function(physiod_test_suite name dir)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} physiod_test_support GTest::gtest_main GTest::gmock physiod_warnings)
+  target_compile_definitions(${name} PRIVATE
+    PHYSIOD_SHARED_DIR="${PHYSIOD_SHARED_DIR}"
+    PHYSIOD_SOURCE_DIR="${PHYSIOD_ROOT}"
+    PHYSIOD_BIN="$<TARGET_FILE:physiod>"
+    PHYSIO_BIN="$<TARGET_FILE:physio>")
+  add_dependencies(${name} physiod physio)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+endfunction()
+
+physiod_test_suite(model_tests model physiod_model)
+physiod_test_suite(drivers_tests drivers physiod_drivers)
+physiod_test_suite(db_tests db physiod_db)
+physiod_test_suite(api_tests api physiod_api)
+physiod_test_suite(daemon_tests daemon physiod_daemon)
+physiod_test_suite(integration_tests integration physiod_daemon)

@@ -1,0 +1,83 @@
+// Configuration validation: defaults, overrides, and one clear message per error.
+#include "daemon/config.h"
+
+#include <gtest/gtest.h>
+
+#include "daemon/command_line.h"
+#include "daemon/endpoint.h"
+
+namespace physiod::daemon {
+namespace {
+
+using nlohmann::json;
+
+TEST(Config, EmptyObjectGivesTheDocumentedDefaults) {
+  const ConfigResult r = config_from_json(json::object());
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_EQ(r.config->listen, "127.0.0.1:8080");
+  EXPECT_FALSE(r.config->simulate);
+  EXPECT_EQ(r.config->http_body_limit_bytes, 1u << 20);
+  EXPECT_EQ(r.config->imu.i2c_address, 0x68);
+}
+
+TEST(Config, NestedValuesAreApplied) {
+  const ConfigResult r = config_from_json(json::parse(R"({"simulate": true, "gas": {"baud": 9600}, "log_level": "debug"})"));
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_TRUE(r.config->simulate);
+  EXPECT_EQ(r.config->gas.baud, 9600);
+  EXPECT_EQ(r.config->log_level, "debug");
+}
+
+struct BadCase {
+  const char* json;
+  const char* message;
+};
+
+TEST(Config, ErrorsNameTheKey) {
+  const BadCase cases[] = {
+      {R"({"listne": "x"})", "unknown key 'listne'"},
+      {R"({"gas": {"bauds": 1}})", "unknown key 'gas.bauds'"},
+      {R"({"simulate": "yes"})", "key 'simulate': expected true or false, got string \"yes\""},
+      {R"({"gas": {"baud": 12.5}})", "key 'gas.baud': expected an integer, got number 12.5"},
+      {R"({"gas": {"baud": 5}})", "key 'gas.baud': 5 is out of range [1200, 4000000]"},
+      {R"({"gas": 3})", "key 'gas': expected an object, got integer 3"},
+      {R"({"log_level": "loud"})", "key 'log_level': \"loud\" is not one of error, warning, info, debug"},
+      {R"({"http": {"body_limit_bytes": 0}})", "key 'http.body_limit_bytes': 0 is out of range"},
+      {R"([1, 2])", "must be a JSON object"},
+  };
+  for (const BadCase& c : cases) {
+    const ConfigResult r = config_from_json(json::parse(c.json));
+    EXPECT_FALSE(r.config) << c.json;
+    EXPECT_NE(r.error.find(c.message), std::string::npos) << c.json << " -> " << r.error;
+  }
+}
+
+TEST(Config, ReferenceListsEveryKeyWithItsDefault) {
+  const std::string ref = config_reference();
+  EXPECT_NE(ref.find("gas.baud = 115200"), std::string::npos);
+  EXPECT_NE(ref.find("listen = \"127.0.0.1:8080\""), std::string::npos);
+}
+
+TEST(CommandLine, ParsesOptionsAndRefusesUnknownOnes) {
+  auto r = parse_command_line({"physiod", "--db", "x.db", "--listen=127.0.0.1:0", "--simulate"});
+  ASSERT_TRUE(r.args) << r.error;
+  EXPECT_EQ(*r.args->database, "x.db");
+  EXPECT_EQ(*r.args->listen, "127.0.0.1:0");
+  EXPECT_TRUE(r.args->simulate);
+  EXPECT_FALSE(parse_command_line({"physiod", "--frobnicate"}).args);
+  EXPECT_FALSE(parse_command_line({"physiod", "--db"}).args);
+  EXPECT_FALSE(parse_command_line({"physiod", "--simulate=1"}).args);
+}
+
+TEST(Endpoint, ParsesHostPort) {
+  EXPECT_EQ(parse_endpoint("127.0.0.1:8080")->port(), 8080);
+  EXPECT_TRUE(parse_endpoint("[::1]:0")->address().is_v6());
+  EXPECT_EQ(parse_endpoint("localhost:1")->address().to_string(), "127.0.0.1");
+  EXPECT_FALSE(parse_endpoint("127.0.0.1"));
+  EXPECT_FALSE(parse_endpoint("127.0.0.1:70000"));
+  EXPECT_FALSE(parse_endpoint("nohost.example:80"));
+  EXPECT_EQ(url_for(*parse_endpoint("0.0.0.0:80")), "http://127.0.0.1:80/");
+}
+
+}  // namespace
+}  // namespace physiod::daemon

@@ -1,0 +1,218 @@
+// The real physiod binary: start on an ephemeral port with a temporary database,
+// probe health, files, traversal, 404, 400 and 413, watch the systemd notify
+// messages, stop with SIGTERM, and check the database it left behind.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "tests/support/process.h"
+#include "tests/support/raw_http.h"
+#include "tests/support/temp_dir.h"
+
+namespace physiod::test {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+// A datagram socket standing in for systemd's notify socket.
+class NotifySocket {
+ public:
+  explicit NotifySocket(const fs::path& path) : path_(path) {
+    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  }
+  ~NotifySocket() { ::close(fd_); }
+  std::string drain() {
+    std::string all;
+    char buf[1024];
+    ssize_t n;
+    while ((n = ::recv(fd_, buf, sizeof buf, 0)) > 0) all.append(buf, static_cast<std::size_t>(n)).push_back('|');
+    return all;
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
+int port_from(const std::string& line) {
+  std::smatch m;
+  const std::regex re("http://127\\.0\\.0\\.1:([0-9]+)/");
+  return std::regex_search(line, m, re) ? std::stoi(m[1]) : -1;
+}
+
+TEST(Physiod, ServesStopsCleanlyAndLeavesAMigratedDatabase) {
+  TempDir dir;
+  fs::create_directories(dir / "web");
+  write_file(dir / "web" / "index.html", "<!doctype html><title>t</title>");
+  write_file(dir / "web" / "style.css", "body{}");
+  write_file(dir / "outside.txt", "OUTSIDE");
+  fs::create_symlink(dir / "outside.txt", dir / "web" / "link.txt");
+  fs::create_directory_symlink("/etc", dir / "web" / "etc");
+  write_file(dir / "physiod.json",
+             nlohmann::json{{"web_root", (dir / "web").string()}, {"http", {{"body_limit_bytes", 1000}}}}.dump());
+  NotifySocket notify(dir / "notify.sock");
+  const fs::path db = dir / "state" / "s.db";
+
+  Process p({PHYSIOD_BIN, "--config", (dir / "physiod.json").string(), "--db", db.string(), "--listen",
+             "127.0.0.1:0", "--simulate"},
+            {{"NOTIFY_SOCKET", notify.path().string()}, {"WATCHDOG_USEC", "200000"}});
+  const auto line = p.wait_for_line("dashboard at", 20s);
+  ASSERT_TRUE(line) << p.output();
+  const int port = port_from(*line);
+  ASSERT_GT(port, 0) << *line;
+  EXPECT_NE(line->find("<6>"), std::string::npos) << "info lines carry the syslog priority";
+
+  // Health.
+  RawReply r = raw_get(port, "/api/v1/health");
+  ASSERT_EQ(r.status, 200) << r.headers;
+  const auto health = nlohmann::json::parse(r.body);
+  EXPECT_EQ(health["database"]["state"], "open");
+  EXPECT_EQ(health["database"]["integrity"], "ok");
+  EXPECT_EQ(health["database"]["journal_mode"], "wal");
+  EXPECT_EQ(health["devices"].size(), 2u);
+  EXPECT_EQ(health["devices"][0]["source"], "simulated");
+  EXPECT_TRUE(health["version"].is_string());
+
+  // A static file with its content type.
+  r = raw_get(port, "/style.css");
+  EXPECT_EQ(r.status, 200);
+  EXPECT_NE(r.headers.find("Content-Type: text/css"), std::string::npos) << r.headers;
+  EXPECT_EQ(r.body, "body{}");
+
+  // Traversal: dot-dot, encoded dot-dot, absolute, symlinks out of the root.
+  for (const std::string t : {"/../outside.txt", "/%2e%2e/outside.txt", "/%2E%2E%2foutside.txt", "//etc/passwd",
+                              "/link.txt", "/etc/passwd", "http://127.0.0.1/etc/passwd", "/..%2f..%2f..%2fetc%2fpasswd"}) {
+    r = raw_get(port, t);
+    EXPECT_TRUE(r.status == 403 || r.status == 400) << t << " -> " << r.status;
+    EXPECT_EQ(r.body.find("OUTSIDE"), std::string::npos) << t;
+    EXPECT_EQ(r.body.find("root:"), std::string::npos) << t;
+  }
+
+  // 404 as JSON, 400 for garbage, 413 for an oversized body.
+  r = raw_get(port, "/api/v1/nope");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_EQ(nlohmann::json::parse(r.body)["error"]["status"], 404);
+  r = raw_exchange(port, "this is not http\r\n\r\n");
+  EXPECT_EQ(r.status, 400);
+  r = raw_exchange(port, "GET / HTTP/1.1\r\nHost: x\r\nContent-Length: 5000\r\n\r\n" + std::string(5000, 'a'));
+  EXPECT_EQ(r.status, 413);
+
+  // systemd notify: READY=1 after start, watchdog pings from the main loop.
+  std::this_thread::sleep_for(500ms);
+  std::string notes = notify.drain();
+  EXPECT_NE(notes.find("READY=1"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("WATCHDOG=1"), std::string::npos) << notes;
+
+  // SIGTERM: exit 0 within 2 s.
+  const auto t0 = std::chrono::steady_clock::now();
+  p.signal(SIGTERM);
+  const auto code = p.wait(2s);
+  ASSERT_TRUE(code) << "physiod did not stop within 2 s";
+  EXPECT_EQ(*code, 0) << p.output();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  EXPECT_NE(notify.drain().find("STOPPING=1"), std::string::npos);
+  EXPECT_NE(p.output().find("database closed"), std::string::npos);
+
+  // The database is closed (a clean close checkpoints and removes the WAL) and has the schema.
+  EXPECT_FALSE(fs::exists(db.string() + "-wal")) << "the WAL is checkpointed and removed on close";
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(raw, "SELECT max(version) FROM schema_version", -1, &st, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_GE(sqlite3_column_int(st, 0), 1);
+  sqlite3_finalize(st);
+  sqlite3_close(raw);
+}
+
+TEST(Physiod, BadConfigurationExitsWithCode2AndNamesTheKey) {
+  TempDir dir;
+  struct Case {
+    std::string json, message;
+  } cases[] = {
+      {R"({"gas": {"baud": "fast"}})", "key 'gas.baud': expected an integer"},
+      {R"({"colour": "blue"})", "unknown key 'colour'"},
+      {R"({"imu": {"i2c_address": 300}})", "key 'imu.i2c_address': 300 is out of range"},
+      {R"({"listen": "nowhere"})", "key 'listen'"},
+      {R"({"listen": )", "not valid JSON"},
+  };
+  for (const Case& c : cases) {
+    write_file(dir / "bad.json", c.json);
+    const RunResult r = run({PHYSIOD_BIN, "--config", (dir / "bad.json").string(), "--db", (dir / "x.db").string()});
+    EXPECT_EQ(r.exit_code, 2) << c.json << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.rfind("<3>", 0), 0u) << "errors carry the syslog error priority: " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  }
+  EXPECT_EQ(run({PHYSIOD_BIN, "--config", (dir / "missing.json").string()}).exit_code, 2);
+  EXPECT_EQ(run({PHYSIOD_BIN, "--bogus"}).exit_code, 2);
+}
+
+TEST(Physiod, RefusesANewerDatabaseWithoutTouchingIt) {
+  TempDir dir;
+  const fs::path db = dir / "future.db";
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  sqlite3_exec(raw, "CREATE TABLE schema_version (version INTEGER); INSERT INTO schema_version VALUES (77);", nullptr,
+               nullptr, nullptr);
+  sqlite3_close(raw);
+  const std::string before = read_file(db);
+  const RunResult r = run({PHYSIOD_BIN, "--db", db.string(), "--listen", "127.0.0.1:0"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("schema version 77, newer than this physiod knows"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(db), before);
+}
+
+TEST(Physiod, VersionAndHelp) {
+  RunResult r = run({PHYSIOD_BIN, "--version"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.out.rfind("physiod ", 0), 0u);
+  r = run({PHYSIOD_BIN, "--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--simulate"), std::string::npos);
+  EXPECT_NE(r.out.find("gas.baud = 115200"), std::string::npos);
+}
+
+TEST(Physio, HealthQueriesARunningDaemon) {
+  TempDir dir;
+  Process p({PHYSIOD_BIN, "--db", (dir / "a.db").string(), "--listen", "127.0.0.1:0", "--simulate"});
+  const auto line = p.wait_for_line("dashboard at", 20s);
+  ASSERT_TRUE(line) << p.output();
+  const int port = port_from(*line);
+  RunResult r = run({PHYSIO_BIN, "health", "--url", "http://127.0.0.1:" + std::to_string(port)});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["database"]["schema_version"], 1);
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(2s), 0);
+  r = run({PHYSIO_BIN, "health", "--url", "http://127.0.0.1:" + std::to_string(port)});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("cannot connect"), std::string::npos) << r.err;
+}
+
+TEST(Physio, DispatchHelpVersionAndUnknownCommands) {
+  RunResult r = run({PHYSIO_BIN, "help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("health"), std::string::npos);
+  r = run({PHYSIO_BIN, "help", "health"});
+  EXPECT_NE(r.out.find("--url"), std::string::npos);
+  EXPECT_EQ(run({PHYSIO_BIN, "--version"}).exit_code, 0);
+  r = run({PHYSIO_BIN, "frobnicate"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("unknown command 'frobnicate'"), std::string::npos);
+  EXPECT_EQ(run({PHYSIO_BIN}).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace physiod::test

@@ -1,0 +1,22 @@
+// Byte-exact HTTP exchanges for tests: send exactly these bytes, read until the
+// server closes (or the timeout), and split the reply into status, headers, body.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace physiod::test {
+
+struct RawReply {
+  int status = 0;          // 0 when nothing parseable came back
+  std::string headers;     // raw header block
+  std::string body;
+};
+
+RawReply raw_exchange(int port, const std::string& request_bytes,
+                      std::chrono::milliseconds timeout = std::chrono::milliseconds(3000));
+
+// GET path with Connection: close.
+RawReply raw_get(int port, const std::string& target);
+
+}  // namespace physiod::test
