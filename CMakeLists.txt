@@ -15,13 +15,22 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(PHYSIOD_WERROR "Treat compiler warnings as errors" ON)
 option(PHYSIOD_TESTS "Build the tests" ON)
 option(PHYSIOD_BENCH "Build the benchmarks" ON)
+# physiod is built on the machine it runs on (the gateway, or CI for the tests), so the
+# numerical code may use that CPU's vector units (AVX2/FMA on x86-64, NEON on arm64);
+# turn off to build a binary for another machine.
+option(PHYSIOD_NATIVE_ARCH "Optimise for the build machine's CPU (-march=native)" ON)
+if(PHYSIOD_NATIVE_ARCH)
+  add_compile_options(-march=native)
+endif()
 
 add_library(physiod_warnings INTERFACE)
 target_compile_options(physiod_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${PHYSIOD_WERROR}>:-Werror>
   # GCC 12 reports false -Wrestrict positives inside libstdc++'s string concatenation
   # at -O2/-O3 (GCC bug 105329); the warning says nothing about our code.
-  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+  # and false -Wmaybe-uninitialized ones inside its own AVX-512 intrinsics headers when
+  # Eigen is built with -march=native on an AVX-512 CPU (GCC bug 105593).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict -Wno-maybe-uninitialized>)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)

@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
-#include <regex>
 
 #include "tests/support/process.h"
 #include "tests/support/raw_http.h"
@@ -47,9 +46,9 @@ class NotifySocket {
 };
 
 int port_from(const std::string& line) {
-  std::smatch m;
-  const std::regex re("http://127\\.0\\.0\\.1:([0-9]+)/");
-  return std::regex_search(line, m, re) ? std::stoi(m[1]) : -1;
+  const std::string prefix = "http://127.0.0.1:";
+  const auto at = line.find(prefix);
+  return at == std::string::npos ? -1 : std::atoi(line.c_str() + at + prefix.size());
 }
 
 TEST(Physiod, ServesStopsCleanlyAndLeavesAMigratedDatabase) {
