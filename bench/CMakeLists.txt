@@ -1,5 +1,10 @@
-# bench/: Google Benchmark programs. Run: build/release/bench/physiod_bench
+# bench/: Google Benchmark programs and side-by-side studies.
+#   build/release/bench/physiod_bench         timings (see each *_bench.cpp for its command)
+#   build/release/bench/physiod_seed_study    the seed's simulation study, as a table
 find_package(benchmark REQUIRED)
 file(GLOB physiod_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 add_executable(physiod_bench ${physiod_bench_sources})
 target_link_libraries(physiod_bench PRIVATE physiod_daemon benchmark::benchmark_main physiod_warnings)
+
+add_executable(physiod_seed_study seed_simulation_study.cpp)
+target_link_libraries(physiod_seed_study PRIVATE physiod_model physiod_warnings)

@@ -1,0 +1,122 @@
+// Kernel matrices and their derivatives (METHOD.md section 2).
+#include "model/identification/kernel.h"
+
+#include <cmath>
+
+namespace physiod::identification {
+
+std::string_view to_string(KernelKind k) {
+  switch (k) {
+    case KernelKind::tc: return "tc";
+    case KernelKind::ss: return "ss";
+    case KernelKind::dc: return "dc";
+    case KernelKind::di: return "di";
+  }
+  return "?";
+}
+
+std::optional<KernelKind> parse_kernel(std::string_view name) {
+  for (KernelKind k : {KernelKind::tc, KernelKind::ss, KernelKind::dc, KernelKind::di})
+    if (to_string(k) == name) return k;
+  return std::nullopt;
+}
+
+namespace {
+
+// pw[k] = lambda^k for k = 0..m.
+Eigen::VectorXd powers(double lambda, int m) {
+  Eigen::VectorXd pw(m + 1);
+  pw(0) = 1.0;
+  for (int k = 1; k <= m; ++k) pw(k) = pw(k - 1) * lambda;
+  return pw;
+}
+
+}  // namespace
+
+Eigen::MatrixXd kernel_matrix(KernelKind kind, const KernelParams& p, int n) {
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  const double c = p.c;
+  switch (kind) {
+    case KernelKind::tc: {
+      const Eigen::VectorXd pw = powers(p.lambda, n);
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) P(i, j) = c * pw(std::max(i, j) + 1);
+      break;
+    }
+    case KernelKind::ss: {
+      const Eigen::VectorXd pw = powers(p.lambda, n);
+      // i + j + max(i,j) = 2 max + min, so P = c lambda^(2 max) (lambda^min / 2 - lambda^max / 6).
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const int mx = std::max(i, j) + 1, mn = std::min(i, j) + 1;
+          P(i, j) = c * pw(mx) * pw(mx) * (pw(mn) / 2.0 - pw(mx) / 6.0);
+        }
+      break;
+    }
+    case KernelKind::dc: {
+      const Eigen::VectorXd sq = powers(std::sqrt(p.lambda), 2 * n);
+      Eigen::VectorXd rp(n);
+      rp(0) = 1.0;
+      for (int k = 1; k < n; ++k) rp(k) = rp(k - 1) * p.rho;
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) P(i, j) = c * sq(i + j + 2) * rp(std::abs(i - j));
+      break;
+    }
+    case KernelKind::di: {
+      const Eigen::VectorXd pw = powers(p.lambda, n);
+      for (int i = 0; i < n; ++i) P(i, i) = c * pw(i + 1);
+      break;
+    }
+  }
+  return P;
+}
+
+Eigen::MatrixXd kernel_dlambda(KernelKind kind, const KernelParams& p, int n) {
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n, n);
+  const double c = p.c, l = p.lambda;
+  const Eigen::VectorXd pw = powers(l, 3 * n + 1);
+  // d/dl l^a = a l^(a-1)
+  auto dpow = [&](int a) { return a == 0 ? 0.0 : a * pw(a - 1); };
+  switch (kind) {
+    case KernelKind::tc:
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) D(i, j) = c * dpow(std::max(i, j) + 1);
+      break;
+    case KernelKind::ss:
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const int mx = std::max(i, j) + 1, mn = std::min(i, j) + 1;
+          D(i, j) = c * (dpow(2 * mx + mn) / 2.0 - dpow(3 * mx) / 6.0);
+        }
+      break;
+    case KernelKind::dc: {
+      Eigen::VectorXd rp(n);
+      rp(0) = 1.0;
+      for (int k = 1; k < n; ++k) rp(k) = rp(k - 1) * p.rho;
+      const Eigen::VectorXd sq = powers(std::sqrt(l), 2 * n + 2);
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const double a = (i + j + 2) / 2.0;  // d/dl l^a = a l^a / l
+          D(i, j) = c * a * sq(i + j + 2) / l * rp(std::abs(i - j));
+        }
+      break;
+    }
+    case KernelKind::di:
+      for (int i = 0; i < n; ++i) D(i, i) = c * dpow(i + 1);
+      break;
+  }
+  return D;
+}
+
+Eigen::MatrixXd kernel_drho(const KernelParams& p, int n) {
+  Eigen::MatrixXd D(n, n);
+  const Eigen::VectorXd sq = powers(std::sqrt(p.lambda), 2 * n + 2);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int d = std::abs(i - j);
+      D(i, j) = d == 0 ? 0.0 : p.c * sq(i + j + 2) * d * std::pow(p.rho, d - 1);
+    }
+  return D;
+}
+
+}  // namespace physiod::identification
