@@ -166,7 +166,9 @@ FirModel fit_fir(const Eigen::VectorXd& u_raw, const Eigen::VectorXd& y_raw, con
   for (int k = 0; k < n; ++k) m.step_response(k) = acc += e.theta(k);
   m.gain = acc;
   m.time_index_s = time_index(m.step_response, m.sample_time_s);
-  m.fit = fit_ratio(predict(m, u_raw), y_raw);
+  // The estimation-data prediction from the regressor already built (predict() rebuilds it).
+  const double level = o.offset == OffsetMode::baseline ? m.baseline_output : y_raw.mean();
+  m.fit = fit_ratio((Phi * e.theta).array() + level, y_raw);
   return m;
 }
 

@@ -23,11 +23,17 @@ std::optional<KernelKind> parse_kernel(std::string_view name) {
 
 namespace {
 
-// pw[k] = lambda^k for k = 0..m.
+// pw[k] = lambda^k for k = 0..m. Powers below 1e-150 are set to zero: a kernel entry that
+// small carries no prior mass, and keeping it would let products reach the subnormal range,
+// where floating-point arithmetic is about a hundred times slower.
 Eigen::VectorXd powers(double lambda, int m) {
+  constexpr double kNegligible = 1e-150;
   Eigen::VectorXd pw(m + 1);
   pw(0) = 1.0;
-  for (int k = 1; k <= m; ++k) pw(k) = pw(k - 1) * lambda;
+  for (int k = 1; k <= m; ++k) {
+    const double p = pw(k - 1) * lambda;
+    pw(k) = std::abs(p) < kNegligible ? 0.0 : p;
+  }
   return pw;
 }
 
@@ -55,9 +61,7 @@ Eigen::MatrixXd kernel_matrix(KernelKind kind, const KernelParams& p, int n) {
     }
     case KernelKind::dc: {
       const Eigen::VectorXd sq = powers(std::sqrt(p.lambda), 2 * n);
-      Eigen::VectorXd rp(n);
-      rp(0) = 1.0;
-      for (int k = 1; k < n; ++k) rp(k) = rp(k - 1) * p.rho;
+      const Eigen::VectorXd rp = powers(p.rho, n);
       for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) P(i, j) = c * sq(i + j + 2) * rp(std::abs(i - j));
       break;
@@ -90,9 +94,7 @@ Eigen::MatrixXd kernel_dlambda(KernelKind kind, const KernelParams& p, int n) {
         }
       break;
     case KernelKind::dc: {
-      Eigen::VectorXd rp(n);
-      rp(0) = 1.0;
-      for (int k = 1; k < n; ++k) rp(k) = rp(k - 1) * p.rho;
+      const Eigen::VectorXd rp = powers(p.rho, n);
       const Eigen::VectorXd sq = powers(std::sqrt(l), 2 * n + 2);
       for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
@@ -111,10 +113,11 @@ Eigen::MatrixXd kernel_dlambda(KernelKind kind, const KernelParams& p, int n) {
 Eigen::MatrixXd kernel_drho(const KernelParams& p, int n) {
   Eigen::MatrixXd D(n, n);
   const Eigen::VectorXd sq = powers(std::sqrt(p.lambda), 2 * n + 2);
+  const Eigen::VectorXd rp = powers(p.rho, n);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const int d = std::abs(i - j);
-      D(i, j) = d == 0 ? 0.0 : p.c * sq(i + j + 2) * d * std::pow(p.rho, d - 1);
+      D(i, j) = d == 0 ? 0.0 : p.c * sq(i + j + 2) * d * rp(d - 1);
     }
   return D;
 }
