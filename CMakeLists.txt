@@ -29,8 +29,10 @@ target_compile_options(physiod_warnings INTERFACE -Wall -Wextra -Wpedantic
   # GCC 12 reports false -Wrestrict positives inside libstdc++'s string concatenation
   # at -O2/-O3 (GCC bug 105329); the warning says nothing about our code.
   # and false -Wmaybe-uninitialized ones inside its own AVX-512 intrinsics headers when
-  # Eigen is built with -march=native on an AVX-512 CPU (GCC bug 105593).
-  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict -Wno-maybe-uninitialized>)
+  # Eigen is built with -march=native on an AVX-512 CPU (GCC bug 105593), and
+  # -Wmissing-field-initializers for C++20 designated initialisers that rely on default
+  # member initialisers (GCC bug 96868).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict -Wno-maybe-uninitialized -Wno-missing-field-initializers>)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)

@@ -1,0 +1,277 @@
+// physio fit: kernel-regularised FIR identification of one output channel of a session
+// CSV from one input channel (METHOD.md section 2), offline. Reads the CSV, puts the pair
+// on the 1-s grid (input held, output interpolated), calls fit_fir, writes the fitted
+// model JSON (DESIGN.md) and a one-line summary on stderr.
+// Exit codes: 0 fitted (possibly with a warning in the summary), 1 bad data or a failed
+// fit, 2 bad usage; every failure is one line on stderr.
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "api/model_json.h"
+#include "daemon/cli/command.h"
+#include "model/identification/fir.h"
+#include "model/signal/session_csv.h"
+#include "physiod_version.h"
+
+namespace physiod::cli {
+namespace {
+
+namespace id = identification;
+
+constexpr std::string_view kName = "physio fit";
+constexpr std::string_view kUsage =
+    "--csv FILE --input COL --output COL [--kernel tc|ss|dc|di|auto] [--order N]\n"
+    "       [--tune ml|gcv|sure|grid|fixed] [--noise ls|joint] [--lambda X] [--rho X] [--c X]\n"
+    "       [--sigma2 X] [--baseline-samples K] [--offset baseline|constant] [--prewindow hold|zero]\n"
+    "       [--json OUT]\n"
+    "  FILE is a session CSV ('-': stdin); the model JSON goes to OUT (default '-': stdout).\n"
+    "  Defaults: SS kernel, order 400, marginal-likelihood tuning, least-squares noise variance,\n"
+    "  baseline offset over the first 150 samples, input held before the record.";
+
+// The shortest record fit_fir accepts (its own check, in fir.cpp: the least-squares noise
+// variance needs kMinResidualSamples residuals and the order at least 10 lags). Checked
+// here too so that the message can say what the grid holds.
+constexpr int kMinSamples = id::kMinResidualSamples + 10;
+
+struct UsageError {
+  std::string message;
+};
+
+std::optional<double> to_double(const std::string& s) {
+  double v = 0.0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::optional<int> to_int(const std::string& s) {
+  int v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+struct FitArgs {
+  std::string csv;
+  std::string input;
+  std::string output;
+  std::string json_out = "-";
+  id::FirOptions options;
+};
+
+double number_option(const std::string& opt, const std::string& value, double lo, double hi, bool lo_open,
+                     bool hi_open, std::string_view domain) {
+  const auto v = to_double(value);
+  const bool ok = v && (lo_open ? *v > lo : *v >= lo) && (hi_open ? *v < hi : *v <= hi);
+  if (!ok) throw UsageError{"bad value '" + value + "' for " + opt + " (want " + std::string(domain) + ")"};
+  return *v;
+}
+
+FitArgs parse_args(const Args& args) {
+  FitArgs a;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string opt = args[i];
+    std::string value;
+    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
+    if (const auto eq = opt.find('='); eq != std::string::npos) {
+      value = opt.substr(eq + 1);
+      opt = opt.substr(0, eq);
+    } else {
+      static constexpr std::string_view kKnown[] = {"--csv",   "--input",  "--output",           "--kernel",
+                                                    "--order", "--tune",   "--noise",            "--lambda",
+                                                    "--rho",   "--c",      "--sigma2",           "--baseline-samples",
+                                                    "--offset", "--prewindow", "--json"};
+      bool known = false;
+      for (std::string_view k : kKnown) known = known || k == opt;
+      if (!known) throw UsageError{"unknown option '" + opt + "'"};
+      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
+      value = args[++i];
+    }
+    id::FirOptions& o = a.options;
+    if (opt == "--csv") {
+      a.csv = value;
+    } else if (opt == "--input") {
+      a.input = value;
+    } else if (opt == "--output") {
+      a.output = value;
+    } else if (opt == "--json") {
+      a.json_out = value;
+    } else if (opt == "--kernel") {
+      if (value == "auto") {
+        o.auto_kernel = true;
+      } else if (const auto k = id::parse_kernel(value)) {
+        o.kernel = *k;
+        o.auto_kernel = false;
+      } else {
+        throw UsageError{"bad value '" + value + "' for --kernel (want tc|ss|dc|di|auto)"};
+      }
+    } else if (opt == "--order") {
+      const auto n = to_int(value);
+      if (!n || *n < 1) throw UsageError{"bad value '" + value + "' for --order (want an integer >= 1)"};
+      o.order = *n;
+    } else if (opt == "--tune") {
+      const auto t = api::parse_tuning(value);
+      if (!t) throw UsageError{"bad value '" + value + "' for --tune (want ml|gcv|sure|grid|fixed)"};
+      o.tune.tuning = *t;
+    } else if (opt == "--noise") {
+      const auto n = api::parse_noise(value);
+      if (!n) throw UsageError{"bad value '" + value + "' for --noise (want ls|joint)"};
+      o.tune.noise = *n;
+    } else if (opt == "--lambda") {
+      o.kernel_params.lambda = number_option(opt, value, 0.0, 1.0, true, true, "a number in (0, 1)");
+    } else if (opt == "--rho") {
+      o.kernel_params.rho = number_option(opt, value, -1.0, 1.0, true, true, "a number in (-1, 1)");
+    } else if (opt == "--c") {
+      o.kernel_params.c = number_option(opt, value, 0.0, HUGE_VAL, true, true, "a number > 0");
+    } else if (opt == "--sigma2") {
+      o.sigma2 = number_option(opt, value, 0.0, HUGE_VAL, true, true, "a number > 0");
+    } else if (opt == "--baseline-samples") {
+      const auto k = to_int(value);
+      if (!k || *k < 1) throw UsageError{"bad value '" + value + "' for --baseline-samples (want an integer >= 1)"};
+      o.baseline_samples = *k;
+    } else if (opt == "--offset") {
+      const auto m = api::parse_offset(value);
+      if (!m) throw UsageError{"bad value '" + value + "' for --offset (want baseline|constant)"};
+      o.offset = *m;
+    } else if (opt == "--prewindow") {
+      const auto p = api::parse_prewindow(value);
+      if (!p) throw UsageError{"bad value '" + value + "' for --prewindow (want hold|zero)"};
+      o.prewindow = *p;
+    } else {
+      throw UsageError{"unknown option '" + opt + "'"};
+    }
+  }
+  if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
+  if (a.input.empty()) throw UsageError{"--input COL is required"};
+  if (a.output.empty()) throw UsageError{"--output COL is required"};
+  if (a.input == a.output) throw UsageError{"--input and --output name the same column '" + a.input + "'"};
+  return a;
+}
+
+// The whole file ('-': stdin), or nullopt with the reason in `error`.
+std::optional<std::string> read_text(const std::string& path, std::istream& in, std::string& error) {
+  if (path == "-") {
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    error = "cannot read '" + path + "': is a directory";
+    return std::nullopt;
+  }
+  std::ifstream f(path, std::ios::binary);
+  if (!f) {
+    error = "cannot read '" + path + "': " + std::strerror(errno);
+    return std::nullopt;
+  }
+  std::ostringstream s;
+  s << f.rdbuf();
+  if (f.bad()) {
+    error = "cannot read '" + path + "': read error";
+    return std::nullopt;
+  }
+  return s.str();
+}
+
+std::string list(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s.empty() ? "none" : s;
+}
+
+int data_error(Io& io, const std::string& message) {
+  io.err << kName << ": " << message << '\n';
+  return kExitFailure;
+}
+
+std::string summary(const id::FirModel& m, const FitArgs& a) {
+  std::ostringstream s;
+  s << std::setprecision(4);
+  s << kName << ": " << a.input << " -> " << a.output << ": " << id::to_string(m.kernel) << " kernel"
+    << (a.options.auto_kernel ? " (auto)" : "") << ", order " << m.order << ", " << api::tuning_name(m.tuning)
+    << " tuning (noise " << api::noise_name(m.noise) << "): c = " << m.hyper.kernel.c
+    << ", lambda = " << std::setprecision(6) << m.hyper.kernel.lambda << std::setprecision(4);
+  if (id::has_rho(m.kernel)) s << ", rho = " << m.hyper.kernel.rho;
+  s << ", sigma2 = " << m.hyper.sigma2 << "; fit " << std::fixed << std::setprecision(4) << m.fit << " ("
+    << std::setprecision(1) << 100.0 * m.fit << " %), gain " << std::defaultfloat << std::setprecision(5) << m.gain
+    << ", time index " << std::setprecision(4) << m.time_index_s << " s, N = " << m.n_samples << " samples, offset "
+    << api::offset_name(m.offset);
+  if (m.status == id::FitStatus::warning) s << "; warning: " << m.message;
+  else if (!m.message.empty()) s << "; note: " << m.message;
+  std::string line = s.str();
+  for (char& c : line)
+    if (c == '\n') c = ' ';  // one line, whatever the model's message holds
+  return line;
+}
+
+int run(const Args& args, Io& io) {
+  FitArgs a;
+  try {
+    a = parse_args(args);
+  } catch (const UsageError& e) {
+    io.err << kName << ": " << e.message << " (usage: physio help fit)\n";
+    return kExitUsage;
+  }
+
+  std::string error;
+  const auto text = read_text(a.csv, io.in, error);
+  if (!text) return data_error(io, error);
+  const signal::SessionCsv csv = signal::parse_session_csv(*text);
+  if (csv.status != signal::CsvStatus::ok) return data_error(io, a.csv + ": " + csv.message);
+  const signal::Channel* in = csv.find(a.input);
+  const signal::Channel* out = csv.find(a.output);
+  for (const auto& [ch, name] : {std::pair{in, a.input}, std::pair{out, a.output}})
+    if (!ch) return data_error(io, a.csv + ": no column '" + name + "' (columns: " + list(csv.column_names()) + ")");
+
+  const signal::GriddedPair g = signal::grid_input_output(in->series, out->series, a.options.sample_time_s);
+  if (g.status != signal::GridStatus::ok)
+    return data_error(io, a.csv + ": input '" + a.input + "', output '" + a.output + "': " + g.message);
+  const int n_samples = static_cast<int>(g.grid.n);
+  if (n_samples < kMinSamples)
+    return data_error(io, a.csv + ": only " + std::to_string(n_samples) + " samples of '" + a.output +
+                              "' on the 1-s grid; fitting needs at least " + std::to_string(kMinSamples));
+  const auto [lo, hi] = std::minmax_element(g.input.begin(), g.input.end());
+  if (*lo == *hi) {
+    std::ostringstream v;
+    v << *lo;
+    return data_error(io, a.csv + ": input '" + a.input + "' is constant (" + v.str() + " over all " +
+                              std::to_string(n_samples) + " samples): nothing to identify");
+  }
+
+  const Eigen::VectorXd u = Eigen::Map<const Eigen::VectorXd>(g.input.data(), n_samples);
+  const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(g.output.data(), n_samples);
+  const id::FirModel m = id::fit_fir(u, y, a.options);
+  if (m.status == id::FitStatus::failed) {
+    std::string msg = m.message;
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    return data_error(io, a.csv + ": the fit failed: " + msg);
+  }
+
+  const std::string json = api::model_to_json(m, {a.input, a.output}, kSoftware).dump(2) + "\n";
+  if (a.json_out == "-") {
+    io.out << json << std::flush;
+  } else {
+    std::ofstream f(a.json_out, std::ios::binary | std::ios::trunc);
+    f << json;
+    f.close();
+    if (!f) return data_error(io, "cannot write '" + a.json_out + "': " + std::strerror(errno));
+  }
+  io.err << summary(m, a) << '\n';
+  return kExitOk;
+}
+
+const Registration kReg{{"fit", "fit a kernel-regularised FIR model to a session CSV (input -> output)", kUsage, run}};
+
+}  // namespace
+}  // namespace physiod::cli

@@ -1,0 +1,465 @@
+// Live FIR identification: the forgotten QR factor updated by Givens rotations and one
+// warm-started marginal-likelihood step per sample (METHOD.md section 2, online
+// identification; Prando, Romeres and Chiuso 2016).
+#include "model/identification/live.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace physiod::identification {
+
+std::string_view to_string(LiveState s) {
+  switch (s) {
+    case LiveState::collecting_baseline: return "collecting_baseline";
+    case LiveState::warming_up: return "warming_up";
+    case LiveState::tracking: return "tracking";
+  }
+  return "?";
+}
+
+std::string_view to_string(FeedStatus s) {
+  switch (s) {
+    case FeedStatus::used: return "used";
+    case FeedStatus::output_missing: return "output_missing";
+    case FeedStatus::input_held: return "input_held";
+    case FeedStatus::refused: return "refused";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The hyperparameter domain of tuning.cpp (its in_domain(), not exported): outside it
+// ml_cost_gradient returns an infinite cost. Per-sample trials are projected slightly
+// inside it, so that a step towards a boundary optimum (e.g. lambda -> 0.9995) is shortened
+// rather than lost. Keep in step with tuning.cpp.
+constexpr double kLambdaMin = 0.01, kLambdaMax = 0.9995, kRhoMax = 0.999, kLogMax = 60.0;
+constexpr double kInside = 1e-6;  // margin in z
+
+double logit(double p) { return std::log(p / (1.0 - p)); }
+
+Eigen::VectorXd project_inside(KernelKind kind, NoiseMode noise, Eigen::VectorXd z) {
+  int i = 0;
+  z(i) = std::clamp(z(i), -kLogMax + 1.0, kLogMax - 1.0);
+  ++i;
+  z(i) = std::clamp(z(i), logit(kLambdaMin) + kInside, logit(kLambdaMax) - kInside);
+  ++i;
+  if (has_rho(kind)) {
+    z(i) = std::clamp(z(i), -std::atanh(kRhoMax) + kInside, std::atanh(kRhoMax) - kInside);
+    ++i;
+  }
+  if (noise == NoiseMode::joint) z(i) = std::clamp(z(i), -kLogMax + 1.0, kLogMax - 1.0);
+  return z;
+}
+
+std::string number(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::string s = std::to_string(v);
+  // std::to_string prints 6 decimals; trim the zeros for messages.
+  if (s.find('.') != std::string::npos) {
+    s.erase(s.find_last_not_of('0') + 1);
+    if (s.back() == '.') s.pop_back();
+  }
+  return s;
+}
+
+}  // namespace
+
+std::string validate(const LiveFirOptions& o) {
+  if (o.order < 1) return "order must be at least 1 (got " + std::to_string(o.order) + ")";
+  const double two_n = 2.0 * o.order;
+  if (std::isnan(o.window_samples) || o.window_samples < two_n)
+    return "window_samples W = " + number(o.window_samples) + " is below 2n = " + number(two_n) +
+           ": the forgetting window must stay well above the order n = " + std::to_string(o.order) +
+           " (METHOD.md, online identification)";
+  if (o.baseline_samples < 1)
+    return "baseline_samples must be at least 1 (got " + std::to_string(o.baseline_samples) + ")";
+  if (o.warmup_samples < 0 || (o.warmup_samples != 0 && o.warmup_samples <= o.order))
+    return "warmup_samples must exceed the order n = " + std::to_string(o.order) + " (got " +
+           std::to_string(o.warmup_samples) + "; 0 means 2n)";
+  if (o.tune.tuning != Tuning::ml && o.tune.tuning != Tuning::fixed)
+    return "live tuning must be ml or fixed (got " + std::string(to_string(o.tune.tuning)) +
+           ": only the marginal likelihood has a per-sample gradient step)";
+  if (o.tune.tuning == Tuning::ml && o.tune.max_iterations < 1) return "tune.max_iterations must be at least 1";
+  const KernelParams& k = o.kernel_params;
+  if (!(k.c > 0) || !std::isfinite(k.c)) return "kernel_params.c must be positive and finite";
+  if (!(k.lambda > 0 && k.lambda < 1)) return "kernel_params.lambda must lie in (0, 1)";
+  if (has_rho(o.kernel) && !(std::abs(k.rho) < 1)) return "kernel_params.rho must lie in (-1, 1)";
+  if (o.sigma2 && (!(*o.sigma2 > 0) || !std::isfinite(*o.sigma2))) return "sigma2 must be positive and finite";
+  if (o.sigma2 && o.tune.noise == NoiseMode::joint) return "sigma2 given with joint noise estimation: choose one";
+  if (o.max_halvings < 0 || o.max_halvings > 30) return "max_halvings must lie in 0..30";
+  if (!(o.max_step_z > 0) || !std::isfinite(o.max_step_z)) return "max_step_z must be positive and finite";
+  if (!(o.sample_time_s > 0) || !std::isfinite(o.sample_time_s)) return "sample_time_s must be positive and finite";
+  return {};
+}
+
+LiveFirCreated LiveFir::create(const LiveFirOptions& options) {
+  LiveFirCreated r;
+  r.message = validate(options);
+  if (r.message.empty()) r.estimator = LiveFir(options);
+  return r;
+}
+
+LiveFir::LiveFir(const LiveFirOptions& o)
+    : options_(o), n_(o.order), warmup_(o.warmup_samples > 0 ? o.warmup_samples : 2 * o.order) {
+  f_ = std::isinf(o.window_samples) ? 1.0 : 1.0 - 1.0 / o.window_samples;
+  sqrt_f_ = std::sqrt(f_);
+  next_tune_at_ = warmup_;
+  R_.setZero(n_ + 1, n_ + 1);
+  reg_.setZero(n_);
+  row_.setZero(n_ + 1);
+  buffer_u_.reserve(static_cast<std::size_t>(o.baseline_samples));
+  buffer_y_.reserve(static_cast<std::size_t>(o.baseline_samples));
+  hyper_ = Hyper{o.kernel_params, o.sigma2.value_or(1.0)};
+}
+
+FeedStatus LiveFir::feed(double u, double y) {
+  ++counters_.samples_fed;
+  const bool u_ok = std::isfinite(u), y_ok = std::isfinite(y);
+  FeedStatus status = FeedStatus::used;
+
+  if (state_ == LiveState::collecting_baseline) {
+    // At rest the input is constant, so dropping a bad sample here does not shift the
+    // regressor in any way that matters; it only leaves the baseline mean.
+    if (!u_ok || !y_ok) {
+      ++counters_.samples_refused;
+      return FeedStatus::refused;
+    }
+    buffer_u_.push_back(u);
+    buffer_y_.push_back(y);
+    last_u_ = u;
+    have_u_ = true;
+    if (static_cast<int>(buffer_u_.size()) < options_.baseline_samples) return FeedStatus::used;
+    // The baseline is known: subtract it from the buffered samples too and rotate them in,
+    // so that the factor is that of the whole record (fit_fir with offset = baseline).
+    const double K = static_cast<double>(buffer_u_.size());
+    double su = 0.0, sy = 0.0;
+    for (std::size_t i = 0; i < buffer_u_.size(); ++i) su += buffer_u_[i], sy += buffer_y_[i];
+    baseline_u_ = su / K;
+    baseline_y_ = sy / K;
+    reg_.setConstant(options_.prewindow == Prewindow::hold ? buffer_u_.front() - baseline_u_ : 0.0);
+    state_ = LiveState::warming_up;
+    for (std::size_t i = 0; i < buffer_u_.size(); ++i) absorb(buffer_u_[i] - baseline_u_, buffer_y_[i] - baseline_y_);
+    buffer_u_ = {};
+    buffer_y_ = {};
+  } else {
+    if (!u_ok) {
+      if (!have_u_) {
+        ++counters_.samples_refused;
+        return FeedStatus::refused;
+      }
+      u = last_u_;  // input channels hold until the next value (DESIGN.md, session CSV)
+      ++counters_.inputs_held;
+      status = FeedStatus::input_held;
+    }
+    last_u_ = u;
+    if (!y_ok) {
+      ++counters_.outputs_missing;
+      status = FeedStatus::output_missing;
+    }
+    absorb(u - baseline_u_, y_ok ? y - baseline_y_ : kNaN);
+    if (state_ == LiveState::tracking) {
+      cached_.reset();
+      if (options_.tune.tuning == Tuning::fixed || !options_.retune) {
+        hyper_.sigma2 = sigma2_now();
+      } else {
+        step();
+      }
+      return status;
+    }
+  }
+
+  // Warming up: tune once enough samples are in and the least-squares noise variance exists.
+  if (state_ == LiveState::warming_up && counters_.samples_used >= next_tune_at_ &&
+      n_eff_ > static_cast<double>(n_) + 1.0)
+    start_tracking();
+  return status;
+}
+
+void LiveFir::absorb(double u, double y) {
+  const int m = n_ + 1;
+  double* R = R_.data();  // row-major: row i starts at R + i * m
+  if (std::isfinite(y)) {
+    row_.head(n_) = reg_;
+    row_(n_) = y;
+    double* x = row_.data();
+    // Forget (scale by sqrt f) and rotate [phi_t, y_t] into the factor, row by row:
+    // the rotation in the (i, new) plane zeroes x_i against R_ii (kept >= 0).
+    for (int i = 0; i < m; ++i) {
+      double* Ri = R + static_cast<std::ptrdiff_t>(i) * m;
+      const double a = Ri[i] * sqrt_f_, b = x[i];
+      if (b == 0.0) {
+        for (int j = i; j < m; ++j) Ri[j] *= sqrt_f_;
+        continue;
+      }
+      const double r = std::hypot(a, b), c = a / r, s = b / r;
+      for (int j = i; j < m; ++j) {
+        const double rj = Ri[j] * sqrt_f_, xj = x[j];
+        Ri[j] = c * rj + s * xj;
+        x[j] = c * xj - s * rj;
+      }
+      Ri[i] = r;
+    }
+    n_eff_ = f_ * n_eff_ + 1.0;
+    sum_y_ = f_ * sum_y_ + y;
+    sum_yy_ = f_ * sum_yy_ + y * y;
+    ++counters_.samples_used;
+  } else {
+    // A missing output: the row is absent (weight 0) but the others still age.
+    R_ *= sqrt_f_;
+    n_eff_ *= f_;
+    sum_y_ *= f_;
+    sum_yy_ *= f_;
+  }
+  // Shift register: phi_{t+1} = [u(t), u(t-1), ..., u(t-n+1)].
+  std::copy_backward(reg_.data(), reg_.data() + n_ - 1, reg_.data() + n_);
+  reg_(0) = u;
+}
+
+QrData LiveFir::qr_data() const {
+  QrData d;
+  d.R1 = R_.topLeftCorner(n_, n_);
+  d.r2 = R_.col(n_).head(n_);
+  d.r3 = std::abs(R_(n_, n_));
+  d.n_samples = n_eff_;
+  return d;
+}
+
+double LiveFir::sigma2_now() const {
+  if (options_.sigma2) return *options_.sigma2;
+  if (options_.tune.tuning == Tuning::ml && options_.tune.noise == NoiseMode::joint) return hyper_.sigma2;
+  const double dof = n_eff_ - static_cast<double>(n_);
+  const double r3 = R_(n_, n_);
+  double s2 = dof > 0 ? r3 * r3 / dof : kNaN;
+  if (!(s2 > 0) || !std::isfinite(s2)) {
+    // An exact least-squares fit (noise-free data): as fit_fir, a tiny fraction of the
+    // output energy.
+    s2 = std::max(1e-12 * sum_yy_ / std::max(n_eff_, 1.0), 1e-300);
+  }
+  return s2;
+}
+
+void LiveFir::start_tracking() {
+  const QrData d = qr_data();
+  const double s2 = sigma2_now();
+  const KernelKind kind = options_.kernel;
+  if (options_.tune.tuning == Tuning::fixed) {
+    hyper_ = Hyper{options_.kernel_params, s2};
+    P_fixed_ = kernel_matrix(kind, hyper_.kernel, n_);
+    message_ = "fixed hyperparameters";
+    state_ = LiveState::tracking;
+    return;
+  }
+  const NoiseMode noise = options_.tune.noise;
+  const TuneResult t = tune(d, kind, Hyper{options_.kernel_params, s2}, options_.tune);
+  counters_.evaluations += t.evaluations;
+  if (!std::isfinite(t.criterion)) {
+    // Try again after another n samples rather than on every sample (each try costs tens
+    // of O(n^3) evaluations).
+    message_ = "batch tune failed (" + t.message + "); retrying after " + std::to_string(n_) + " more samples";
+    next_tune_at_ = counters_.samples_used + n_;
+    return;
+  }
+  message_ = "batch tune at " + std::to_string(counters_.samples_used) + " samples: " + t.message;
+  hyper_ = t.hyper;
+  z_ = to_z(kind, noise, hyper_);
+  state_ = LiveState::tracking;
+  if (!options_.retune) return;
+
+  // The starting inverse Hessian: the inverse of a forward-difference Hessian of the
+  // analytic gradient at the batch optimum (p + 1 gradient evaluations, once). Its
+  // eigenvalues are made positive (|.| with a floor) so that -H g is a descent direction.
+  const Eigen::Index p = z_.size();
+  const CostGradient g0 = ml_cost_gradient(d, kind, noise, z_, s2);
+  ++counters_.evaluations;
+  Eigen::MatrixXd Hess(p, p);
+  bool ok = std::isfinite(g0.cost) && g0.grad.allFinite();
+  constexpr double kH = 1e-4;
+  for (Eigen::Index j = 0; j < p && ok; ++j) {
+    Eigen::VectorXd zj = z_;
+    double h = kH;
+    zj(j) += h;
+    CostGradient gj = ml_cost_gradient(d, kind, noise, zj, s2);
+    ++counters_.evaluations;
+    if (!std::isfinite(gj.cost)) {  // at the domain's edge: step the other way
+      h = -kH;
+      zj(j) = z_(j) + h;
+      gj = ml_cost_gradient(d, kind, noise, zj, s2);
+      ++counters_.evaluations;
+    }
+    ok = std::isfinite(gj.cost) && gj.grad.allFinite();
+    if (ok) Hess.col(j) = (gj.grad - g0.grad) / h;
+  }
+  if (ok) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Hess + Hess.transpose()));
+    const Eigen::VectorXd ev = es.eigenvalues().cwiseAbs();
+    const double top = ev.maxCoeff();
+    ok = std::isfinite(top) && top > 0;
+    if (ok) {
+      const Eigen::VectorXd inv = ev.cwiseMax(1e-8 * top).cwiseInverse();
+      H_ = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    }
+  }
+  if (!ok) H_ = Eigen::MatrixXd::Identity(p, p) * 1e-3;
+  have_pair_ = false;
+}
+
+// BFGS update of the inverse Hessian (Nocedal and Wright, eq. 6.17), skipped unless the
+// curvature condition s^T y > 0 holds (which keeps H positive definite).
+void LiveFir::bfgs_update(const Eigen::VectorXd& s, const Eigen::VectorXd& y) {
+  const double sy = s.dot(y);
+  if (!(sy > 1e-12 * s.norm() * y.norm()) || !std::isfinite(sy)) return;
+  const double rho = 1.0 / sy;
+  const Eigen::Index p = s.size();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(p, p);
+  H_ = (I - rho * s * y.transpose()) * H_ * (I - rho * y * s.transpose()) + rho * s * s.transpose();
+}
+
+void LiveFir::step() {
+  const QrData d = qr_data();
+  const KernelKind kind = options_.kernel;
+  const NoiseMode noise = options_.tune.noise;
+  const double s2 = sigma2_now();
+  if (noise != NoiseMode::joint) hyper_.sigma2 = s2;
+  ++counters_.steps;
+  last_step_accepted_ = false;
+
+  const CostGradient cg = ml_cost_gradient(d, kind, noise, z_, s2);
+  ++counters_.evaluations;
+  if (!std::isfinite(cg.cost) || !cg.grad.allFinite()) {
+    have_pair_ = false;
+    return;
+  }
+  // The BFGS pair of the last accepted step. Its gradient difference spans two samples, so
+  // it also holds the change of the data: the price of one gradient per sample.
+  if (have_pair_) bfgs_update(s_prev_, cg.grad - g_prev_);
+  have_pair_ = false;
+
+  Eigen::VectorXd dir = -H_ * cg.grad;
+  if (!(dir.dot(cg.grad) < 0)) {
+    // Not a descent direction (H lost positive definiteness to rounding): steepest descent.
+    H_ = Eigen::MatrixXd::Identity(z_.size(), z_.size()) * (options_.max_step_z / std::max(cg.grad.norm(), 1e-300));
+    dir = -H_ * cg.grad;
+  }
+  if (const double len = dir.norm(); len > options_.max_step_z) dir *= options_.max_step_z / len;
+
+  double t = 1.0;
+  for (int k = 0; k <= options_.max_halvings; ++k, t *= 0.5) {
+    if (k > 0) ++counters_.halvings;
+    const Eigen::VectorXd zt = project_inside(kind, noise, z_ + t * dir);
+    const Hyper ht = from_z(kind, noise, zt, s2);
+    Evaluation e = evaluate(d, kernel_matrix(kind, ht.kernel, n_), ht.sigma2);
+    ++counters_.evaluations;
+    // Accept only a step that does not increase the cost on the current data.
+    if (std::isfinite(e.neg2_log_marglik) && e.neg2_log_marglik <= cg.cost && e.theta.allFinite()) {
+      s_prev_ = zt - z_;
+      g_prev_ = cg.grad;
+      have_pair_ = s_prev_.norm() > 0;
+      z_ = zt;
+      hyper_ = ht;
+      cached_ = std::move(e);
+      last_step_accepted_ = true;
+      ++counters_.steps_accepted;
+      return;
+    }
+    if (k == 0 && std::isfinite(e.neg2_log_marglik)) {
+      // The full step was refused, so no gradient pair will follow it; the refused value
+      // itself measures the curvature along it, kappa = 2 (J(z + s) - J(z) - g^T s) / |s|^2
+      // (> 0, as J(z + s) > J(z) and g^T s < 0). A BFGS update with the pair (s, kappa s)
+      // makes H s = s / kappa: the next sample's step is right along s, however wrong H was.
+      const Eigen::VectorXd sv = zt - z_;
+      const double ss = sv.squaredNorm();
+      const double kappa = ss > 0 ? 2.0 * (e.neg2_log_marglik - cg.cost - cg.grad.dot(sv)) / ss : 0.0;
+      if (kappa > 0 && std::isfinite(kappa)) bfgs_update(sv, kappa * sv);
+    }
+  }
+}
+
+LiveEstimate LiveFir::snapshot(bool with_sd) const {
+  LiveEstimate out;
+  out.n_samples = n_eff_;
+  if (state_ == LiveState::collecting_baseline) {
+    out.message = "collecting the baseline (" + std::to_string(buffer_u_.size()) + " of " +
+                  std::to_string(options_.baseline_samples) + " samples)";
+    return out;
+  }
+  if (state_ == LiveState::warming_up) {
+    out.message = "warming up (" + std::to_string(counters_.samples_used) + " of " + std::to_string(next_tune_at_) +
+                  " samples)";
+    if (!message_.empty()) out.message += "; " + message_;
+    return out;
+  }
+  Evaluation e;
+  if (cached_ && !with_sd) {
+    e = *cached_;
+  } else {
+    const Eigen::MatrixXd P =
+        options_.tune.tuning == Tuning::fixed ? P_fixed_ : kernel_matrix(options_.kernel, hyper_.kernel, n_);
+    e = evaluate(qr_data(), P, hyper_.sigma2, {.dof = with_sd, .posterior_sd = with_sd});
+  }
+  out.message = message_;
+  if (!e.theta.allFinite() || !std::isfinite(e.neg2_log_marglik)) {
+    out.message = "the estimate is not finite (numerical failure)";
+    return out;
+  }
+  out.available = true;
+  out.hyper = hyper_;
+  out.theta = e.theta;
+  out.theta_sd = e.theta_sd;
+  out.step_response.resize(n_);
+  double acc = 0.0;
+  for (int k = 0; k < n_; ++k) out.step_response(k) = acc += e.theta(k);
+  out.gain = acc;
+  out.neg2_log_marglik = e.neg2_log_marglik;
+  out.rss = e.rss;
+  const double spread = sum_yy_ - (n_eff_ > 0 ? sum_y_ * sum_y_ / n_eff_ : 0.0);
+  out.fit = spread > 0 ? 1.0 - std::sqrt(std::max(e.rss, 0.0) / spread) : kNaN;
+  out.dof = e.dof;
+  out.factor = e.factor;
+  return out;
+}
+
+FirModel LiveFir::fir_model(bool with_sd) const {
+  const LiveEstimate e = snapshot(with_sd);
+  FirModel m;
+  if (!e.available) {
+    m.status = FitStatus::failed;
+    m.message = e.message;
+    return m;
+  }
+  m.status = e.factor == FactorStatus::cholesky ? FitStatus::ok : FitStatus::warning;
+  m.message = "live: W = " + number(options_.window_samples) + " samples, effective N = " + number(n_eff_) + "; " +
+              e.message;
+  if (e.factor != FactorStatus::cholesky) m.message += "; Q factored by " + std::string(to_string(e.factor));
+  m.kernel = options_.kernel;
+  m.tuning = options_.tune.tuning;
+  m.noise = options_.tune.noise;
+  m.sigma2_fixed_by_user = options_.sigma2.has_value();
+  m.hyper = e.hyper;
+  m.order = n_;
+  m.sample_time_s = options_.sample_time_s;
+  m.offset = OffsetMode::baseline;
+  m.prewindow = options_.prewindow;
+  m.baseline_samples = options_.baseline_samples;
+  m.baseline_input = baseline_u_;
+  m.baseline_output = baseline_y_;
+  m.impulse_response = e.theta;
+  m.impulse_response_sd = e.theta_sd;
+  m.step_response = e.step_response;
+  m.gain = e.gain;
+  m.time_index_s = time_index(e.step_response, options_.sample_time_s);
+  m.fit = e.fit;
+  m.noise_variance = e.hyper.sigma2;
+  m.neg2_log_marglik = e.neg2_log_marglik;
+  m.dof = e.dof;
+  m.criterion = e.neg2_log_marglik;
+  m.n_samples = static_cast<int>(std::lround(n_eff_));
+  m.evaluations = static_cast<int>(std::min<long>(counters_.evaluations, std::numeric_limits<int>::max()));
+  m.factor = e.factor;
+  return m;
+}
+
+}  // namespace physiod::identification

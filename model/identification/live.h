@@ -1,0 +1,205 @@
+// Live (streaming) kernel-regularised FIR identification at the 1-s grid: an explicit
+// state machine fed one sample (u, y) at a time (METHOD.md section 2, "Online
+// identification"; Prando, Romeres and Chiuso 2016, "Online identification of time-varying
+// systems: a Bayesian approach", CDC 2016).
+//
+// What it keeps: the compressed problem of regression.h (Chen and Ljung 2013) under
+// exponential forgetting. R = [[R1, r2], [0, r3]] ((n+1) x (n+1), upper triangular) is the
+// triangular factor of [Phi Y] with row t weighted by sqrt(f^(T-t)), f = 1 - 1/W:
+//   per sample, R <- sqrt(f) R, then the new row [phi_t, y_t] is rotated in by n + 1 Givens
+//   rotations (Golub and Van Loan, 4th ed., 6.5.3), and n_samples <- f n_samples + 1
+//   (the effective sample count sum_k f^k, tending to W).
+// R^T R = sum_t f^(T-t) [phi_t y_t]^T [phi_t y_t], so every figure of marginal_likelihood.h
+// and tuning.h applies unchanged to the forgotten data.
+//
+// States (LiveState):
+//   collecting_baseline  the first K samples (option, default 60) are buffered; their mean
+//                        input and output are the rest baseline (METHOD.md, offsets).
+//                        Once K samples are in, the baseline is subtracted from them and
+//                        they are rotated into the factor in time order, with their
+//                        forgetting weights: the live factor is then exactly the batch
+//                        factor of fit_fir (offset = baseline) on the same record.
+//   warming_up           samples are absorbed; no estimate yet. When the warm-up count is
+//                        reached (default 2n samples used) and the least-squares noise
+//                        variance exists (effective N > n), the hyperparameters are tuned
+//                        once by the batch marginal likelihood (tune() of tuning.h).
+//   tracking             after each sample, ONE warm-started quasi-Newton step of the
+//                        marginal likelihood in the z coordinates of tuning.h (Prando et al.
+//                        2016 take one gradient step per update). The inverse Hessian is a
+//                        BFGS estimate carried across samples; it starts from the inverse of
+//                        a finite-difference Hessian at the batch optimum. A step is accepted
+//                        only if it does not increase -2 log p on the current data; otherwise
+//                        it is halved (max_halvings times), else the old z is kept.
+//
+// Cost per sample (n = order, p = number of hyperparameters, 2 to 4):
+//   collecting_baseline: O(1), except the K-th sample: K row updates, O(K n^2).
+//   warming_up: O(n^2) (the scaling and Givens rotations, (n+1)^2 multiply-adds each),
+//     except the sample that ends it: the batch tune (tens of O(n^3) evaluations) plus
+//     p + 1 gradient evaluations for the starting inverse Hessian.
+//   tracking with ML re-tuning: O(n^2) for the factor, plus one ml_cost_gradient (O(n^3),
+//     about 2.5 n^3 flops) at the current z, plus one evaluate() (O(n^3), about 1.2 n^3
+//     flops) at the trial z, which also gives theta when accepted; up to max_halvings more
+//     evaluate() when the trial is refused. With fixed hyperparameters: O(n^2).
+//   snapshot(): free when the last trial was accepted and no sd is asked for; otherwise one
+//     evaluate(), O(n^3) (with sd and dof: the posterior covariance diagonal, O(n^3) more).
+//
+// Units: one sample per sample_time_s (1 s); u and y in their channel units (e.g. phase code,
+// ml/min); theta in output units per input unit per sample; W and n in samples.
+//
+// Pure: Eigen and the standard library only; no I/O, no clock, no threads.
+#pragma once
+
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "model/identification/fir.h"
+#include "model/identification/kernel.h"
+#include "model/identification/marginal_likelihood.h"
+#include "model/identification/regression.h"
+#include "model/identification/tuning.h"
+
+namespace physiod::identification {
+
+struct LiveFirOptions {
+  KernelKind kernel = KernelKind::ss;
+  int order = 100;                       // n, samples
+  // Effective window W (samples); forgetting factor f = 1 - 1/W. Must be >= 2n (METHOD.md:
+  // the window must stay well above n). +infinity: no forgetting (f = 1).
+  double window_samples = 600.0;
+  int baseline_samples = 60;             // K: rest samples whose mean is the offset
+  // Samples used (baseline included) before the first batch tune; 0: 2n. Must exceed n.
+  int warmup_samples = 0;
+  Prewindow prewindow = Prewindow::hold;
+  // tune.tuning: ml (batch tune, then one step per sample) or fixed (kernel_params kept).
+  // tune.noise: sigma^2 by least squares from the forgotten factor, or joint. tune.max_iterations:
+  // the batch tune's.
+  TuneOptions tune;
+  bool retune = true;                    // ml: one step per sample; false: the batch tune is kept
+  KernelParams kernel_params{1.0, 0.987, 0.0};  // fixed tuning: the values used
+  std::optional<double> sigma2;          // fixed noise variance (output units^2); default least squares
+  int max_halvings = 2;                  // backtracking of the per-sample step
+  double max_step_z = 0.5;               // longest per-sample step in z (logs and logits)
+  double sample_time_s = 1.0;
+};
+
+// Empty when the options are usable, else why not (one message, the first problem found).
+std::string validate(const LiveFirOptions& o);
+
+enum class LiveState { collecting_baseline, warming_up, tracking };
+std::string_view to_string(LiveState s);
+
+// What feed() did with a sample.
+enum class FeedStatus {
+  used,            // absorbed into the factor (or buffered for the baseline)
+  output_missing,  // y not finite: the input entered the regressor, the row did not (it ages, weight 0)
+  input_held,      // u not finite: the previous input was held (zero-order hold, DESIGN.md CSV rule)
+  refused,         // not finite while the baseline is collected, or no input to hold yet
+};
+std::string_view to_string(FeedStatus s);
+
+struct LiveCounters {
+  long samples_fed = 0;        // every call of feed()
+  long samples_used = 0;       // rows in the factor (baseline rows included)
+  long samples_refused = 0;
+  long outputs_missing = 0;
+  long inputs_held = 0;
+  long steps = 0;              // per-sample re-tuning steps tried
+  long steps_accepted = 0;
+  long halvings = 0;           // trial steps halved in total
+  long evaluations = 0;        // O(n^3) evaluations spent by feed() (batch tune included)
+};
+
+// The current estimate (the forgotten data's figures).
+struct LiveEstimate {
+  bool available = false;      // false before tracking
+  std::string message;
+  Hyper hyper;
+  Eigen::VectorXd theta;       // impulse response g(1..n), output units per input unit per sample
+  Eigen::VectorXd theta_sd;    // posterior sd; only with_sd
+  Eigen::VectorXd step_response;  // cumulative sum of theta
+  double gain = 0.0;           // sum of theta
+  double neg2_log_marglik = 0.0;
+  double rss = 0.0;            // forgotten residual sum of squares, output units^2
+  double fit = 0.0;            // seed eq. 4.12 on the forgotten data: 1 - sqrt(RSS / forgotten |y - mean y|^2)
+  double dof = 0.0;            // only with_sd
+  double n_samples = 0.0;      // effective sample count
+  FactorStatus factor = FactorStatus::cholesky;
+};
+
+struct LiveFirCreated;
+
+class LiveFir {
+ public:
+  // The only way to build one: refused options give no object (see validate()).
+  static LiveFirCreated create(const LiveFirOptions& options);
+
+  FeedStatus feed(double u, double y);
+
+  LiveState state() const { return state_; }
+  const LiveCounters& counters() const { return counters_; }
+  bool last_step_accepted() const { return last_step_accepted_; }
+  const std::string& message() const { return message_; }  // the batch tune's report, or a failure
+  const LiveFirOptions& options() const { return options_; }
+  double forgetting() const { return f_; }
+  double baseline_input() const { return baseline_u_; }
+  double baseline_output() const { return baseline_y_; }
+
+  // The compressed forgotten problem (copied out of the factor, O(n^2)).
+  QrData qr_data() const;
+  // The current hyperparameters (sigma^2 as used by the last update).
+  const Hyper& hyper() const { return hyper_; }
+
+  // The current estimate; with_sd adds the posterior sd and dof (O(n^3)).
+  LiveEstimate snapshot(bool with_sd = false) const;
+  // The same as a FirModel (fir.h), to be shown like a batch model. n_samples is the
+  // effective count rounded; fit is on the forgotten data.
+  FirModel fir_model(bool with_sd = false) const;
+
+ private:
+  explicit LiveFir(const LiveFirOptions& options);
+  void absorb(double u, double y);  // u, y baseline-subtracted; y NaN: the row is skipped
+  void start_tracking();
+  void step();
+  void bfgs_update(const Eigen::VectorXd& s, const Eigen::VectorXd& y);
+  double sigma2_now() const;               // user value, joint z value, or least squares (floored)
+
+  LiveFirOptions options_;
+  int n_ = 0;
+  int warmup_ = 0;
+  long next_tune_at_ = 0;                    // samples used at which the batch tune is (re)tried
+  double f_ = 1.0, sqrt_f_ = 1.0;
+  LiveState state_ = LiveState::collecting_baseline;
+  LiveCounters counters_;
+  std::string message_;
+
+  std::vector<double> buffer_u_, buffer_y_;  // the baseline samples
+  double baseline_u_ = 0.0, baseline_y_ = 0.0;
+  double last_u_ = 0.0;                      // raw, for holding a missing input
+  bool have_u_ = false;
+
+  // Row-major so that each Givens rotation runs along contiguous rows.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> R_;
+  Eigen::VectorXd reg_;                      // phi_t = [u(t-1), ..., u(t-n)], baseline-subtracted
+  Eigen::VectorXd row_;                      // work row [phi_t, y_t]
+  double n_eff_ = 0.0;
+  double sum_y_ = 0.0, sum_yy_ = 0.0;        // forgotten sums of y (for the fit figure)
+
+  Hyper hyper_;
+  Eigen::VectorXd z_;                        // ml: current z
+  Eigen::MatrixXd H_;                        // inverse Hessian estimate in z
+  Eigen::VectorXd s_prev_, g_prev_;          // last accepted step and the gradient it started from
+  bool have_pair_ = false;
+  bool last_step_accepted_ = false;
+  std::optional<Evaluation> cached_;         // the evaluation at hyper_ on the current data, if known
+  Eigen::MatrixXd P_fixed_;                  // fixed tuning: the kernel matrix
+};
+
+struct LiveFirCreated {
+  std::optional<LiveFir> estimator;  // empty when the options are refused
+  std::string message;               // why refused
+};
+
+}  // namespace physiod::identification

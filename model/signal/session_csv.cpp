@@ -1,0 +1,385 @@
+// Session CSV: parser, 1-s gridding of an input/output pair, formatter (see the header
+// for the accepted format and the choices made about equal times).
+#include "model/signal/session_csv.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <system_error>
+
+namespace physiod::signal {
+namespace {
+
+constexpr std::string_view kTimeColumn = "t";
+constexpr std::string_view kBom = "\xEF\xBB\xBF";
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+bool is_blank_line(std::string_view s) { return trim(s).empty(); }
+
+struct Cells {
+  std::vector<std::string> cells;
+  bool unterminated = false;
+};
+
+// Splits one line at commas. A field may be quoted (then commas inside are literal and
+// "" is one quote); blanks around fields are dropped.
+Cells split_line(std::string_view line) {
+  Cells r;
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  while (true) {
+    while (i < n && is_blank(line[i])) ++i;
+    std::string cell;
+    if (i < n && line[i] == '"') {
+      ++i;
+      bool closed = false;
+      while (i < n) {
+        if (line[i] == '"') {
+          if (i + 1 < n && line[i + 1] == '"') {
+            cell += '"';
+            i += 2;
+          } else {
+            ++i;
+            closed = true;
+            break;
+          }
+        } else {
+          cell += line[i++];
+        }
+      }
+      if (!closed) {
+        r.unterminated = true;
+        return r;
+      }
+      // Anything after the closing quote up to the comma is kept (then a number check
+      // refuses it), blanks excepted.
+      const std::size_t start = i;
+      while (i < n && line[i] != ',') ++i;
+      cell += trim(line.substr(start, i - start));
+    } else {
+      const std::size_t start = i;
+      while (i < n && line[i] != ',') ++i;
+      cell = std::string(trim(line.substr(start, i - start)));
+    }
+    r.cells.push_back(std::move(cell));
+    if (i >= n) break;
+    ++i;  // the comma
+  }
+  return r;
+}
+
+enum class NumberStatus { ok, not_numeric, not_finite, out_of_range };
+
+NumberStatus parse_number(std::string_view s, double& v) {
+  // std::from_chars takes no leading '+'; accept one, but not "+-1".
+  if (!s.empty() && s.front() == '+') {
+    s.remove_prefix(1);
+    if (!s.empty() && (s.front() == '-' || s.front() == '+')) return NumberStatus::not_numeric;
+  }
+  if (s.empty()) return NumberStatus::not_numeric;
+  const char* end = s.data() + s.size();
+  const auto [p, ec] = std::from_chars(s.data(), end, v, std::chars_format::general);
+  if (ec == std::errc::result_out_of_range && p == end) return NumberStatus::out_of_range;
+  if (ec != std::errc() || p != end) return NumberStatus::not_numeric;
+  if (!std::isfinite(v)) return NumberStatus::not_finite;  // from_chars reads "nan", "inf", "infinity"
+  return NumberStatus::ok;
+}
+
+std::string quote(std::string_view s) { return "'" + std::string(s) + "'"; }
+
+std::string format_number(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
+  return std::string(buf, r.ptr);
+}
+
+// Line-by-line reader over the text: strips a trailing CR, counts physical lines.
+class Lines {
+ public:
+  explicit Lines(std::string_view text) : text_(text) {}
+  bool next(std::string_view& line) {
+    // A final newline does not open one more (empty) line.
+    if (pos_ >= text_.size()) return false;
+    const std::size_t nl = text_.find('\n', pos_);
+    const std::size_t end = nl == std::string_view::npos ? text_.size() : nl;
+    line = text_.substr(pos_, end - pos_);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos_ = end + 1;
+    ++number_;
+    return true;
+  }
+  std::size_t number() const { return number_; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t number_ = 0;
+};
+
+SessionCsv& fail(SessionCsv& out, CsvStatus status, std::size_t line, std::string column, std::string message) {
+  out.status = status;
+  out.line = line;
+  out.column = std::move(column);
+  out.message = std::move(message);
+  out.channels.clear();
+  out.rows = 0;
+  return out;
+}
+
+std::string cell_message(NumberStatus s, const std::string& cell) {
+  switch (s) {
+    case NumberStatus::not_finite: return quote(cell) + " is not a finite number (NaN and infinity are refused)";
+    case NumberStatus::out_of_range: return quote(cell) + " is out of the range of a double";
+    default: return quote(cell) + " is not a number";
+  }
+}
+
+CsvStatus cell_status(NumberStatus s) {
+  return s == NumberStatus::not_numeric ? CsvStatus::not_numeric : CsvStatus::not_finite;
+}
+
+}  // namespace
+
+const Channel* SessionCsv::find(std::string_view name) const {
+  for (const Channel& c : channels)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::vector<std::string> SessionCsv::column_names() const {
+  std::vector<std::string> names;
+  names.reserve(channels.size());
+  for (const Channel& c : channels) names.push_back(c.name);
+  return names;
+}
+
+SessionCsv parse_session_csv(std::string_view text) {
+  SessionCsv out;
+  if (text.starts_with(kBom)) text.remove_prefix(kBom.size());
+  Lines lines(text);
+  std::string_view line;
+
+  // Header: the first non-blank line.
+  bool have_header = false;
+  while (lines.next(line)) {
+    if (!is_blank_line(line)) {
+      have_header = true;
+      break;
+    }
+  }
+  if (!have_header) return fail(out, CsvStatus::empty, 0, {}, "empty file: no header row");
+  const std::size_t header_line = lines.number();
+  const Cells header = split_line(line);
+  if (header.unterminated)
+    return fail(out, CsvStatus::unterminated_quote, header_line, {},
+                "line " + std::to_string(header_line) + ": a quoted column name has no closing quote");
+
+  std::size_t t_index = header.cells.size();
+  std::vector<std::size_t> channel_of(header.cells.size(), 0);  // header column -> channel index
+  for (std::size_t k = 0; k < header.cells.size(); ++k) {
+    const std::string& name = header.cells[k];
+    if (name.empty())
+      return fail(out, CsvStatus::bad_header, header_line, {},
+                  "line " + std::to_string(header_line) + ": column " + std::to_string(k + 1) + " has no name");
+    for (std::size_t m = 0; m < k; ++m)
+      if (header.cells[m] == name)
+        return fail(out, CsvStatus::duplicate_column, header_line, name,
+                    "line " + std::to_string(header_line) + ": column " + quote(name) + " appears twice (columns " +
+                        std::to_string(m + 1) + " and " + std::to_string(k + 1) + ")");
+    if (name == kTimeColumn) {
+      t_index = k;
+    } else {
+      channel_of[k] = out.channels.size();
+      out.channels.push_back(Channel{name, {}});
+    }
+  }
+  if (t_index == header.cells.size())
+    return fail(out, CsvStatus::no_time_column, header_line, std::string(kTimeColumn),
+                "line " + std::to_string(header_line) +
+                    ": no 't' column (the session CSV needs the time in seconds from session start)");
+
+  std::vector<std::size_t> last_line(out.channels.size(), 0);  // line of each channel's last sample
+  double t_prev = 0.0;
+  std::size_t t_prev_line = 0;
+  while (lines.next(line)) {
+    if (is_blank_line(line)) continue;
+    const std::size_t ln = lines.number();
+    const std::string where = "line " + std::to_string(ln);
+    const Cells row = split_line(line);
+    if (row.unterminated)
+      return fail(out, CsvStatus::unterminated_quote, ln, {}, where + ": a quoted cell has no closing quote");
+    if (row.cells.size() != header.cells.size())
+      return fail(out, CsvStatus::bad_row_length, ln, {},
+                  where + ": " + std::to_string(row.cells.size()) + " cells, the header has " +
+                      std::to_string(header.cells.size()));
+
+    const std::string& t_cell = row.cells[t_index];
+    if (t_cell.empty())
+      return fail(out, CsvStatus::empty_time, ln, std::string(kTimeColumn),
+                  where + ", column 't': empty (every row needs a time)");
+    double t = 0.0;
+    if (const NumberStatus s = parse_number(t_cell, t); s != NumberStatus::ok)
+      return fail(out, cell_status(s), ln, std::string(kTimeColumn), where + ", column 't': " + cell_message(s, t_cell));
+    if (t_prev_line != 0 && t < t_prev)
+      return fail(out, CsvStatus::time_backwards, ln, std::string(kTimeColumn),
+                  where + ", column 't': time goes backwards (t = " + format_number(t) + " s after t = " +
+                      format_number(t_prev) + " s on line " + std::to_string(t_prev_line) + ")");
+
+    for (std::size_t k = 0; k < row.cells.size(); ++k) {
+      if (k == t_index || row.cells[k].empty()) continue;
+      const std::size_t c = channel_of[k];
+      Channel& ch = out.channels[c];
+      double v = 0.0;
+      if (const NumberStatus s = parse_number(row.cells[k], v); s != NumberStatus::ok)
+        return fail(out, cell_status(s), ln, ch.name, where + ", column " + quote(ch.name) + ": " + cell_message(s, row.cells[k]));
+      if (!ch.series.t_s.empty() && ch.series.t_s.back() == t)
+        return fail(out, CsvStatus::duplicate_sample, ln, ch.name,
+                    where + ", column " + quote(ch.name) + ": a second value at t = " + format_number(t) +
+                        " s (line " + std::to_string(last_line[c]) + " has one)");
+      ch.series.t_s.push_back(t);
+      ch.series.value.push_back(v);
+      last_line[c] = ln;
+    }
+    if (out.rows == 0) out.t_first_s = t;
+    out.t_last_s = t;
+    ++out.rows;
+    t_prev = t;
+    t_prev_line = ln;
+  }
+  if (out.rows == 0)
+    return fail(out, CsvStatus::no_rows, header_line, {}, "line " + std::to_string(header_line) + ": a header and no data rows");
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+GriddedPair grid_fail(GridStatus s, std::string message) {
+  GriddedPair g;
+  g.status = s;
+  g.message = std::move(message);
+  return g;
+}
+
+// Points t0, t0 + step, ... up to t_end inclusive. The tolerance keeps a last sample that
+// lies on the grid but arrives a rounding error short of it.
+std::size_t grid_points(double t0_s, double t_end_s, double step_s) {
+  return static_cast<std::size_t>(std::floor((t_end_s - t0_s) / step_s + 1e-9)) + 1;
+}
+
+bool resample_into(const Resampled& r, std::string_view what, std::vector<double>& dst, GriddedPair& g) {
+  if (r.status != ResampleStatus::ok) {
+    g = grid_fail(GridStatus::resample_failed, std::string(what) + ": " + r.message);
+    return false;
+  }
+  dst = r.value;
+  return true;
+}
+
+}  // namespace
+
+GriddedPair grid_input_output(const Series& input, const Series& output, double step_s) {
+  if (!(step_s > 0.0) || !std::isfinite(step_s)) return grid_fail(GridStatus::bad_step, "the grid step must be positive");
+  if (input.t_s.empty()) return grid_fail(GridStatus::empty_input, "the input has no samples");
+  if (output.t_s.empty()) return grid_fail(GridStatus::empty_output, "the output has no samples");
+  const double t0 = std::max(input.t_s.front(), output.t_s.front());
+  const double t_end = output.t_s.back();
+  if (t_end < t0)
+    return grid_fail(GridStatus::no_overlap, "the output's last sample (t = " + format_number(t_end) +
+                                                 " s) is before the input's first (t = " + format_number(t0) + " s)");
+  GriddedPair g;
+  g.grid = Grid{t0, step_s, grid_points(t0, t_end, step_s)};
+  if (!resample_into(hold_previous(input, g.grid), "input", g.input, g)) return g;
+  if (!resample_into(interpolate_linear(output, g.grid), "output", g.output, g)) return g;
+  return g;
+}
+
+GriddedPair grid_input(const Series& input, double t_end_s, double step_s) {
+  if (!(step_s > 0.0) || !std::isfinite(step_s)) return grid_fail(GridStatus::bad_step, "the grid step must be positive");
+  if (input.t_s.empty()) return grid_fail(GridStatus::empty_input, "the input has no samples");
+  const double t0 = input.t_s.front();
+  if (!std::isfinite(t_end_s) || t_end_s < t0)
+    return grid_fail(GridStatus::no_overlap, "the record ends (t = " + format_number(t_end_s) +
+                                                 " s) before the input's first sample (t = " + format_number(t0) + " s)");
+  GriddedPair g;
+  g.grid = Grid{t0, step_s, grid_points(t0, t_end_s, step_s)};
+  resample_into(hold_previous(input, g.grid), "input", g.input, g);
+  return g;
+}
+
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+CsvText text_fail(CsvStatus s, std::string message) {
+  CsvText r;
+  r.status = s;
+  r.message = std::move(message);
+  return r;
+}
+
+std::string header_cell(const std::string& name) {
+  const bool needs_quotes = name.find_first_of(",\"") != std::string::npos || is_blank(name.front()) ||
+                            is_blank(name.back());
+  if (!needs_quotes) return name;
+  std::string q = "\"";
+  for (char c : name) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + '"';
+}
+
+}  // namespace
+
+CsvText format_session_csv(const std::vector<Channel>& channels) {
+  std::vector<double> times;
+  for (std::size_t c = 0; c < channels.size(); ++c) {
+    const Channel& ch = channels[c];
+    if (ch.name.empty()) return text_fail(CsvStatus::bad_header, "channel " + std::to_string(c + 1) + " has no name");
+    if (ch.name == kTimeColumn) return text_fail(CsvStatus::bad_header, "a channel may not be called 't'");
+    if (ch.name.find_first_of("\r\n") != std::string::npos)
+      return text_fail(CsvStatus::bad_header, "channel " + quote(ch.name) + ": a line break in the name");
+    for (std::size_t m = 0; m < c; ++m)
+      if (channels[m].name == ch.name) return text_fail(CsvStatus::duplicate_column, "channel " + quote(ch.name) + " appears twice");
+    const Series& s = ch.series;
+    if (s.t_s.size() != s.value.size())
+      return text_fail(CsvStatus::bad_row_length, "channel " + quote(ch.name) + ": times and values differ in length");
+    for (std::size_t i = 0; i < s.t_s.size(); ++i) {
+      if (!std::isfinite(s.t_s[i]) || !std::isfinite(s.value[i]))
+        return text_fail(CsvStatus::not_finite, "channel " + quote(ch.name) + ": sample " + std::to_string(i) + " is not finite");
+      if (i > 0 && !(s.t_s[i] > s.t_s[i - 1]))
+        return text_fail(CsvStatus::time_backwards,
+                         "channel " + quote(ch.name) + ": time does not increase at sample " + std::to_string(i));
+    }
+    times.insert(times.end(), s.t_s.begin(), s.t_s.end());
+  }
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+
+  CsvText r;
+  r.text = std::string(kTimeColumn);
+  for (const Channel& ch : channels) r.text += ',' + header_cell(ch.name);
+  r.text += '\n';
+  std::vector<std::size_t> next(channels.size(), 0);
+  for (const double t : times) {
+    r.text += format_number(t);
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+      r.text += ',';
+      const Series& s = channels[c].series;
+      if (next[c] < s.t_s.size() && s.t_s[next[c]] == t) r.text += format_number(s.value[next[c]++]);
+    }
+    r.text += '\n';
+  }
+  return r;
+}
+
+}  // namespace physiod::signal

@@ -1,0 +1,526 @@
+// Live FIR identification (model/identification/live.h): the Givens-updated forgotten
+// factor against a batch compress(), the live estimate against fit_fir, convergence and
+// tracking on a simulated first-order system, the step safeguard, and refused options.
+//
+// Random numbers: std::mt19937_64 (its output sequence is fixed by the standard) turned
+// into uniforms and Box-Muller normals here, so the data are the same with any standard
+// library. Seeds are stated in each test.
+#include "model/identification/live.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "model/identification/fir.h"
+#include "model/identification/kernel.h"
+#include "model/identification/marginal_likelihood.h"
+#include "model/identification/regression.h"
+#include "model/identification/tuning.h"
+
+namespace physiod::identification {
+namespace {
+
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : g_(seed) {}
+  double uniform() { return (static_cast<double>(g_() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
+  double normal() {
+    if (have_) {
+      have_ = false;
+      return spare_;
+    }
+    const double r = std::sqrt(-2.0 * std::log(uniform())), a = 2.0 * std::numbers::pi * uniform();
+    spare_ = r * std::sin(a);
+    have_ = true;
+    return r * std::cos(a);
+  }
+  int integer(int lo, int hi) { return lo + static_cast<int>(uniform() * (hi - lo + 1)); }  // lo..hi
+
+ private:
+  std::mt19937_64 g_;
+  bool have_ = false;
+  double spare_ = 0.0;
+};
+
+// A phase-like input: `rest` samples at 0, then levels 0/1/2, each held 30..90 s, every
+// change to one of the two other levels.
+Eigen::VectorXd phase_input(int N, int rest, Rng& rng) {
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(N);
+  int level = 0, t = rest;
+  while (t < N) {
+    level = (level + rng.integer(1, 2)) % 3;
+    const int len = rng.integer(30, 90);
+    for (int k = t; k < std::min(N, t + len); ++k) u(k) = level;
+    t += len;
+  }
+  return u;
+}
+
+// First-order system K_t / (tau s + 1) under a zero-order-hold input, 1-s samples:
+// x(t+1) = a x(t) + K_t (1 - a) u(t), a = exp(-1/tau), so y(t) = sum_k g(k) u(t-k),
+// g(k) = K (1 - a) a^(k-1) (gain K, truncated to n lags: K (1 - a^n)). Output offset y0,
+// white noise with variance var(x) / snr (snr as a variance ratio).
+struct Simulated {
+  Eigen::VectorXd u, y;
+};
+Simulated first_order(const Eigen::VectorXd& u, const std::vector<double>& gain, double tau_s, double y0,
+                      double snr, Rng& rng) {
+  const Eigen::Index N = u.size();
+  const double a = std::exp(-1.0 / tau_s);
+  Eigen::VectorXd x(N);
+  double s = 0.0;
+  for (Eigen::Index t = 0; t < N; ++t) {
+    x(t) = s;
+    s = a * s + gain[static_cast<std::size_t>(t)] * (1.0 - a) * u(t);
+  }
+  const double var = (x.array() - x.mean()).square().mean();
+  const double sd = std::sqrt(var / snr);
+  Simulated out{u, x};
+  for (Eigen::Index t = 0; t < N; ++t) out.y(t) += y0 + sd * rng.normal();
+  return out;
+}
+
+// Batch reference of the live factor after the first T samples: baseline = mean of the
+// first K, regressor of the baseline-subtracted input, row t weighted sqrt(f^(T-1-t)),
+// row weights of `drop` rows zero (missing outputs); one Householder QR (regression.h).
+QrData forgotten_batch(const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_all, int n, double f, int K,
+                       Prewindow pre, int T, const std::vector<int>& drop = {}) {
+  Eigen::VectorXd u = u_all.head(T), y = y_all.head(T);
+  const double bu = u.head(K).mean(), by = y.head(K).mean();
+  u.array() -= bu;
+  y.array() -= by;
+  Eigen::MatrixXd Phi = fir_regressor(u, n, pre);
+  double n_eff = 0.0;
+  for (int t = 0; t < T; ++t) {
+    double w2 = std::pow(f, T - 1 - t);
+    for (int d : drop)
+      if (d == t) w2 = 0.0;
+    const double w = std::sqrt(w2);
+    Phi.row(t) *= w;
+    y(t) *= w;
+    n_eff += w2;
+  }
+  return compress(Phi, y, n_eff);
+}
+
+double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); }
+
+// Relative differences of R1^T R1, R1^T r2 and r3^2 (the factor is unique up to row signs
+// when R1 is nonsingular). With rank(R1) < n (fewer rows than n, or constant stretches of
+// input) only R^T R is unique: r3 is then no least-squares residual, and the comparable
+// figure is the Gram matrix's corner |Y|^2 = |r2|^2 + r3^2 (every figure of
+// marginal_likelihood.h depends on R^T R alone).
+struct FactorDiff {
+  double gram = 0.0, cross = 0.0, resid = 0.0;
+};
+FactorDiff factor_diff(const QrData& a, const QrData& b, bool full_rank = true) {
+  const Eigen::MatrixXd A1 = a.R1.transpose() * a.R1, B1 = b.R1.transpose() * b.R1;
+  const Eigen::VectorXd A2 = a.R1.transpose() * a.r2, B2 = b.R1.transpose() * b.r2;
+  const double ea = full_rank ? a.r3 * a.r3 : a.r2.squaredNorm() + a.r3 * a.r3;
+  const double eb = full_rank ? b.r3 * b.r3 : b.r2.squaredNorm() + b.r3 * b.r3;
+  return {rel(A1, B1), rel(A2, B2), std::abs(ea - eb) / eb};
+}
+
+LiveFir make(const LiveFirOptions& o) {
+  LiveFirCreated c = LiveFir::create(o);
+  EXPECT_TRUE(c.estimator.has_value()) << c.message;
+  return std::move(*c.estimator);
+}
+
+TEST(LiveFir, GivensFactorEqualsBatchCompressOfForgottenData) {
+  // Seed 11: u normal, y from a random decaying FIR plus noise and an offset; n = 20,
+  // W = 50 (f = 0.98), K = 10. Checked at T = K (the buffered baseline rows just rotated
+  // in), mid-stream and at the end, for both prewindows.
+  const int n = 20, K = 10, N = 400;
+  Rng rng(11);
+  Eigen::VectorXd u(N), y(N), g(n);
+  for (int k = 0; k < n; ++k) g(k) = std::pow(0.8, k) * rng.normal();
+  for (int t = 0; t < N; ++t) u(t) = 3.0 + rng.normal();
+  const Eigen::MatrixXd Phi = fir_regressor(u, n, Prewindow::hold);
+  y = (Phi * g).array() + 50.0;
+  for (int t = 0; t < N; ++t) y(t) += 0.3 * rng.normal();
+
+  for (Prewindow pre : {Prewindow::hold, Prewindow::zero}) {
+    LiveFirOptions o;
+    o.order = n;
+    o.window_samples = 50.0;
+    o.baseline_samples = K;
+    o.prewindow = pre;
+    o.tune.tuning = Tuning::fixed;  // the factor does not depend on the tuning
+    LiveFir live = make(o);
+    for (int t = 0; t < N; ++t) {
+      live.feed(u(t), y(t));
+      const int T = t + 1;
+      if (T != K && T != 137 && T != N) continue;
+      const QrData a = live.qr_data();
+      const QrData b = forgotten_batch(u, y, n, live.forgetting(), K, pre, T);
+      const FactorDiff diff = factor_diff(a, b, T > n);
+      EXPECT_LT(diff.gram, 1e-9) << "T = " << T;
+      EXPECT_LT(diff.cross, 1e-9) << "T = " << T;
+      EXPECT_LT(diff.resid, 1e-9) << "T = " << T;
+      EXPECT_NEAR(a.n_samples, b.n_samples, 1e-12 * b.n_samples);
+      EXPECT_TRUE(a.R1.isUpperTriangular(0.0));
+      if (T == N)
+        std::printf("[ measured ] factor at T = %d (%s): gram %.2e, cross %.2e, r3^2 %.2e\n", T,
+                    pre == Prewindow::hold ? "hold" : "zero", diff.gram, diff.cross, diff.resid);
+    }
+    EXPECT_NEAR(live.qr_data().n_samples, 50.0 * (1.0 - std::pow(0.98, N)), 1e-9);
+  }
+}
+
+TEST(LiveFir, MissingSamplesMatchTheBatchFactorWithThoseRowsAbsent) {
+  // Seed 12. A missing output (NaN) leaves its row out (weight 0) but the input enters the
+  // regressor; a missing input holds the previous one (zero-order hold).
+  const int n = 15, K = 8, N = 200;
+  Rng rng(12);
+  Eigen::VectorXd u(N), y(N);
+  for (int t = 0; t < N; ++t) u(t) = rng.normal(), y(t) = rng.normal();
+  LiveFirOptions o;
+  o.order = n;
+  o.window_samples = 40.0;
+  o.baseline_samples = K;
+  o.tune.tuning = Tuning::fixed;
+  LiveFir live = make(o);
+  const std::vector<int> no_output{30, 31, 77, 150};
+  const int no_input = 90;
+  Eigen::VectorXd u_held = u;
+  u_held(no_input) = u_held(no_input - 1);
+  for (int t = 0; t < N; ++t) {
+    const bool miss_y = std::find(no_output.begin(), no_output.end(), t) != no_output.end();
+    const FeedStatus s = live.feed(t == no_input ? std::nan("") : u(t), miss_y ? std::nan("") : y(t));
+    EXPECT_EQ(s, miss_y ? FeedStatus::output_missing : t == no_input ? FeedStatus::input_held : FeedStatus::used);
+  }
+  const QrData a = live.qr_data();
+  const QrData b = forgotten_batch(u_held, y, n, live.forgetting(), K, Prewindow::hold, N, no_output);
+  const FactorDiff diff = factor_diff(a, b);
+  EXPECT_LT(diff.gram, 1e-9);
+  EXPECT_LT(diff.cross, 1e-9);
+  EXPECT_LT(diff.resid, 1e-9);
+  EXPECT_NEAR(a.n_samples, b.n_samples, 1e-12 * b.n_samples);
+  EXPECT_EQ(live.counters().samples_used, N - static_cast<long>(no_output.size()));
+  EXPECT_EQ(live.counters().outputs_missing, 4);
+  EXPECT_EQ(live.counters().inputs_held, 1);
+  // During the baseline a non-finite sample is refused (it would bias the baseline).
+  LiveFir fresh = make(o);
+  EXPECT_EQ(fresh.feed(std::nan(""), 1.0), FeedStatus::refused);
+  EXPECT_EQ(fresh.counters().samples_refused, 1);
+  EXPECT_EQ(fresh.counters().samples_fed, 1);
+}
+
+TEST(LiveFir, WithoutForgettingAndFixedHyperparametersThetaEqualsBatchFit) {
+  // Seed 21: the first-order system (gain 10, tau 20 s) on a phase-like input, SNR 10,
+  // N = 800, n = 50, K = 60, SS kernel lambda = 0.95, c = 1, sigma^2 = 4 fixed.
+  const int n = 50, K = 60, N = 800;
+  Rng rng(21);
+  const Eigen::VectorXd u0 = phase_input(N, K, rng);
+  const Simulated s = first_order(u0, std::vector<double>(N, 10.0), 20.0, 300.0, 10.0, rng);
+
+  FirOptions bo;
+  bo.kernel = KernelKind::ss;
+  bo.order = n;
+  bo.tune.tuning = Tuning::fixed;
+  bo.kernel_params = {1.0, 0.95, 0.0};
+  bo.sigma2 = 4.0;
+  bo.baseline_samples = K;
+  const FirModel batch = fit_fir(s.u, s.y, bo);
+  ASSERT_NE(batch.status, FitStatus::failed) << batch.message;
+  // The same from evaluate() on the batch compress(), as a second reference.
+  const QrData d = forgotten_batch(s.u, s.y, n, 1.0, K, Prewindow::hold, N);
+  const Evaluation e = evaluate(d, kernel_matrix(KernelKind::ss, bo.kernel_params, n), 4.0);
+  ASSERT_LT(rel(batch.impulse_response, e.theta), 1e-10);
+
+  for (double W : {std::numeric_limits<double>::infinity(), 1e12, 1e9}) {
+    LiveFirOptions o;
+    o.kernel = KernelKind::ss;
+    o.order = n;
+    o.window_samples = W;
+    o.baseline_samples = K;
+    o.tune.tuning = Tuning::fixed;
+    o.kernel_params = bo.kernel_params;
+    o.sigma2 = 4.0;
+    LiveFir live = make(o);
+    for (int t = 0; t < N; ++t) live.feed(s.u(t), s.y(t));
+    ASSERT_EQ(live.state(), LiveState::tracking);
+    const LiveEstimate est = live.snapshot(true);
+    ASSERT_TRUE(est.available) << est.message;
+    const double r = rel(est.theta, batch.impulse_response);
+    std::printf("[ measured ] W = %g: |theta_live - theta_batch| / |theta_batch| = %.2e, gain %.10f vs %.10f\n", W,
+                r, est.gain, batch.gain);
+    // W = 1e9 leaves row weights 1 - f^(N-t) up to N / W = 8e-7 from 1: a real, if tiny,
+    // difference from the unweighted batch, so only the bound that implies is asserted.
+    EXPECT_LT(r, W > 1e10 ? 1e-8 : 1e-5) << "W = " << W;
+    if (W > 1e10) {
+      EXPECT_NEAR(est.gain, batch.gain, 1e-8 * std::abs(batch.gain));
+      EXPECT_NEAR(est.neg2_log_marglik, batch.neg2_log_marglik, 1e-8 * std::abs(batch.neg2_log_marglik));
+      EXPECT_LT(rel(est.theta_sd, batch.impulse_response_sd), 1e-7);
+      EXPECT_NEAR(est.dof, batch.dof, 1e-7 * batch.dof);
+      const FirModel m = live.fir_model(true);
+      EXPECT_EQ(m.status, FitStatus::ok) << m.message;
+      EXPECT_NEAR(m.baseline_input, batch.baseline_input, 1e-12);
+      EXPECT_NEAR(m.baseline_output, batch.baseline_output, 1e-9);
+      EXPECT_EQ(m.time_index_s, batch.time_index_s);
+      EXPECT_EQ(m.n_samples, N);
+      // The forgotten fit figure equals eq. 4.12 on the record when nothing is forgotten.
+      EXPECT_NEAR(m.fit, batch.fit, 1e-9);
+    }
+  }
+}
+
+TEST(LiveFir, GainConvergesToTheBatchEstimateOnStationaryData) {
+  // Seed 31: gain 10, tau 20 s, phase-like input (levels 0/1/2, 30..90 s each) after 60 s
+  // of rest, output offset 300, SNR 10 (variance ratio), N = 3600, n = 100, SS kernel, ML
+  // with least-squares sigma^2. The truncated true gain is 10 (1 - exp(-100/20)) = 9.933.
+  const int n = 100, K = 60, N = 3600;
+  Rng rng(31);
+  const Eigen::VectorXd u0 = phase_input(N, K, rng);
+  const Simulated s = first_order(u0, std::vector<double>(N, 10.0), 20.0, 300.0, 10.0, rng);
+  const double true_gain = 10.0 * (1.0 - std::exp(-100.0 / 20.0));
+
+  FirOptions bo;
+  bo.order = n;
+  bo.baseline_samples = K;
+  const FirModel batch = fit_fir(s.u, s.y, bo);
+  ASSERT_NE(batch.status, FitStatus::failed) << batch.message;
+
+  // (a) No forgetting: one step per sample must end at the batch optimum of the whole record.
+  {
+    LiveFirOptions o;
+    o.order = n;
+    o.window_samples = std::numeric_limits<double>::infinity();
+    o.baseline_samples = K;
+    LiveFir live = make(o);
+    for (int t = 0; t < N; ++t) live.feed(s.u(t), s.y(t));
+    const LiveEstimate est = live.snapshot();
+    ASSERT_TRUE(est.available) << est.message;
+    std::printf(
+        "[ measured ] no forgetting: live gain %.4f, batch %.4f (rel %.2e); -2 log p live %.4f, batch %.4f; lambda "
+        "%.5f vs %.5f; steps %ld, accepted %ld, evaluations %ld\n",
+        est.gain, batch.gain, std::abs(est.gain / batch.gain - 1.0), est.neg2_log_marglik, batch.neg2_log_marglik,
+        est.hyper.kernel.lambda, batch.hyper.kernel.lambda, live.counters().steps, live.counters().steps_accepted,
+        live.counters().evaluations);
+    EXPECT_NEAR(est.gain, batch.gain, 1e-3 * std::abs(batch.gain));
+    EXPECT_LT(est.neg2_log_marglik - batch.neg2_log_marglik, 0.5);
+    EXPECT_NEAR(batch.gain, true_gain, 0.05 * true_gain);
+  }
+  // (b) W = 1200: the live estimate against the batch tune of its own forgotten factor.
+  {
+    LiveFirOptions o;
+    o.order = n;
+    o.window_samples = 1200.0;
+    o.baseline_samples = K;
+    LiveFir live = make(o);
+    double worst_late = 0.0;
+    for (int t = 0; t < N; ++t) {
+      live.feed(s.u(t), s.y(t));
+      if (t >= 2400) worst_late = std::max(worst_late, std::abs(live.snapshot().gain / true_gain - 1.0));
+    }
+    const QrData d = live.qr_data();
+    const TuneResult tr = tune(d, KernelKind::ss, Hyper{{1.0, 0.987, 0.0}, least_squares_noise_variance(d)}, {});
+    const Evaluation ref = evaluate(d, kernel_matrix(KernelKind::ss, tr.hyper.kernel, n), tr.hyper.sigma2);
+    const double ref_gain = ref.theta.sum();
+    const LiveEstimate est = live.snapshot();
+    std::printf(
+        "[ measured ] W = 1200: live gain %.4f, batch on the forgotten factor %.4f (rel %.2e); -2 log p gap %.4f; "
+        "worst |gain/true - 1| over the last 1200 samples %.3f\n",
+        est.gain, ref_gain, std::abs(est.gain / ref_gain - 1.0), est.neg2_log_marglik - tr.criterion, worst_late);
+    EXPECT_NEAR(est.gain, ref_gain, 1e-3 * std::abs(ref_gain));
+    EXPECT_LT(est.neg2_log_marglik - tr.criterion, 1.0);
+    EXPECT_LT(worst_late, 0.10);
+  }
+}
+
+TEST(LiveFir, TracksAGainStepWithinOneAndAHalfWindows) {
+  // Seed 41: tau 20 s, gain 10 for t < 3000 s and 15 from then on, phase-like input,
+  // SNR 10 (computed over the whole record), N = 6000, W = 600, n = 100, K = 60, ML tuning.
+  const int n = 100, K = 60, N = 6000, change = 3000;
+  const double W = 600.0;
+  Rng rng(41);
+  const Eigen::VectorXd u0 = phase_input(N, K, rng);
+  std::vector<double> gain(N, 10.0);
+  std::fill(gain.begin() + change, gain.end(), 15.0);
+  const Simulated s = first_order(u0, gain, 20.0, 300.0, 10.0, rng);
+
+  LiveFirOptions o;
+  o.order = n;
+  o.window_samples = W;
+  o.baseline_samples = K;
+  LiveFir live = make(o);
+  int first_tracking = -1, reached = -1;
+  double max_before = -1e300, min_before = 1e300, max_dev_late = 0.0, last_before = 0.0;
+  const int late = change + static_cast<int>(1.5 * W);
+  for (int t = 0; t < N; ++t) {
+    live.feed(s.u(t), s.y(t));
+    if (live.state() != LiveState::tracking) continue;
+    if (first_tracking < 0) first_tracking = t;
+    const double g = live.snapshot().gain;
+    if (t < change) {
+      max_before = std::max(max_before, g);
+      if (t >= 1000) min_before = std::min(min_before, g);
+      last_before = g;
+    } else if (reached < 0 && std::abs(g / 15.0 - 1.0) <= 0.10) {
+      reached = t;
+    }
+    if (t >= late) max_dev_late = std::max(max_dev_late, std::abs(g / 15.0 - 1.0));
+  }
+  std::printf(
+      "[ measured ] tracking from t = %d; gain before the change in [%.3f, %.3f] (t >= 1000), %.3f at the change; "
+      "within 10 %% of 15 after %d samples (%.2f W); worst |gain/15 - 1| from 1.5 W after the change on %.3f; steps "
+      "%ld, accepted %ld, halvings %ld\n",
+      first_tracking, min_before, max_before, last_before, reached - change, (reached - change) / W, max_dev_late,
+      live.counters().steps, live.counters().steps_accepted, live.counters().halvings);
+  EXPECT_EQ(first_tracking, 2 * n - 1);      // the warm-up: 2n samples used
+  EXPECT_LT(max_before, 13.5);               // never near 15 before the change
+  EXPECT_NEAR(last_before, 10.0, 1.0);
+  ASSERT_GE(reached, 0) << "never reached 15 +- 10 %";
+  EXPECT_LE(reached - change, static_cast<int>(1.5 * W));
+  EXPECT_LT(max_dev_late, 0.10);             // and stays there
+}
+
+TEST(LiveFir, AnAcceptedStepNeverIncreasesTheCostOnTheSameData) {
+  // Seed 51: n = 30, W = 200, K = 20, DC kernel (three hyperparameters), joint sigma^2.
+  // After each sample: the cost at the new hyperparameters <= the cost at the old ones on
+  // the data now in the factor; a refused step keeps the old ones.
+  const int n = 30, K = 20, N = 700;
+  Rng rng(51);
+  const Eigen::VectorXd u0 = phase_input(N, K, rng);
+  std::vector<double> gain(N, 10.0);
+  std::fill(gain.begin() + 400, gain.end(), 6.0);
+  const Simulated s = first_order(u0, gain, 8.0, 40.0, 5.0, rng);
+  LiveFirOptions o;
+  o.kernel = KernelKind::dc;
+  o.order = n;
+  o.window_samples = 200.0;
+  o.baseline_samples = K;
+  o.tune.noise = NoiseMode::joint;
+  LiveFir live = make(o);
+  long checked = 0, refused = 0;
+  for (int t = 0; t < N; ++t) {
+    const bool was_tracking = live.state() == LiveState::tracking;
+    const Hyper before = live.hyper();
+    live.feed(s.u(t), s.y(t));
+    if (!was_tracking) continue;
+    const QrData d = live.qr_data();
+    const CostGradient old_cost =
+        ml_cost_gradient(d, KernelKind::dc, NoiseMode::joint, to_z(KernelKind::dc, NoiseMode::joint, before), 0.0);
+    const LiveEstimate est = live.snapshot();
+    ASSERT_TRUE(est.available);
+    EXPECT_LE(est.neg2_log_marglik, old_cost.cost + 1e-9 * std::abs(old_cost.cost)) << "t = " << t;
+    if (!live.last_step_accepted()) {
+      ++refused;
+      EXPECT_EQ(live.hyper().kernel.lambda, before.kernel.lambda);
+      EXPECT_EQ(live.hyper().sigma2, before.sigma2);
+    }
+    ++checked;
+  }
+  std::printf("[ measured ] %ld steps checked, %ld refused; halvings %ld\n", checked, refused,
+              live.counters().halvings);
+  EXPECT_GT(checked, 400);
+  EXPECT_EQ(live.counters().steps, checked);
+}
+
+TEST(LiveFir, StatesCountersAndSnapshots) {
+  // Seed 61: n = 10, K = 5, warm-up 2n = 20 samples used.
+  const int n = 10, K = 5;
+  Rng rng(61);
+  LiveFirOptions o;
+  o.order = n;
+  o.window_samples = 100.0;
+  o.baseline_samples = K;
+  LiveFir live = make(o);
+  EXPECT_EQ(live.state(), LiveState::collecting_baseline);
+  EXPECT_FALSE(live.snapshot().available);
+  EXPECT_EQ(live.fir_model().status, FitStatus::failed);
+  double u = 0.0;
+  for (int t = 0; t < 200; ++t) {
+    if (t >= K && t % 15 == 0) u = rng.integer(0, 2);
+    const double y = 100.0 + 3.0 * u + rng.normal();
+    live.feed(u, y);
+    const int fed = t + 1;
+    const LiveState expected = fed < K       ? LiveState::collecting_baseline
+                               : fed < 2 * n ? LiveState::warming_up
+                                             : LiveState::tracking;
+    EXPECT_EQ(live.state(), expected) << fed;
+    EXPECT_EQ(live.counters().samples_used, fed < K ? 0 : fed);
+  }
+  const LiveCounters& c = live.counters();
+  EXPECT_EQ(c.samples_fed, 200);
+  EXPECT_EQ(c.steps, 200 - 2 * n);
+  EXPECT_GT(c.steps_accepted, 0);
+  EXPECT_GT(c.evaluations, 2 * c.steps);  // the batch tune, the Hessian, 1 + 1 (+ halvings) per step
+  EXPECT_NEAR(live.baseline_output(), 100.0, 1.0);
+  EXPECT_EQ(live.baseline_input(), 0.0);
+  // The cached estimate equals a fresh evaluation at the same hyperparameters.
+  const LiveEstimate fast = live.snapshot(false), full = live.snapshot(true);
+  ASSERT_TRUE(fast.available && full.available);
+  EXPECT_LT(rel(fast.theta, full.theta), 1e-12);
+  EXPECT_EQ(fast.theta_sd.size(), 0);
+  ASSERT_EQ(full.theta_sd.size(), n);
+  EXPECT_TRUE((full.theta_sd.array() > 0).all());
+  EXPECT_GT(full.dof, 0.0);
+  EXPECT_LT(full.dof, n);
+  EXPECT_NEAR(fast.step_response(n - 1), fast.gain, 1e-12);
+  const FirModel m = live.fir_model(true);
+  EXPECT_NE(m.status, FitStatus::failed) << m.message;
+  EXPECT_EQ(m.order, n);
+  EXPECT_EQ(m.kernel, KernelKind::ss);
+  EXPECT_EQ(m.tuning, Tuning::ml);
+  EXPECT_EQ(m.offset, OffsetMode::baseline);
+  EXPECT_EQ(m.baseline_samples, K);
+  EXPECT_EQ(m.impulse_response_sd.size(), n);
+  EXPECT_NEAR(m.gain, 3.0, 0.5);
+  EXPECT_GT(m.fit, 0.3);  // noise sd 1 against steps of 3 per level
+  EXPECT_EQ(m.n_samples, static_cast<int>(std::lround(100.0 * (1.0 - std::pow(0.99, 200)))));
+}
+
+TEST(LiveFir, RefusesBadOptionsWithAClearMessage) {
+  auto refused = [](LiveFirOptions o) {
+    LiveFirCreated c = LiveFir::create(o);
+    EXPECT_FALSE(c.estimator.has_value());
+    EXPECT_EQ(c.message, validate(o));
+    return c.message;
+  };
+  LiveFirOptions o;
+  o.order = 100;
+  o.window_samples = 199.0;
+  EXPECT_NE(refused(o).find("below 2n = 200"), std::string::npos) << refused(o);
+  o.window_samples = std::nan("");
+  EXPECT_NE(refused(o).find("below 2n"), std::string::npos);
+  o.window_samples = 200.0;  // exactly 2n is allowed
+  EXPECT_TRUE(LiveFir::create(o).estimator.has_value());
+  o.window_samples = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(LiveFir::create(o).estimator.has_value());
+
+  LiveFirOptions bad_n;
+  bad_n.order = 0;
+  EXPECT_NE(refused(bad_n).find("order must be at least 1"), std::string::npos);
+  bad_n.order = -3;
+  EXPECT_NE(refused(bad_n).find("order must be at least 1"), std::string::npos);
+
+  LiveFirOptions bad_k;
+  bad_k.baseline_samples = 0;
+  EXPECT_NE(refused(bad_k).find("baseline_samples must be at least 1"), std::string::npos);
+
+  LiveFirOptions other;
+  other.warmup_samples = 100;  // = n
+  EXPECT_NE(refused(other).find("warmup_samples"), std::string::npos);
+  other = {};
+  other.tune.tuning = Tuning::gcv;
+  EXPECT_NE(refused(other).find("ml or fixed"), std::string::npos);
+  other = {};
+  other.sigma2 = -1.0;
+  EXPECT_NE(refused(other).find("sigma2"), std::string::npos);
+  other = {};
+  other.sigma2 = 2.0;
+  other.tune.noise = NoiseMode::joint;
+  EXPECT_NE(refused(other).find("joint"), std::string::npos);
+  EXPECT_TRUE(validate(LiveFirOptions{}).empty());
+}
+
+}  // namespace
+}  // namespace physiod::identification
