@@ -3,11 +3,13 @@
 // plus the growth with n and N. Data: a first-order system (gain 10, T = 20 s) driven by
 // stair-like phase levels, 5 dB SNR, seed 1213.
 // Run: build/release/bench/physiod_bench --benchmark_filter=Fir --benchmark_repetitions=5
+// (Fir matches the batch and the live benchmarks; LiveFir the live ones alone).
 #include <benchmark/benchmark.h>
 
 #include <random>
 
 #include "model/identification/fir.h"
+#include "model/identification/live.h"
 
 namespace {
 
@@ -41,10 +43,9 @@ Data make_data(int N) {
 void BM_FirFixedSolve(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
   const Data d = make_data(N);
-  const Eigen::MatrixXd P = kernel_matrix(KernelKind::ss, {1.0, 0.987, 0}, n);
   for (auto _ : state) {
     const QrData q = compress(fir_regressor(d.u, n, Prewindow::hold), d.y, N);
-    benchmark::DoNotOptimize(evaluate(q, P, 200.0).theta.data());
+    benchmark::DoNotOptimize(evaluate(q, KernelKind::ss, {1.0, 0.987, 0}, 200.0).theta.data());
   }
 }
 
@@ -86,5 +87,44 @@ BENCHMARK(BM_FirFixedSolve)->Apply(sizes);
 BENCHMARK(BM_FirMlCostGradient)->Apply(sizes);
 BENCHMARK(BM_FirTuneMlTc)->Apply(sizes);
 BENCHMARK(BM_FirTuneMlSs)->Apply(sizes);
+
+
+// One live update (model/identification/live.h): the O(n^2) forgetting + Givens row update,
+// then, with ml, one warm-started quasi-Newton step of the marginal likelihood (gradient
+// plus one trial evaluation). The estimator has already streamed N samples (the session
+// so far); window W = 1200 samples (20 min, above 2n), warm-up 600 samples.
+void live_update(benchmark::State& state, Tuning tuning) {
+  const int n = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
+  const Data d = make_data(N + 2000);
+  LiveFirOptions o;
+  o.order = n;
+  o.window_samples = std::max(1200.0, 2.0 * n);
+  o.warmup_samples = std::min(600, N - 1);
+  o.tune.tuning = tuning;
+  LiveFirCreated created = LiveFir::create(o);
+  if (!created.estimator) {
+    state.SkipWithError(created.message.c_str());
+    return;
+  }
+  LiveFir& live = *created.estimator;
+  for (int t = 0; t < N; ++t) live.feed(d.u(t), d.y(t));
+  int t = N;
+  for (auto _ : state) {
+    live.feed(d.u(t), d.y(t));
+    if (++t == d.u.size()) t = N;
+  }
+  state.counters["accepted"] = static_cast<double>(live.counters().steps_accepted) /
+                               std::max(1L, live.counters().steps);
+}
+void BM_LiveFirUpdateMl(benchmark::State& s) { live_update(s, Tuning::ml); }
+void BM_LiveFirUpdateFixed(benchmark::State& s) { live_update(s, Tuning::fixed); }
+
+void live_sizes(benchmark::internal::Benchmark* b) {
+  b->Args({400, 720})->Args({400, 1200});                    // the targets
+  b->Args({100, 1200})->Args({200, 1200})->Args({800, 1700});  // growth with n (N > warm-up)
+  b->Unit(benchmark::kMillisecond);
+}
+BENCHMARK(BM_LiveFirUpdateMl)->Apply(live_sizes);
+BENCHMARK(BM_LiveFirUpdateFixed)->Apply(live_sizes);
 
 }  // namespace

@@ -144,8 +144,7 @@ FirModel fit_fir(const Eigen::VectorXd& u_raw, const Eigen::VectorXd& y_raw, con
   m.hyper = best.hyper;
   m.criterion = best.criterion;
 
-  const Eigen::MatrixXd P = kernel_matrix(m.kernel, m.hyper.kernel, n);
-  const Evaluation e = evaluate(d, P, m.hyper.sigma2, {.dof = true, .posterior_sd = true});
+  const Evaluation e = evaluate(d, m.kernel, m.hyper.kernel, m.hyper.sigma2, {.dof = true, .posterior_sd = true});
   ++m.evaluations;
   m.factor = e.factor;
   if (e.factor != FactorStatus::cholesky) note(m, "Q factored by " + std::string(to_string(e.factor)));

@@ -75,6 +75,72 @@ Eigen::MatrixXd kernel_matrix(KernelKind kind, const KernelParams& p, int n) {
   return P;
 }
 
+Eigen::MatrixXd times_kernel(const Eigen::MatrixXd& A, KernelKind kind, const KernelParams& p) {
+  const Eigen::Index rows = A.rows();
+  const int n = static_cast<int>(A.cols());
+  Eigen::MatrixXd out(rows, n);
+  // Columns j = 0..n-1 are lags j + 1; the sums run over columns (contiguous in Eigen's
+  // column-major storage), each a vector over the rows of A.
+  switch (kind) {
+    case KernelKind::tc: {
+      // (A P)_j = c (lambda^(j+1) sum_{i<=j} A_i + sum_{i>j} lambda^(i+1) A_i)
+      const Eigen::VectorXd pw = powers(p.lambda, n);
+      Eigen::VectorXd below = Eigen::VectorXd::Zero(rows), above = Eigen::VectorXd::Zero(rows);
+      for (int j = 0; j < n; ++j) {
+        below += A.col(j);
+        out.col(j) = pw(j + 1) * below;
+      }
+      for (int j = n - 1; j >= 0; --j) {
+        out.col(j) += above;
+        above += pw(j + 1) * A.col(j);
+      }
+      break;
+    }
+    case KernelKind::ss: {
+      // With l_k = lambda^k: i <= j: l_(j+1)^2 l_(i+1) / 2 - l_(j+1)^3 / 6; i > j: the same with i, j exchanged.
+      const Eigen::VectorXd pw = powers(p.lambda, n);
+      Eigen::VectorXd s0 = Eigen::VectorXd::Zero(rows), s1 = Eigen::VectorXd::Zero(rows);
+      Eigen::VectorXd t2 = Eigen::VectorXd::Zero(rows), t3 = Eigen::VectorXd::Zero(rows);
+      for (int j = 0; j < n; ++j) {
+        const double l = pw(j + 1);
+        s0 += A.col(j);
+        s1 += l * A.col(j);
+        out.col(j) = (l * l / 2.0) * s1 - (l * l * l / 6.0) * s0;
+      }
+      for (int j = n - 1; j >= 0; --j) {
+        const double l = pw(j + 1);
+        out.col(j) += (l / 2.0) * t2 - t3 / 6.0;
+        t2 += (l * l) * A.col(j);
+        t3 += (l * l * l) * A.col(j);
+      }
+      break;
+    }
+    case KernelKind::dc: {
+      // c sqrt(lambda)^(i+j+2) rho^|i-j|: forward and backward first-order recursions in rho
+      // over sqrt(lambda)^(i+1) A_i, then the factor sqrt(lambda)^(j+1).
+      const Eigen::VectorXd sq = powers(std::sqrt(p.lambda), n);
+      Eigen::VectorXd fwd = Eigen::VectorXd::Zero(rows), bwd = Eigen::VectorXd::Zero(rows);
+      for (int j = 0; j < n; ++j) {
+        fwd = p.rho * fwd + sq(j + 1) * A.col(j);
+        out.col(j) = fwd;
+      }
+      for (int j = n - 1; j >= 0; --j) {
+        out.col(j) += bwd;
+        bwd = p.rho * (bwd + sq(j + 1) * A.col(j));
+        out.col(j) *= sq(j + 1);
+      }
+      break;
+    }
+    case KernelKind::di: {
+      const Eigen::VectorXd pw = powers(p.lambda, n);
+      out = A * pw.tail(n).asDiagonal();
+      break;
+    }
+  }
+  out *= p.c;
+  return out;
+}
+
 Eigen::MatrixXd kernel_dlambda(KernelKind kind, const KernelParams& p, int n) {
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n, n);
   const double c = p.c, l = p.lambda;

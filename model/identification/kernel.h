@@ -7,6 +7,9 @@
 //   DI: c lambda^i on the diagonal
 // P is never inverted or factored by the estimator (see marginal_likelihood.h): only
 // products with it are formed, so its huge condition number (1e12 to 1e22) is harmless.
+// Every kernel is semiseparable (below and above its diagonal, each entry is a product of
+// a function of i and a function of j), so A P costs O(rows(A) n) by running sums along
+// the lag instead of the O(rows(A) n^2) of a dense product: times_kernel().
 #pragma once
 
 #include <Eigen/Dense>
@@ -31,6 +34,10 @@ inline bool has_rho(KernelKind k) { return k == KernelKind::dc; }
 
 // The n x n kernel matrix.
 Eigen::MatrixXd kernel_matrix(KernelKind kind, const KernelParams& p, int n);
+
+// A P for the n x n kernel matrix P, n = A.cols(), by running sums (TC: 2, SS: 4, DC: two
+// first-order recursions, DI: a scaling). Equal to A * kernel_matrix(kind, p, n) to rounding.
+Eigen::MatrixXd times_kernel(const Eigen::MatrixXd& A, KernelKind kind, const KernelParams& p);
 
 // dP/dlambda and (DC) dP/drho, elementwise closed forms. dP/dc = P / c.
 Eigen::MatrixXd kernel_dlambda(KernelKind kind, const KernelParams& p, int n);

@@ -90,7 +90,6 @@ std::string validate(const LiveFirOptions& o) {
   if (has_rho(o.kernel) && !(std::abs(k.rho) < 1)) return "kernel_params.rho must lie in (-1, 1)";
   if (o.sigma2 && (!(*o.sigma2 > 0) || !std::isfinite(*o.sigma2))) return "sigma2 must be positive and finite";
   if (o.sigma2 && o.tune.noise == NoiseMode::joint) return "sigma2 given with joint noise estimation: choose one";
-  if (o.max_halvings < 0 || o.max_halvings > 30) return "max_halvings must lie in 0..30";
   if (!(o.max_step_z > 0) || !std::isfinite(o.max_step_z)) return "max_step_z must be positive and finite";
   if (!(o.sample_time_s > 0) || !std::isfinite(o.sample_time_s)) return "sample_time_s must be positive and finite";
   return {};
@@ -248,7 +247,6 @@ void LiveFir::start_tracking() {
   const KernelKind kind = options_.kernel;
   if (options_.tune.tuning == Tuning::fixed) {
     hyper_ = Hyper{options_.kernel_params, s2};
-    P_fixed_ = kernel_matrix(kind, hyper_.kernel, n_);
     message_ = "fixed hyperparameters";
     state_ = LiveState::tracking;
     return;
@@ -304,7 +302,13 @@ void LiveFir::start_tracking() {
     }
   }
   if (!ok) H_ = Eigen::MatrixXd::Identity(p, p) * 1e-3;
-  have_pair_ = false;
+  radius_ = options_.max_step_z;
+  if (ok) {
+    g_ = g0.grad;
+    propose(g_);
+  } else {
+    s_.resize(0);
+  }
 }
 
 // BFGS update of the inverse Hessian (Nocedal and Wright, eq. 6.17), skipped unless the
@@ -323,59 +327,52 @@ void LiveFir::step() {
   const KernelKind kind = options_.kernel;
   const NoiseMode noise = options_.tune.noise;
   const double s2 = sigma2_now();
-  if (noise != NoiseMode::joint) hyper_.sigma2 = s2;
-  ++counters_.steps;
   last_step_accepted_ = false;
-
-  const CostGradient cg = ml_cost_gradient(d, kind, noise, z_, s2);
+  const bool pending = s_.size() > 0;
+  const Eigen::VectorXd at = pending ? Eigen::VectorXd(z_ + s_) : z_;
+  const CostGradient cg = ml_cost_gradient(d, kind, noise, at, s2);
   ++counters_.evaluations;
-  if (!std::isfinite(cg.cost) || !cg.grad.allFinite()) {
-    have_pair_ = false;
+  const bool finite = std::isfinite(cg.cost) && cg.grad.allFinite() && cg.theta.allFinite();
+  if (!pending) {  // no step to judge (the last evaluation failed): start again from z
+    if (!finite) return;
+    if (noise != NoiseMode::joint) hyper_.sigma2 = s2;
+    g_ = cg.grad;
+    cached_ = Evaluation{cg.factor, 0.0, cg.cost, cg.rss, 0.0, cg.theta, {}};
+    propose(g_);
     return;
   }
-  // The BFGS pair of the last accepted step. Its gradient difference spans two samples, so
-  // it also holds the change of the data: the price of one gradient per sample.
-  if (have_pair_) bfgs_update(s_prev_, cg.grad - g_prev_);
-  have_pair_ = false;
+  ++counters_.steps;
+  if (!finite) {  // outside what can be evaluated: refuse, and retry from z next sample
+    radius_ *= 0.5;
+    s_.resize(0);
+    return;
+  }
+  bfgs_update(s_, cg.grad - g_);
+  if (0.5 * (g_ + cg.grad).dot(s_) <= 0.0) {
+    z_ = at;
+    g_ = cg.grad;
+    hyper_ = from_z(kind, noise, z_, s2);
+    cached_ = Evaluation{cg.factor, 0.0, cg.cost, cg.rss, 0.0, cg.theta, {}};
+    radius_ = std::min(options_.max_step_z, 2.0 * radius_);
+    last_step_accepted_ = true;
+    ++counters_.steps_accepted;
+  } else {
+    radius_ *= 0.5;
+    if (noise != NoiseMode::joint) hyper_.sigma2 = s2;
+  }
+  propose(g_);
+}
 
-  Eigen::VectorXd dir = -H_ * cg.grad;
-  if (!(dir.dot(cg.grad) < 0)) {
+// The next step from z_: quasi-Newton direction -H g, inside the trust radius and the domain.
+void LiveFir::propose(const Eigen::VectorXd& g) {
+  Eigen::VectorXd dir = -H_ * g;
+  if (!(dir.dot(g) < 0)) {
     // Not a descent direction (H lost positive definiteness to rounding): steepest descent.
-    H_ = Eigen::MatrixXd::Identity(z_.size(), z_.size()) * (options_.max_step_z / std::max(cg.grad.norm(), 1e-300));
-    dir = -H_ * cg.grad;
+    H_ = Eigen::MatrixXd::Identity(g.size(), g.size()) * (options_.max_step_z / std::max(g.norm(), 1e-300));
+    dir = -H_ * g;
   }
-  if (const double len = dir.norm(); len > options_.max_step_z) dir *= options_.max_step_z / len;
-
-  double t = 1.0;
-  for (int k = 0; k <= options_.max_halvings; ++k, t *= 0.5) {
-    if (k > 0) ++counters_.halvings;
-    const Eigen::VectorXd zt = project_inside(kind, noise, z_ + t * dir);
-    const Hyper ht = from_z(kind, noise, zt, s2);
-    Evaluation e = evaluate(d, kernel_matrix(kind, ht.kernel, n_), ht.sigma2);
-    ++counters_.evaluations;
-    // Accept only a step that does not increase the cost on the current data.
-    if (std::isfinite(e.neg2_log_marglik) && e.neg2_log_marglik <= cg.cost && e.theta.allFinite()) {
-      s_prev_ = zt - z_;
-      g_prev_ = cg.grad;
-      have_pair_ = s_prev_.norm() > 0;
-      z_ = zt;
-      hyper_ = ht;
-      cached_ = std::move(e);
-      last_step_accepted_ = true;
-      ++counters_.steps_accepted;
-      return;
-    }
-    if (k == 0 && std::isfinite(e.neg2_log_marglik)) {
-      // The full step was refused, so no gradient pair will follow it; the refused value
-      // itself measures the curvature along it, kappa = 2 (J(z + s) - J(z) - g^T s) / |s|^2
-      // (> 0, as J(z + s) > J(z) and g^T s < 0). A BFGS update with the pair (s, kappa s)
-      // makes H s = s / kappa: the next sample's step is right along s, however wrong H was.
-      const Eigen::VectorXd sv = zt - z_;
-      const double ss = sv.squaredNorm();
-      const double kappa = ss > 0 ? 2.0 * (e.neg2_log_marglik - cg.cost - cg.grad.dot(sv)) / ss : 0.0;
-      if (kappa > 0 && std::isfinite(kappa)) bfgs_update(sv, kappa * sv);
-    }
-  }
+  if (const double len = dir.norm(); len > radius_) dir *= radius_ / len;
+  s_ = project_inside(options_.kernel, options_.tune.noise, z_ + dir) - z_;
 }
 
 LiveEstimate LiveFir::snapshot(bool with_sd) const {
@@ -396,9 +393,7 @@ LiveEstimate LiveFir::snapshot(bool with_sd) const {
   if (cached_ && !with_sd) {
     e = *cached_;
   } else {
-    const Eigen::MatrixXd P =
-        options_.tune.tuning == Tuning::fixed ? P_fixed_ : kernel_matrix(options_.kernel, hyper_.kernel, n_);
-    e = evaluate(qr_data(), P, hyper_.sigma2, {.dof = with_sd, .posterior_sd = with_sd});
+    e = evaluate(qr_data(), options_.kernel, hyper_.kernel, hyper_.sigma2, {.dof = with_sd, .posterior_sd = with_sd});
   }
   out.message = message_;
   if (!e.theta.allFinite() || !std::isfinite(e.neg2_log_marglik)) {

@@ -25,22 +25,27 @@
 //                        once by the batch marginal likelihood (tune() of tuning.h).
 //   tracking             after each sample, ONE warm-started quasi-Newton step of the
 //                        marginal likelihood in the z coordinates of tuning.h (Prando et al.
-//                        2016 take one gradient step per update). The inverse Hessian is a
-//                        BFGS estimate carried across samples; it starts from the inverse of
-//                        a finite-difference Hessian at the batch optimum. A step is accepted
-//                        only if it does not increase -2 log p on the current data; otherwise
-//                        it is halved (max_halvings times), else the old z is kept.
+//                        2016 take one gradient step per update), for ONE evaluation of the
+//                        cost and its gradient per sample. The step proposed after sample t
+//                        is evaluated at sample t + 1, at the trial point z + s, and judged
+//                        there by the trapezoid rule along s:
+//                          J(z + s) - J(z) ~ (g(z) + g(z + s))^T s / 2
+//                        (exact for a quadratic J; g(z) is one sample older, an O(1/W)
+//                        difference). Not uphill: accepted, the trust radius doubles (up
+//                        to max_step_z). Uphill: refused, z is kept and the radius halves.
+//                        Either way (s, g(z + s) - g(z)) updates a BFGS inverse Hessian,
+//                        which starts from the inverse of a finite-difference Hessian at
+//                        the batch optimum.
 //
 // Cost per sample (n = order, p = number of hyperparameters, 2 to 4):
 //   collecting_baseline: O(1), except the K-th sample: K row updates, O(K n^2).
 //   warming_up: O(n^2) (the scaling and Givens rotations, (n+1)^2 multiply-adds each),
 //     except the sample that ends it: the batch tune (tens of O(n^3) evaluations) plus
 //     p + 1 gradient evaluations for the starting inverse Hessian.
-//   tracking with ML re-tuning: O(n^2) for the factor, plus one ml_cost_gradient (O(n^3),
-//     about 2.5 n^3 flops) at the current z, plus one evaluate() (O(n^3), about 1.2 n^3
-//     flops) at the trial z, which also gives theta when accepted; up to max_halvings more
-//     evaluate() when the trial is refused. With fixed hyperparameters: O(n^2).
-//   snapshot(): free when the last trial was accepted and no sd is asked for; otherwise one
+//   tracking with ML re-tuning: O(n^2) for the factor, plus one ml_cost_gradient (about
+//     7 n^3 / 3 flops, marginal_likelihood.h), which also gives theta at the trial point.
+//     With fixed hyperparameters: O(n^2).
+//   snapshot(): free after an accepted step when no sd is asked for; otherwise one
 //     evaluate(), O(n^3) (with sd and dof: the posterior covariance diagonal, O(n^3) more).
 //
 // Units: one sample per sample_time_s (1 s); u and y in their channel units (e.g. phase code,
@@ -80,8 +85,7 @@ struct LiveFirOptions {
   bool retune = true;                    // ml: one step per sample; false: the batch tune is kept
   KernelParams kernel_params{1.0, 0.987, 0.0};  // fixed tuning: the values used
   std::optional<double> sigma2;          // fixed noise variance (output units^2); default least squares
-  int max_halvings = 2;                  // backtracking of the per-sample step
-  double max_step_z = 0.5;               // longest per-sample step in z (logs and logits)
+  double max_step_z = 0.5;               // largest trust radius of the per-sample step in z
   double sample_time_s = 1.0;
 };
 
@@ -106,9 +110,8 @@ struct LiveCounters {
   long samples_refused = 0;
   long outputs_missing = 0;
   long inputs_held = 0;
-  long steps = 0;              // per-sample re-tuning steps tried
-  long steps_accepted = 0;
-  long halvings = 0;           // trial steps halved in total
+  long steps = 0;              // per-sample re-tuning steps judged
+  long steps_accepted = 0;     // the others were refused, each halving the trust radius
   long evaluations = 0;        // O(n^3) evaluations spent by feed() (batch tune included)
 };
 
@@ -140,6 +143,7 @@ class LiveFir {
 
   LiveState state() const { return state_; }
   const LiveCounters& counters() const { return counters_; }
+  // Whether the step judged at the last sample was accepted (hyper() then moved).
   bool last_step_accepted() const { return last_step_accepted_; }
   const std::string& message() const { return message_; }  // the batch tune's report, or a failure
   const LiveFirOptions& options() const { return options_; }
@@ -163,6 +167,7 @@ class LiveFir {
   void absorb(double u, double y);  // u, y baseline-subtracted; y NaN: the row is skipped
   void start_tracking();
   void step();
+  void propose(const Eigen::VectorXd& g);
   void bfgs_update(const Eigen::VectorXd& s, const Eigen::VectorXd& y);
   double sigma2_now() const;               // user value, joint z value, or least squares (floored)
 
@@ -188,13 +193,13 @@ class LiveFir {
   double sum_y_ = 0.0, sum_yy_ = 0.0;        // forgotten sums of y (for the fit figure)
 
   Hyper hyper_;
-  Eigen::VectorXd z_;                        // ml: current z
+  Eigen::VectorXd z_;                        // ml: the accepted point (hyper_)
+  Eigen::VectorXd g_;                        // the gradient at z_ (when it was evaluated)
   Eigen::MatrixXd H_;                        // inverse Hessian estimate in z
-  Eigen::VectorXd s_prev_, g_prev_;          // last accepted step and the gradient it started from
-  bool have_pair_ = false;
+  Eigen::VectorXd s_;                        // the pending step: evaluated at z_ + s_ next sample
+  double radius_ = 0.0;                      // trust radius of the step, in z
   bool last_step_accepted_ = false;
   std::optional<Evaluation> cached_;         // the evaluation at hyper_ on the current data, if known
-  Eigen::MatrixXd P_fixed_;                  // fixed tuning: the kernel matrix
 };
 
 struct LiveFirCreated {

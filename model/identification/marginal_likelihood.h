@@ -20,11 +20,18 @@
 // Q is factored by Cholesky; if that fails (sigma^2 negligible against R1 P R1^T), a
 // growing diagonal jitter is tried, then an eigen-factor with clamped eigenvalues; the
 // evaluation reports which.
+//
+// Cost (flops, n = order): RP = R1 P by the kernel's running sums (kernel.h), O(n^2); Q from RP, only its lower
+// triangle, n^3 / 3; the Cholesky, n^3 / 3. The Cholesky is taken in reverse order,
+// Q = U U^T with U upper triangular (the Cholesky of J Q J, J the exchange matrix), so that
+// U^-1 R1 is upper triangular like R1: the gradient's R1^T Q^-1 R1 (tuning.cpp) then costs
+// 2 n^3 / 3 instead of 2 n^3.
 #pragma once
 
 #include <Eigen/Dense>
 #include <string_view>
 
+#include "model/identification/kernel.h"
 #include "model/identification/regression.h"
 
 namespace physiod::identification {
@@ -39,16 +46,21 @@ class SpdFactor {
   FactorStatus status() const { return status_; }
   double jitter() const { return jitter_; }
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
-  // W^-1 B with Q = W W^T (W lower triangular for Cholesky).
+  // F^-1 B with Q = F F^T (F = U, upper triangular, for Cholesky), so that
+  // (F^-1 B)^T (F^-1 B) = B^T Q^-1 B.
   Eigen::MatrixXd whiten(const Eigen::MatrixXd& B) const;
+  // R^T Q^-1 R for upper-triangular R (the lower triangle is valid), in 2 n^3 / 3 flops
+  // with a Cholesky factor (F^-1 R is then upper triangular), 2 n^3 with the eigen-factor.
+  Eigen::MatrixXd whitened_gram_upper(const Eigen::MatrixXd& R) const;
   double log_det() const { return log_det_; }
   double inverse_trace() const;  // tr(Q^-1)
 
  private:
+  bool factor(const Eigen::MatrixXd& Q_reversed);
   FactorStatus status_ = FactorStatus::cholesky;
   double jitter_ = 0.0;
   double log_det_ = 0.0;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd U_;       // Cholesky: Q = U U^T, U upper triangular
   Eigen::MatrixXd V_;       // eigen fallback: Q ~ V diag(d) V^T
   Eigen::VectorXd d_;
 };
@@ -68,7 +80,13 @@ struct EvaluationRequest {
   bool posterior_sd = false;
 };
 
-Evaluation evaluate(const QrData& d, const Eigen::MatrixXd& P, double sigma2, EvaluationRequest what = {});
+// The evaluation at the kernel (kind, k) and noise variance sigma2.
+Evaluation evaluate(const QrData& d, KernelKind kind, const KernelParams& k, double sigma2,
+                    EvaluationRequest what = {});
+
+// Q = sigma^2 I + R1 P R1^T from RP = R1 P (R1 upper triangular), computed on and below
+// the diagonal by row blocks and mirrored: n^3 / 3 flops instead of n^3.
+Eigen::MatrixXd data_covariance(const Eigen::MatrixXd& R1, const Eigen::MatrixXd& RP, double sigma2);
 
 // GCV and SURE of an evaluation (METHOD.md): GCV = RSS / (1 - dof/N)^2, SURE = RSS + 2 sigma^2 dof.
 double gcv(const Evaluation& e, double n_samples);

@@ -18,7 +18,7 @@ Eigen::MatrixXd fir_regressor(const Eigen::VectorXd& u, int n, Prewindow prewind
 
 // The compressed problem. For any theta: |Y - Phi theta|^2 = |r2 - R1 theta|^2 + r3^2.
 struct QrData {
-  Eigen::MatrixXd R1;      // n x n, upper triangular
+  Eigen::MatrixXd R1;      // n x n, upper triangular, stored with zeros below the diagonal
   Eigen::VectorXd r2;      // n
   double r3 = 0.0;         // residual norm of the least-squares fit
   double n_samples = 0.0;  // N (effective N under forgetting; N - 1 after projecting out a constant)

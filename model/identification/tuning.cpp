@@ -68,8 +68,7 @@ double scaled_c(const Eigen::MatrixXd& H, KernelKind kind, KernelParams k, doubl
 
 double criterion_at(const QrData& d, KernelKind kind, const Hyper& h, Tuning t) {
   if (!in_domain(kind, h)) return kInf;
-  const int n = static_cast<int>(d.R1.rows());
-  const Evaluation e = evaluate(d, kernel_matrix(kind, h.kernel, n), h.sigma2, {.dof = t == Tuning::gcv || t == Tuning::sure});
+  const Evaluation e = evaluate(d, kind, h.kernel, h.sigma2, {.dof = t == Tuning::gcv || t == Tuning::sure});
   switch (t) {
     case Tuning::gcv: return gcv(e, d.n_samples);
     case Tuning::sure: return sure(e, h.sigma2);
@@ -117,21 +116,18 @@ CostGradient ml_cost_gradient(const QrData& d, KernelKind kind, NoiseMode noise,
   const double s2 = h.sigma2;
   const auto R1 = d.R1.triangularView<Eigen::Upper>();
   const Eigen::MatrixXd P = kernel_matrix(kind, h.kernel, n);
-  Eigen::MatrixXd RP(n, n);
-  RP.noalias() = R1 * P;
-  Eigen::MatrixXd Q(n, n);
-  Q.noalias() = R1 * RP.transpose();
-  Q.diagonal().array() += s2;
-  const SpdFactor f(Q);
+  const Eigen::MatrixXd RP = times_kernel(d.R1, kind, h.kernel);
+  const SpdFactor f(data_covariance(d.R1, RP, s2));
   const Eigen::VectorXd v = f.solve(d.r2);
   const double N = d.n_samples;
   out.cost = d.r2.dot(v) + d.r3 * d.r3 / s2 + (N - n) * std::log(s2) + f.log_det();
+  out.theta.noalias() = RP.transpose() * v;
+  out.rss = s2 * s2 * v.squaredNorm() + d.r3 * d.r3;
+  out.factor = f.status();
 
   // d(-2 log p)/d eta = tr(Q^-1 dQ) - v^T dQ v with dQ = R1 dP R1^T:
-  //   = <W, dP> - a^T dP a,  W = R1^T Q^-1 R1 = X^T X (X = whitened R1),  a = R1^T v.
-  const Eigen::MatrixXd X = f.whiten(d.R1.triangularView<Eigen::Upper>().toDenseMatrix());
-  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n, n);
-  W.selfadjointView<Eigen::Lower>().rankUpdate(X.transpose());
+  //   = <W, dP> - a^T dP a,  W = R1^T Q^-1 R1,  a = R1^T v.
+  const Eigen::MatrixXd W = f.whitened_gram_upper(d.R1);
   const Eigen::VectorXd a = R1.transpose() * v;
   auto directional = [&](const Eigen::MatrixXd& dP) { return inner_lower(W, dP) - a.dot(dP * a); };
   int i = 0;
@@ -168,31 +164,38 @@ TuneResult tune(const QrData& d, KernelKind kind, const Hyper& start, const Tune
     return r;
   }
 
-  // Multi-start: score a spread of starting points, refine the best two.
+  // Multi-start: score a grid of starting points (lambda x rho), refine the best, and
+  // refine the second best too when it is not a grid neighbour of the best: a separate
+  // basin. Neighbouring starts share a basin on every record we have tried, and a second
+  // refinement there only costs another dozen O(n^3) evaluations to find the same optimum.
   const Eigen::MatrixXd H = d.R1.transpose() * d.R1;
   const NoiseMode noise = options.tuning == Tuning::ml ? options.noise : NoiseMode::least_squares;
   struct Start {
     Hyper h;
     double value;
+    int lambda_index, rho_index;
   };
   std::vector<Start> starts;
   const std::vector<double> rhos = has_rho(kind) ? std::vector<double>{0.5, 0.9} : std::vector<double>{0.0};
-  for (double lambda : {0.9, 0.95, 0.98, 0.99, 0.997}) {
-    for (double rho : rhos) {
+  const std::vector<double> lambdas{0.9, 0.95, 0.98, 0.99, 0.997};
+  for (std::size_t li = 0; li < lambdas.size(); ++li) {
+    for (std::size_t ri = 0; ri < rhos.size(); ++ri) {
       Hyper h = start;
-      h.kernel.lambda = lambda;
-      h.kernel.rho = rho;
+      h.kernel.lambda = lambdas[li];
+      h.kernel.rho = rhos[ri];
       h.kernel.c = scaled_c(H, kind, h.kernel, h.sigma2, d);
-      starts.push_back({h, criterion_at(d, kind, h, options.tuning)});
+      starts.push_back({h, criterion_at(d, kind, h, options.tuning), static_cast<int>(li), static_cast<int>(ri)});
       ++r.evaluations;
     }
   }
   std::sort(starts.begin(), starts.end(), [](const Start& a, const Start& b) { return a.value < b.value; });
+  const bool second_basin = starts.size() > 1 && (std::abs(starts[0].lambda_index - starts[1].lambda_index) > 1 ||
+                                                  std::abs(starts[0].rho_index - starts[1].rho_index) > 1);
 
   MinimizeOptions mo;
   mo.max_iterations = options.max_iterations;
   r.criterion = kInf;
-  const std::size_t refine = std::min<std::size_t>(2, starts.size());
+  const std::size_t refine = second_basin ? 2 : 1;
   for (std::size_t s = 0; s < refine; ++s) {
     if (!std::isfinite(starts[s].value)) continue;
     const Eigen::VectorXd z0 = to_z(kind, noise, starts[s].h);

@@ -5,8 +5,9 @@
 // The optimiser works in unconstrained coordinates
 //   z = [log c, logit lambda, (DC) atanh rho, (joint noise) log sigma^2],
 // so every step stays inside the kernel's domain. Multi-start: the cost is evaluated
-// at several starting lambdas (and rhos), each with a data-scaled c, and the best two
-// starts are refined; the best refined optimum wins.
+// at a grid of starting lambdas (and rhos), each with a data-scaled c; the best start is
+// refined, and the second best too when it is not the best's grid neighbour (another
+// basin); the best refined optimum wins.
 #pragma once
 
 #include <Eigen/Dense>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "model/identification/kernel.h"
+#include "model/identification/marginal_likelihood.h"
 #include "model/identification/regression.h"
 
 namespace physiod::identification {
@@ -58,6 +60,10 @@ TuneResult tune(const QrData& d, KernelKind kind, const Hyper& start, const Tune
 struct CostGradient {
   double cost = 0.0;
   Eigen::VectorXd grad;
+  // The estimate at z, a by-product (O(n^2) more): theta = P R1^T Q^-1 r2 and its RSS.
+  Eigen::VectorXd theta;
+  double rss = 0.0;
+  FactorStatus factor = FactorStatus::cholesky;
 };
 int z_size(KernelKind kind, NoiseMode noise);
 Eigen::VectorXd to_z(KernelKind kind, NoiseMode noise, const Hyper& h);

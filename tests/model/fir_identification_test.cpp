@@ -46,7 +46,7 @@ TEST(FirMarginalLikelihood, QrFormEqualsBruteForceOnRandomProblems) {
     const double sigma2 = 0.1 + 4.0 * unif(rng);
     const MatrixXd P = kernel_matrix(kind, k, n);
     const QrData d = compress(Phi, Y, N);
-    const Evaluation e = evaluate(d, P, sigma2);
+    const Evaluation e = evaluate(d, kind, k, sigma2);
     const BruteForce b = brute_force(Phi, Y, P, sigma2);
     EXPECT_LT(rel(e.neg2_log_marglik, b.neg2_log_marglik), 1e-8) << "trial " << trial << " kernel " << to_string(kind);
     EXPECT_LT((e.theta - b.theta).norm() / b.theta.norm(), 1e-8) << "trial " << trial;
@@ -65,7 +65,7 @@ TEST(FirMarginalLikelihood, DofAndPosteriorSdMatchTheirDefinitions) {
   const MatrixXd Phi = fir_regressor(u, n, Prewindow::zero);
   const MatrixXd P = kernel_matrix(KernelKind::tc, {2.0, 0.8, 0}, n);
   const double s2 = 0.7;
-  const Evaluation e = evaluate(compress(Phi, Y, N), P, s2, {.dof = true, .posterior_sd = true});
+  const Evaluation e = evaluate(compress(Phi, Y, N), KernelKind::tc, {2.0, 0.8, 0}, s2, {.dof = true, .posterior_sd = true});
   const MatrixXd Z = Phi * P * Phi.transpose() + s2 * MatrixXd::Identity(N, N);
   const MatrixXd hat = Phi * P * Phi.transpose() * Z.inverse();
   EXPECT_NEAR(e.dof, hat.trace(), 1e-9);
@@ -86,6 +86,61 @@ TEST(FirKernels, AllArePositiveSemidefiniteAtOrder400UpToLambda0999) {
       }
     }
   }
+}
+
+TEST(FirKernels, RunningSumProductEqualsTheDenseProductAtOrder400) {
+  // times_kernel(A) against A * kernel_matrix() for an upper-triangular A (as R1 is) and a
+  // dense one, n = 400, every kernel, lambda up to 0.999, rho of both signs. Seed 11.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss;
+  const int n = 400;
+  MatrixXd dense(n, n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) dense(i, j) = gauss(rng);
+  const MatrixXd upper = dense.triangularView<Eigen::Upper>();
+  double worst = 0.0;
+  for (double lambda : {0.5, 0.9, 0.98, 0.999}) {
+    for (KernelKind kind : {KernelKind::tc, KernelKind::ss, KernelKind::dc, KernelKind::di}) {
+      for (double rho : has_rho(kind) ? std::vector<double>{-0.9, 0.3, 0.99} : std::vector<double>{0.0}) {
+        const KernelParams k{2.5, lambda, rho};
+        const MatrixXd P = kernel_matrix(kind, k, n);
+        for (const MatrixXd* A : {&upper, static_cast<const MatrixXd*>(&dense)}) {
+          const MatrixXd ref = *A * P;
+          const double err = (times_kernel(*A, kind, k) - ref).norm() / ref.norm();
+          worst = std::max(worst, err);
+          EXPECT_LT(err, 1e-12) << to_string(kind) << " lambda " << lambda << " rho " << rho;
+        }
+      }
+    }
+  }
+  std::printf("[ measured ] worst relative difference %.2e\n", worst);
+}
+
+TEST(FirMarginalLikelihood, BlockedProductsEqualDenseOnesAtOrder400) {
+  // data_covariance() and whitened_gram_upper() work by 64-row blocks; at n = 400 against
+  // R1 P R1^T + s2 I and R1^T Q^-1 R1 formed densely. Seed 12.
+  std::mt19937 rng(12);
+  std::normal_distribution<double> gauss;
+  const int n = 400, N = 1200;
+  VectorXd u(N), Y(N);
+  for (int t = 0; t < N; ++t) u(t) = gauss(rng), Y(t) = gauss(rng);
+  const QrData d = compress(fir_regressor(u, n, Prewindow::hold), Y, N);
+  const MatrixXd P = kernel_matrix(KernelKind::ss, {1.0, 0.98, 0}, n);
+  const MatrixXd RP = d.R1 * P;
+  MatrixXd Qd = d.R1 * P * d.R1.transpose();
+  Qd.diagonal().array() += 0.5;
+  const MatrixXd Q = data_covariance(d.R1, RP, 0.5);
+  EXPECT_LT((Q - Qd).norm() / Qd.norm(), 1e-13);
+  const SpdFactor f(Q);
+  ASSERT_EQ(f.status(), FactorStatus::cholesky);
+  EXPECT_NEAR(f.log_det(), 2.0 * Qd.llt().matrixLLT().diagonal().array().log().sum(), 1e-9 * n);
+  const MatrixXd Wd = d.R1.transpose() * Qd.llt().solve(d.R1);
+  const MatrixXd W = f.whitened_gram_upper(d.R1);
+  const MatrixXd Wl = W.triangularView<Eigen::Lower>(), Wdl = Wd.triangularView<Eigen::Lower>();
+  EXPECT_LT((Wl - Wdl).norm() / Wdl.norm(), 1e-10);
+  const VectorXd b = VectorXd::LinSpaced(n, -1.0, 1.0);
+  EXPECT_LT((f.solve(b) - Qd.llt().solve(b)).norm() / Qd.llt().solve(b).norm(), 1e-10);
+  EXPECT_NEAR(f.inverse_trace(), Qd.inverse().trace(), 1e-9 * Qd.inverse().trace());
 }
 
 TEST(FirKernels, TheSeedsPrintedSsFormIsNotPositiveSemidefinite) {

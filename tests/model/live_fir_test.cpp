@@ -232,7 +232,7 @@ TEST(LiveFir, WithoutForgettingAndFixedHyperparametersThetaEqualsBatchFit) {
   ASSERT_NE(batch.status, FitStatus::failed) << batch.message;
   // The same from evaluate() on the batch compress(), as a second reference.
   const QrData d = forgotten_batch(s.u, s.y, n, 1.0, K, Prewindow::hold, N);
-  const Evaluation e = evaluate(d, kernel_matrix(KernelKind::ss, bo.kernel_params, n), 4.0);
+  const Evaluation e = evaluate(d, KernelKind::ss, bo.kernel_params, 4.0);
   ASSERT_LT(rel(batch.impulse_response, e.theta), 1e-10);
 
   for (double W : {std::numeric_limits<double>::infinity(), 1e12, 1e9}) {
@@ -322,7 +322,7 @@ TEST(LiveFir, GainConvergesToTheBatchEstimateOnStationaryData) {
     }
     const QrData d = live.qr_data();
     const TuneResult tr = tune(d, KernelKind::ss, Hyper{{1.0, 0.987, 0.0}, least_squares_noise_variance(d)}, {});
-    const Evaluation ref = evaluate(d, kernel_matrix(KernelKind::ss, tr.hyper.kernel, n), tr.hyper.sigma2);
+    const Evaluation ref = evaluate(d, KernelKind::ss, tr.hyper.kernel, tr.hyper.sigma2);
     const double ref_gain = ref.theta.sum();
     const LiveEstimate est = live.snapshot();
     std::printf(
@@ -371,9 +371,9 @@ TEST(LiveFir, TracksAGainStepWithinOneAndAHalfWindows) {
   std::printf(
       "[ measured ] tracking from t = %d; gain before the change in [%.3f, %.3f] (t >= 1000), %.3f at the change; "
       "within 10 %% of 15 after %d samples (%.2f W); worst |gain/15 - 1| from 1.5 W after the change on %.3f; steps "
-      "%ld, accepted %ld, halvings %ld\n",
+      "%ld, accepted %ld\n",
       first_tracking, min_before, max_before, last_before, reached - change, (reached - change) / W, max_dev_late,
-      live.counters().steps, live.counters().steps_accepted, live.counters().halvings);
+      live.counters().steps, live.counters().steps_accepted);
   EXPECT_EQ(first_tracking, 2 * n - 1);      // the warm-up: 2n samples used
   EXPECT_LT(max_before, 13.5);               // never near 15 before the change
   EXPECT_NEAR(last_before, 10.0, 1.0);
@@ -382,10 +382,11 @@ TEST(LiveFir, TracksAGainStepWithinOneAndAHalfWindows) {
   EXPECT_LT(max_dev_late, 0.10);             // and stays there
 }
 
-TEST(LiveFir, AnAcceptedStepNeverIncreasesTheCostOnTheSameData) {
+TEST(LiveFir, AcceptedStepsDescendTheCostOnTheSameData) {
   // Seed 51: n = 30, W = 200, K = 20, DC kernel (three hyperparameters), joint sigma^2.
-  // After each sample: the cost at the new hyperparameters <= the cost at the old ones on
-  // the data now in the factor; a refused step keeps the old ones.
+  // A step is judged by the trapezoid rule on gradients one sample apart, so it is not an
+  // exact descent test; measured on the data now in the factor, the cost at the accepted
+  // hyperparameters is compared with the cost at the previous ones. A refused step keeps them.
   const int n = 30, K = 20, N = 700;
   Rng rng(51);
   const Eigen::VectorXd u0 = phase_input(N, K, rng);
@@ -399,29 +400,38 @@ TEST(LiveFir, AnAcceptedStepNeverIncreasesTheCostOnTheSameData) {
   o.baseline_samples = K;
   o.tune.noise = NoiseMode::joint;
   LiveFir live = make(o);
-  long checked = 0, refused = 0;
+  long checked = 0, accepted = 0, uphill = 0;
+  double worst = 0.0, total = 0.0;
   for (int t = 0; t < N; ++t) {
     const bool was_tracking = live.state() == LiveState::tracking;
     const Hyper before = live.hyper();
     live.feed(s.u(t), s.y(t));
     if (!was_tracking) continue;
-    const QrData d = live.qr_data();
-    const CostGradient old_cost =
-        ml_cost_gradient(d, KernelKind::dc, NoiseMode::joint, to_z(KernelKind::dc, NoiseMode::joint, before), 0.0);
+    ++checked;
     const LiveEstimate est = live.snapshot();
     ASSERT_TRUE(est.available);
-    EXPECT_LE(est.neg2_log_marglik, old_cost.cost + 1e-9 * std::abs(old_cost.cost)) << "t = " << t;
     if (!live.last_step_accepted()) {
-      ++refused;
       EXPECT_EQ(live.hyper().kernel.lambda, before.kernel.lambda);
       EXPECT_EQ(live.hyper().sigma2, before.sigma2);
+      continue;
     }
-    ++checked;
+    ++accepted;
+    const QrData d = live.qr_data();
+    const double old_cost =
+        ml_cost_gradient(d, KernelKind::dc, NoiseMode::joint, to_z(KernelKind::dc, NoiseMode::joint, before), 0.0).cost;
+    const double change = est.neg2_log_marglik - old_cost;
+    total += change;
+    if (change > 0) ++uphill;
+    worst = std::max(worst, change);
   }
-  std::printf("[ measured ] %ld steps checked, %ld refused; halvings %ld\n", checked, refused,
-              live.counters().halvings);
+  std::printf("[ measured ] %ld steps, %ld accepted, %ld of them uphill (worst %+.2e), summed change %+.3f\n", checked,
+              accepted, uphill, worst, total);
   EXPECT_GT(checked, 400);
   EXPECT_EQ(live.counters().steps, checked);
+  EXPECT_GT(accepted, checked / 2);
+  EXPECT_LT(uphill, accepted / 10);  // the rule errs rarely,
+  EXPECT_LT(worst, 0.05);            // and then by little (-2 log p units),
+  EXPECT_LT(total, 0.0);             // and the accepted steps descend overall
 }
 
 TEST(LiveFir, StatesCountersAndSnapshots) {
@@ -452,7 +462,9 @@ TEST(LiveFir, StatesCountersAndSnapshots) {
   EXPECT_EQ(c.samples_fed, 200);
   EXPECT_EQ(c.steps, 200 - 2 * n);
   EXPECT_GT(c.steps_accepted, 0);
-  EXPECT_GT(c.evaluations, 2 * c.steps);  // the batch tune, the Hessian, 1 + 1 (+ halvings) per step
+  // The batch tune (at least 5 starts), the Hessian (p + 1 = 3), then exactly one per step.
+  EXPECT_GE(c.evaluations, c.steps + 8);
+  EXPECT_LT(c.evaluations, c.steps + 8 + 200);
   EXPECT_NEAR(live.baseline_output(), 100.0, 1.0);
   EXPECT_EQ(live.baseline_input(), 0.0);
   // The cached estimate equals a fresh evaluation at the same hyperparameters.
