@@ -32,29 +32,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The hyperparameter domain of tuning.cpp (its in_domain(), not exported): outside it
-// ml_cost_gradient returns an infinite cost. Per-sample trials are projected slightly
-// inside it, so that a step towards a boundary optimum (e.g. lambda -> 0.9995) is shortened
-// rather than lost. Keep in step with tuning.cpp.
-constexpr double kLambdaMin = 0.01, kLambdaMax = 0.9995, kRhoMax = 0.999, kLogMax = 60.0;
-constexpr double kInside = 1e-6;  // margin in z
-
-double logit(double p) { return std::log(p / (1.0 - p)); }
-
-Eigen::VectorXd project_inside(KernelKind kind, NoiseMode noise, Eigen::VectorXd z) {
-  int i = 0;
-  z(i) = std::clamp(z(i), -kLogMax + 1.0, kLogMax - 1.0);
-  ++i;
-  z(i) = std::clamp(z(i), logit(kLambdaMin) + kInside, logit(kLambdaMax) - kInside);
-  ++i;
-  if (has_rho(kind)) {
-    z(i) = std::clamp(z(i), -std::atanh(kRhoMax) + kInside, std::atanh(kRhoMax) - kInside);
-    ++i;
-  }
-  if (noise == NoiseMode::joint) z(i) = std::clamp(z(i), -kLogMax + 1.0, kLogMax - 1.0);
-  return z;
-}
-
 std::string number(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   std::string s = std::to_string(v);
@@ -372,7 +349,7 @@ void LiveFir::propose(const Eigen::VectorXd& g) {
     dir = -H_ * g;
   }
   if (const double len = dir.norm(); len > radius_) dir *= radius_ / len;
-  s_ = project_inside(options_.kernel, options_.tune.noise, z_ + dir) - z_;
+  s_ = project_into_domain(options_.kernel, options_.tune.noise, z_ + dir) - z_;
 }
 
 LiveEstimate LiveFir::snapshot(bool with_sd) const {

@@ -44,6 +44,25 @@ bool in_domain(KernelKind kind, const Hyper& h) {
          std::abs(std::log(h.sigma2)) < kLogMax;
 }
 
+}  // namespace
+
+Eigen::VectorXd project_into_domain(KernelKind kind, NoiseMode noise, Eigen::VectorXd z) {
+  constexpr double kInside = 1e-6;  // margin in z
+  int i = 0;
+  z(i) = std::clamp(z(i), -kLogMax + 1.0, kLogMax - 1.0);
+  ++i;
+  z(i) = std::clamp(z(i), logit(kLambdaMin) + kInside, logit(kLambdaMax) - kInside);
+  ++i;
+  if (has_rho(kind)) {
+    z(i) = std::clamp(z(i), -std::atanh(kRhoMax) + kInside, std::atanh(kRhoMax) - kInside);
+    ++i;
+  }
+  if (noise == NoiseMode::joint) z(i) = std::clamp(z(i), -kLogMax + 1.0, kLogMax - 1.0);
+  return z;
+}
+
+namespace {
+
 // <A, B> for symmetric A of which only the lower triangle is valid.
 double inner_lower(const Eigen::MatrixXd& A_lower, const Eigen::MatrixXd& B) {
   const Eigen::Index n = A_lower.rows();

@@ -69,6 +69,10 @@ int z_size(KernelKind kind, NoiseMode noise);
 Eigen::VectorXd to_z(KernelKind kind, NoiseMode noise, const Hyper& h);
 // sigma2 is taken from z when noise is joint, else from `fixed_sigma2`.
 Hyper from_z(KernelKind kind, NoiseMode noise, const Eigen::VectorXd& z, double fixed_sigma2);
+// z moved just inside the domain where the cost is finite (lambda in [0.01, 0.9995],
+// |rho| <= 0.999, |log c| and |log sigma^2| < 60), so that a step towards an optimum on
+// the boundary is shortened rather than lost.
+Eigen::VectorXd project_into_domain(KernelKind kind, NoiseMode noise, Eigen::VectorXd z);
 CostGradient ml_cost_gradient(const QrData& d, KernelKind kind, NoiseMode noise, const Eigen::VectorXd& z,
                               double fixed_sigma2);
 
