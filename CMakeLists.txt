@@ -17,7 +17,9 @@ option(PHYSIOD_TESTS "Build the tests" ON)
 option(PHYSIOD_BENCH "Build the benchmarks" ON)
 # physiod is built on the machine it runs on (the gateway, or CI for the tests), so the
 # numerical code may use that CPU's vector units (AVX2/FMA on x86-64, NEON on arm64);
-# turn off to build a binary for another machine.
+# turn off to build a binary for another machine. The sanitize preset turns it off: its
+# runs test correctness, not speed, and at -O1 GCC 12's AVX-512 intrinsics headers trip
+# -Wuninitialized on their own self-initialised temporaries (GCC bug 105593).
 option(PHYSIOD_NATIVE_ARCH "Optimise for the build machine's CPU (-march=native)" ON)
 if(PHYSIOD_NATIVE_ARCH)
   add_compile_options(-march=native)

@@ -18,6 +18,7 @@
 
 #include "api/model_json.h"
 #include "daemon/cli/command.h"
+#include "daemon/cli/numbers.h"
 #include "model/identification/fir.h"
 #include "model/signal/session_csv.h"
 #include "physiod_version.h"
@@ -45,20 +46,6 @@ constexpr int kMinSamples = id::kMinResidualSamples + 10;
 struct UsageError {
   std::string message;
 };
-
-std::optional<double> to_double(const std::string& s) {
-  double v = 0.0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
-std::optional<int> to_int(const std::string& s) {
-  int v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
-  return v;
-}
 
 struct FitArgs {
   std::string csv;
