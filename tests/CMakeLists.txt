@@ -3,7 +3,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(physiod_test_support STATIC support/process.cpp support/raw_http.cpp support/temp_dir.cpp)
+add_library(physiod_test_support STATIC support/process.cpp support/pty.cpp support/raw_http.cpp support/temp_dir.cpp)
 target_include_directories(physiod_test_support PUBLIC ${PHYSIOD_ROOT})
 target_link_libraries(physiod_test_support PUBLIC GTest::gtest PRIVATE physiod_warnings)
 

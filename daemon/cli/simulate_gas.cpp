@@ -124,14 +124,16 @@ class Pty {
 
 // The resolution an analyser prints: t to 0.01 s, gas flows to 0.1 ml/min, the rest to 3 decimals.
 signal::BreathRecord as_printed(signal::BreathRecord b) {
-  auto round = [](std::optional<double>& v, double step) {
-    if (v) v = std::round(*v / step) * step;
+  // Divide by the number of steps per unit (not multiply by the step), so that the result
+  // is the double nearest the printed decimal and prints back as that decimal.
+  auto round = [](std::optional<double>& v, double per_unit) {
+    if (v) v = std::round(*v * per_unit) / per_unit;
   };
   b.t_s = std::round(b.t_s * 100.0) / 100.0;
-  round(b.vo2_ml_min, 0.1);
-  round(b.vco2_ml_min, 0.1);
+  round(b.vo2_ml_min, 10.0);
+  round(b.vco2_ml_min, 10.0);
   for (std::optional<double>* v : {&b.hr_bpm, &b.rf_bpm, &b.vt_l, &b.ve_l_min, &b.feo2_pct, &b.feco2_pct, &b.rer})
-    round(*v, 0.001);
+    round(*v, 1000.0);
   return b;
 }
 
