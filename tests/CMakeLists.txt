@@ -29,3 +29,7 @@ physiod_test_suite(db_tests db physiod_db)
 physiod_test_suite(api_tests api physiod_api)
 physiod_test_suite(daemon_tests daemon physiod_daemon)
 physiod_test_suite(integration_tests integration physiod_daemon)
+
+# The gas protocol's libFuzzer target, built with clang and run for 20 s (scripts/fuzz).
+add_test(NAME GasProtocolFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz 20)
+set_tests_properties(GasProtocolFuzz PROPERTIES LABELS fuzz TIMEOUT 300)
