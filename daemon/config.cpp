@@ -53,7 +53,11 @@ const std::vector<Field>& fields() {
       {"gas.port", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.gas.port = v; },
        [](const Config& c) { return quote(c.gas.port); }, "serial device of the gas analyser (/dev/serial/by-id/... accepted)"},
       {"gas.baud", Kind::integer, 1200, 4000000, {}, [](Config& c, const json& v) { c.gas.baud = v; },
-       [](const Config& c) { return std::to_string(c.gas.baud); }, "serial baud rate"},
+       [](const Config& c) { return std::to_string(c.gas.baud); }, "serial baud rate (a standard rate: 9600, 19200, 38400, 57600, 115200, ...)"},
+      {"gas.protocol", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.gas.protocol = v; },
+       [](const Config& c) { return quote(c.gas.protocol); }, "analyser protocol (drivers/gas/protocols.cpp; breath-csv: delimited text with a header)"},
+      {"gas.columns", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.gas.columns = v; },
+       [](const Config& c) { return quote(c.gas.columns); }, "column map for other analysers' names: field=NAME or field=#N, comma separated; empty: COSMED names"},
   };
   return kFields;
 }

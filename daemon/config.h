@@ -30,6 +30,8 @@ struct Config {
   struct Gas {
     std::string port = "/dev/ttyUSB0";
     int baud = 115200;
+    std::string protocol = "breath-csv";
+    std::string columns;                     // empty: the protocol's own column names
   } gas;
 };
 

@@ -13,8 +13,10 @@
 #include "daemon/config.h"
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
+#include "daemon/gas_service.h"
 #include "daemon/sd_notify.h"
 #include "db/database.h"
+#include "drivers/serial/termios_port.h"
 #include "physiod_version.h"
 
 namespace physiod::daemon {
@@ -39,14 +41,28 @@ LogLevel level_from(const std::string& name) {
   return LogLevel::info;
 }
 
-std::vector<drivers::DeviceStatus> initial_devices(const Config& c) {
+drivers::DeviceStatus imu_status(const Config& c) {
   const auto source = c.simulate ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware;
-  return {
-      {"imu", source, drivers::DeviceState::not_started,
-       c.simulate ? "simulator not built into this version" : "driver not built into this version (" + c.imu.i2c_bus + ")"},
-      {"gas", source, drivers::DeviceState::not_started,
-       c.simulate ? "simulator not built into this version" : "driver not built into this version (" + c.gas.port + ")"},
-  };
+  return {"imu", source, drivers::DeviceState::not_started,
+          c.simulate ? "simulator not built into this version" : "driver not built into this version (" + c.imu.i2c_bus + ")"};
+}
+
+drivers::gas::GasReaderOptions gas_options(const Config& c) {
+  drivers::gas::GasReaderOptions o;
+  o.port = {c.gas.port, c.gas.baud};
+  o.protocol = c.gas.protocol;
+  o.protocol_options.column_map = c.gas.columns;
+  return o;
+}
+
+// --simulate: an endless stair session of 8-min cycles (rest 2 min, up 3 min, down 2 min,
+// rest 1 min) by a 30-year-old, 70-kg virtual athlete.
+SimulatedAnalyserOptions simulated_gas() {
+  SimulatedAnalyserOptions o;
+  o.schedule = {{0, kinetics::Phase::rest}, {120, kinetics::Phase::ascending}, {300, kinetics::Phase::descending},
+                {420, kinetics::Phase::rest}};
+  o.repeat_s = 480;
+  return o;
 }
 
 }  // namespace
@@ -66,6 +82,20 @@ int run_daemon(const CommandLine& args, Logger& log) {
   const auto endpoint = parse_endpoint(config.listen);
   if (!endpoint) {
     log.error("physiod: configuration error: key 'listen': '" + config.listen + "' is not HOST:PORT");
+    return 2;
+  }
+
+  if (!config.simulate && !drivers::serial::is_standard_baud(config.gas.baud)) {
+    log.error("physiod: configuration error: key 'gas.baud': " + std::to_string(config.gas.baud) +
+              " is not a standard baud rate");
+    return 2;
+  }
+  if (const drivers::gas::ProtocolCreated p =
+          drivers::gas::make_protocol(config.gas.protocol, {config.gas.columns, drivers::gas::ProtocolOptions{}.max_line_bytes});
+      !p.protocol) {
+    const bool columns = p.message.starts_with("column map");
+    log.error("physiod: configuration error: key '" + std::string(columns ? "gas.columns" : "gas.protocol") + "': " +
+              p.message);
     return 2;
   }
 
@@ -89,7 +119,15 @@ int run_daemon(const CommandLine& args, Logger& log) {
            "), integrity " + report.integrity);
   if (report.integrity != "ok") log.error("physiod: database integrity check failed: " + report.integrity);
 
-  DaemonBackend backend(*database, initial_devices(config));
+  std::string gas_error;
+  std::unique_ptr<GasService> gas = GasService::create(
+      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, gas_error);
+  if (!gas) {  // the configuration was checked above: only the simulator's pty can fail here
+    log.error("physiod: gas analyser: " + gas_error);
+    return 1;
+  }
+  const drivers::DeviceStatus imu = imu_status(config);
+  DaemonBackend backend(*database, [&imu, &gas] { return std::vector<drivers::DeviceStatus>{imu, gas->status()}; });
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files};
@@ -136,6 +174,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
 
   ioc.run();
   listener.reset();
+  gas.reset();
   database.reset();
   log.info("physiod: stopped, database closed");
   return 0;

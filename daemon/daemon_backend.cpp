@@ -5,7 +5,7 @@
 
 namespace physiod::daemon {
 
-DaemonBackend::DaemonBackend(const db::Database& database, std::vector<drivers::DeviceStatus> devices)
+DaemonBackend::DaemonBackend(const db::Database& database, DeviceStates devices)
     : database_(database), devices_(std::move(devices)) {}
 
 api::HealthReport DaemonBackend::health() const {
@@ -14,7 +14,7 @@ api::HealthReport DaemonBackend::health() const {
   h.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   const db::OpenReport& r = database_.report();
   h.database = {database_.path().string(), "open", r.schema_version, r.journal_mode, r.foreign_keys, r.integrity};
-  for (const drivers::DeviceStatus& d : devices_) {
+  for (const drivers::DeviceStatus& d : devices_()) {
     h.devices.push_back({d.name, std::string(to_string(d.source)), std::string(to_string(d.state)), d.detail});
   }
   return h;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <vector>
 
 #include "api/backend.h"
@@ -12,12 +13,15 @@ namespace physiod::daemon {
 
 class DaemonBackend final : public api::Backend {
  public:
-  DaemonBackend(const db::Database& database, std::vector<drivers::DeviceStatus> devices);
+  // `devices` is asked for the device states on every health request (from the server's
+  // thread; it must be thread-safe).
+  using DeviceStates = std::function<std::vector<drivers::DeviceStatus>()>;
+  DaemonBackend(const db::Database& database, DeviceStates devices);
   api::HealthReport health() const override;
 
  private:
   const db::Database& database_;
-  std::vector<drivers::DeviceStatus> devices_;
+  DeviceStates devices_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 

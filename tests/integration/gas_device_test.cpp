@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -225,6 +227,99 @@ TEST(PhysioSimulateGas, IsReadByPhysioGasRead) {
   EXPECT_EQ(breaths, 12) << r.out;
   sim.signal(SIGTERM);
   EXPECT_EQ(sim.wait(std::chrono::seconds(3)), 0);
+}
+
+// The daemon's gas device, as health reports it.
+nlohmann::json gas_health(const std::string& url) {
+  const test::RunResult r = test::run({PHYSIO_BIN, "health", "--url", url});
+  const nlohmann::json h = nlohmann::json::parse(r.out, nullptr, false);
+  if (h.is_discarded()) return {};
+  for (const nlohmann::json& d : h["devices"])
+    if (d["name"] == "gas") return d;
+  return {};
+}
+
+std::string daemon_url(test::Process& p) {
+  const auto line = p.wait_for_line("dashboard at", std::chrono::seconds(20));
+  if (!line) return {};
+  return line->substr(line->find("http://"));
+}
+
+template <class Done>
+nlohmann::json wait_for_gas(const std::string& url, std::chrono::seconds timeout, Done done) {
+  const auto deadline = Clock::now() + timeout;
+  nlohmann::json g = gas_health(url);
+  while (!done(g) && Clock::now() < deadline) {
+    usleep(200000);
+    g = gas_health(url);
+  }
+  return g;
+}
+
+TEST(PhysiodGas, SimulatedAnalyserStreamsThroughTheRealDriver) {
+  test::TempDir dir;
+  test::Process p({PHYSIOD_BIN, "--db", (dir / "s.db").string(), "--listen", "127.0.0.1:0", "--simulate"});
+  const std::string url = daemon_url(p);
+  ASSERT_FALSE(url.empty()) << p.output();
+  const nlohmann::json g = wait_for_gas(url, std::chrono::seconds(15), [](const nlohmann::json& d) {
+    return d.is_object() && d["detail"].get<std::string>().find(" 0 breaths") == std::string::npos;
+  });
+  ASSERT_TRUE(g.is_object());
+  EXPECT_EQ(g["source"], "simulated");
+  EXPECT_EQ(g["state"], "streaming") << g.dump();
+  EXPECT_EQ(g["detail"].get<std::string>().find(" 0 breaths"), std::string::npos) << g.dump();
+  EXPECT_NE(g["detail"].get<std::string>().find("/dev/pts/"), std::string::npos) << g.dump();
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(std::chrono::seconds(2)), 0);
+}
+
+TEST(PhysiodGas, AMissingAnalyserIsReportedAndPickedUpWhenPluggedIn) {
+  test::TempDir dir;
+  const fs::path port = dir / "by-id" / "usb-COSMED_K5-if00";
+  fs::create_directories(port.parent_path());
+  test::write_file(dir / "physiod.json", nlohmann::json{{"gas", {{"port", port.string()}, {"baud", 115200}}}}.dump());
+  test::Process p({PHYSIOD_BIN, "--config", (dir / "physiod.json").string(), "--db", (dir / "s.db").string(), "--listen",
+                   "127.0.0.1:0"});
+  const std::string url = daemon_url(p);
+  ASSERT_FALSE(url.empty()) << p.output();
+  nlohmann::json g = wait_for_gas(url, std::chrono::seconds(5), [](const nlohmann::json& d) {
+    return d.is_object() && d["state"] == "reconnecting";
+  });
+  EXPECT_EQ(g["state"], "reconnecting") << g.dump();
+  EXPECT_NE(g["detail"].get<std::string>().find("No such file or directory"), std::string::npos) << g.dump();
+  EXPECT_EQ(g["source"], "hardware");
+
+  test::Pty pty;  // plugged in
+  fs::create_symlink(pty.slave_path(), port);
+  g = wait_for_gas(url, std::chrono::seconds(8), [](const nlohmann::json& d) { return d.is_object() && d["state"] == "streaming"; });
+  EXPECT_EQ(g["state"], "streaming") << g.dump();
+  ASSERT_TRUE(pty.write("t;VO2;VCO2;HR\r\n1;1000,5;800;99\r\n"));
+  g = wait_for_gas(url, std::chrono::seconds(3), [](const nlohmann::json& d) {
+    return d.is_object() && d["detail"].get<std::string>().find("; 1 breaths") != std::string::npos;
+  });
+  EXPECT_NE(g["detail"].get<std::string>().find("; 1 breaths"), std::string::npos) << g.dump();
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(std::chrono::seconds(2)), 0);
+  EXPECT_NE(p.output().find("<4>physiod: gas analyser reconnecting"), std::string::npos) << p.output();
+}
+
+TEST(PhysiodGas, BadGasConfigurationExitsWithCode2AndNamesTheKey) {
+  test::TempDir dir;
+  const struct {
+    nlohmann::json gas;
+    std::string says;
+  } cases[] = {
+      {{{"baud", 12345}}, "key 'gas.baud': 12345 is not a standard baud rate"},
+      {{{"columns", "oxygen"}}, "key 'gas.columns': column map entry 'oxygen'"},
+      {{{"protocol", "cosmed-rt"}}, "key 'gas.protocol': unknown protocol 'cosmed-rt' (known: breath-csv)"},
+  };
+  for (const auto& c : cases) {
+    test::write_file(dir / "bad.json", nlohmann::json{{"gas", c.gas}}.dump());
+    const test::RunResult r = test::run({PHYSIOD_BIN, "--config", (dir / "bad.json").string(), "--db", (dir / "x.db").string()});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
 }
 
 }  // namespace

@@ -1,0 +1,80 @@
+// The gas analyser's thread in physiod (see gas_service.h).
+#include "daemon/gas_service.h"
+
+#include "drivers/serial/termios_port.h"
+
+namespace physiod::daemon {
+
+namespace gas = drivers::gas;
+
+std::unique_ptr<GasService> GasService::create(gas::GasReaderOptions options,
+                                               std::optional<SimulatedAnalyserOptions> simulator, Logger& log,
+                                               std::string& error) {
+  std::optional<SimulatedAnalyser> sim = simulator ? SimulatedAnalyser::open(*simulator, error) : std::nullopt;
+  if (simulator && !sim) return nullptr;
+  if (sim) options.port.path = sim->path();
+  gas::GasReaderCreated created = gas::GasReader::create(options, drivers::serial::open_termios_port);
+  if (!created.reader) {
+    error = created.message;
+    return nullptr;
+  }
+  return std::unique_ptr<GasService>(new GasService(std::move(*created.reader), std::move(sim), log));
+}
+
+GasService::GasService(gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log)
+    : log_(log),
+      reader_(std::move(reader)),
+      simulator_(std::move(simulator)),
+      simulated_(simulator_.has_value()),
+      thread_([this](std::stop_token stop) { run(stop); }) {}
+
+GasService::~GasService() {
+  thread_.request_stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+void GasService::run(std::stop_token stop) {
+  while (!stop.stop_requested()) {
+    if (simulator_) simulator_->step();
+    std::vector<gas::GasEvent> events = reader_.poll(std::chrono::milliseconds(20));
+    for (const gas::GasEvent& e : events) {
+      switch (e.kind) {
+        case gas::GasEvent::Kind::state:
+          log_.log(e.state == drivers::DeviceState::reconnecting || e.state == drivers::DeviceState::failed
+                       ? LogLevel::warning
+                       : LogLevel::info,
+                   "physiod: gas analyser " + std::string(drivers::to_string(e.state)) + ": " + e.message);
+          break;
+        case gas::GasEvent::Kind::warning: log_.warning("physiod: gas analyser: " + e.message); break;
+        case gas::GasEvent::Kind::header: log_.info("physiod: gas analyser " + e.message); break;
+        case gas::GasEvent::Kind::dropped: log_.debug("physiod: gas analyser dropped a line: " + e.message); break;
+        case gas::GasEvent::Kind::breath: break;
+      }
+    }
+    std::lock_guard lock(mutex_);
+    state_ = reader_.state();
+    detail_ = reader_.detail();
+    counters_ = reader_.counters();
+    for (gas::GasEvent& e : events) {
+      if (e.kind != gas::GasEvent::Kind::breath) continue;
+      recent_.push_back(std::move(e.breath));
+      if (recent_.size() > kRecent) recent_.pop_front();
+    }
+  }
+}
+
+drivers::DeviceStatus GasService::status() const {
+  std::lock_guard lock(mutex_);
+  const gas::ProtocolCounters& p = counters_.protocol;
+  std::string detail = detail_ + "; " + std::to_string(p.breaths) + " breaths, " + std::to_string(p.dropped_lines) +
+                       " dropped lines, " + std::to_string(p.garbage_lines) + " garbled lines, " +
+                       std::to_string(counters_.reconnects) + " reconnects";
+  return {"gas", simulated_ ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware, state_, detail};
+}
+
+std::vector<signal::BreathRecord> GasService::recent_breaths() const {
+  std::lock_guard lock(mutex_);
+  return {recent_.begin(), recent_.end()};
+}
+
+}  // namespace physiod::daemon

@@ -1,0 +1,75 @@
+// A simulated breath-by-breath gas analyser on a pseudo-terminal: a virtual athlete
+// (model/kinetics/virtual_athlete.h) whose breaths are written in the "breath-csv"
+// protocol to a pty master, so that readers use the real termios driver on the slave.
+// Used by `physio simulate gas` (with faults on command) and by physiod --simulate.
+// Not thread-safe: one owner calls step() periodically (every 20 ms or so).
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "model/kinetics/virtual_athlete.h"
+
+namespace physiod::daemon {
+
+struct PhaseStep {
+  double t_s;  // session time from which the phase holds
+  kinetics::Phase phase;
+};
+
+struct SimulatedAnalyserOptions {
+  kinetics::AthleteOptions athlete;
+  std::vector<PhaseStep> schedule{{0, kinetics::Phase::rest}};
+  double repeat_s = 0.0;   // > 0: the schedule repeats with this period (daemon's endless session)
+  double rate = 1.0;       // simulated seconds per wall-clock second
+  std::string link;        // if set: a symlink kept pointing at the current pty
+};
+
+class SimulatedAnalyser {
+ public:
+  // The pty is open (and the link made) on success; otherwise `error` says why.
+  static std::optional<SimulatedAnalyser> open(const SimulatedAnalyserOptions& options, std::string& error);
+  SimulatedAnalyser(SimulatedAnalyser&&) noexcept;
+  SimulatedAnalyser& operator=(SimulatedAnalyser&&) = delete;
+  ~SimulatedAnalyser();  // closes the pty and removes the link
+
+  const std::string& path() const { return path_; }  // the current pty slave
+  double session_time_s() const;
+
+  // Advances the athlete to now and writes the breaths that ended. The header is sent
+  // once a reader has had the slave open for 200 ms (a reader flushes its input when it
+  // opens), and again every 100 breaths; breaths while nobody listens are lost.
+  void step();
+
+  // Live control and faults.
+  void set_phase(std::optional<kinetics::Phase> phase);  // nullopt: back to the schedule
+  void send_garbage(std::size_t bytes);
+  void garble_for(std::chrono::milliseconds d);           // as a wrong baud rate would
+  void resend_header();
+  // Closes the pty, waits, opens a new one (re-pointing the link). Empty on success.
+  std::string disconnect(std::chrono::milliseconds down);
+
+ private:
+  SimulatedAnalyser(const SimulatedAnalyserOptions& options, int master, std::string path);
+  void write(const std::string& bytes);
+  bool reader_present() const;
+
+  SimulatedAnalyserOptions options_;
+  int master_ = -1;
+  std::string path_;
+  kinetics::VirtualAthlete athlete_;
+  std::mt19937 noise_;
+  std::optional<kinetics::Phase> live_phase_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point reader_since_{}, garble_until_{};
+  bool had_reader_ = false, header_due_ = true;
+  int breaths_since_header_ = 0;
+};
+
+// Opens a pty master with its slave set to raw mode; returns the fd (or -1, with `error`).
+int open_raw_pty(std::string& slave_path, std::string& error);
+
+}  // namespace physiod::daemon
