@@ -229,6 +229,31 @@ TEST(PhysioSimulateGas, IsReadByPhysioGasRead) {
   EXPECT_EQ(sim.wait(std::chrono::seconds(3)), 0);
 }
 
+TEST(PhysioGasRead, RunsUntilInterruptedAndRefusesBadUsage) {
+  test::TempDir dir;
+  test::Process p({PHYSIO_BIN, "gas-read", "--device", (dir / "absent").string()});
+  usleep(300000);  // it retries the absent device meanwhile
+  p.signal(SIGINT);
+  EXPECT_EQ(p.wait(std::chrono::seconds(2)), 0);
+  const struct {
+    std::vector<std::string> args;
+    const char* says;
+  } bad[] = {
+      {{"gas-read"}, "--device PATH is required"},
+      {{"gas-read", "--device", "/dev/null", "--baud", "12345"}, "bad baud rate '12345'"},
+      {{"gas-read", "--device", "/dev/null", "--format", "x"}, "unknown protocol 'x'"},
+      {{"gas-read", "--device", "/dev/null", "--columns", "t_s"}, "not field=NAME"},
+      {{"gas-read", "--device"}, "--device needs a value"},
+  };
+  for (const auto& b : bad) {
+    std::vector<std::string> argv{PHYSIO_BIN};
+    argv.insert(argv.end(), b.args.begin(), b.args.end());
+    const test::RunResult r = test::run(argv);
+    EXPECT_EQ(r.exit_code, 2) << b.says;
+    EXPECT_NE(r.err.find(b.says), std::string::npos) << r.err;
+  }
+}
+
 // The daemon's gas device, as health reports it.
 nlohmann::json gas_health(const std::string& url) {
   const test::RunResult r = test::run({PHYSIO_BIN, "health", "--url", url});
