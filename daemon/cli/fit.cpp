@@ -20,6 +20,7 @@
 #include "daemon/cli/command.h"
 #include "daemon/cli/numbers.h"
 #include "model/identification/fir.h"
+#include "model/identification/process_model.h"
 #include "model/signal/session_csv.h"
 #include "physiod_version.h"
 
@@ -33,7 +34,10 @@ constexpr std::string_view kUsage =
     "--csv FILE --input COL --output COL [--kernel tc|ss|dc|di|auto] [--order N]\n"
     "       [--tune ml|gcv|sure|grid|fixed] [--noise ls|joint] [--lambda X] [--rho X] [--c X]\n"
     "       [--sigma2 X] [--baseline-samples K] [--offset baseline|constant] [--prewindow hold|zero]\n"
-    "       [--json OUT]\n"
+    "       [--compare] [--validate-from T] [--json OUT]\n"
+    "  --compare adds first-, second- and third-order process models with delay, fitted by\n"
+    "  output error, beside the FIR model (seed 5.2.3). --validate-from T estimates on the\n"
+    "  samples before session time T and reports each model's fit on the rest as well.\n"
     "  FILE is a session CSV ('-': stdin); the model JSON goes to OUT (default '-': stdout).\n"
     "  Defaults: SS kernel, order 400, marginal-likelihood tuning, least-squares noise variance,\n"
     "  baseline offset over the first 150 samples, input held before the record.";
@@ -52,6 +56,8 @@ struct FitArgs {
   std::string input;
   std::string output;
   std::string json_out = "-";
+  bool compare = false;
+  std::optional<double> validate_from_s;
   id::FirOptions options;
 };
 
@@ -69,6 +75,10 @@ FitArgs parse_args(const Args& args) {
     std::string opt = args[i];
     std::string value;
     if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
+    if (opt == "--compare") {
+      a.compare = true;
+      continue;
+    }
     if (const auto eq = opt.find('='); eq != std::string::npos) {
       value = opt.substr(eq + 1);
       opt = opt.substr(0, eq);
@@ -76,7 +86,7 @@ FitArgs parse_args(const Args& args) {
       static constexpr std::string_view kKnown[] = {"--csv",   "--input",  "--output",           "--kernel",
                                                     "--order", "--tune",   "--noise",            "--lambda",
                                                     "--rho",   "--c",      "--sigma2",           "--baseline-samples",
-                                                    "--offset", "--prewindow", "--json"};
+                                                    "--offset", "--prewindow", "--json", "--validate-from"};
       bool known = false;
       for (std::string_view k : kKnown) known = known || k == opt;
       if (!known) throw UsageError{"unknown option '" + opt + "'"};
@@ -129,6 +139,8 @@ FitArgs parse_args(const Args& args) {
       const auto m = api::parse_offset(value);
       if (!m) throw UsageError{"bad value '" + value + "' for --offset (want baseline|constant)"};
       o.offset = *m;
+    } else if (opt == "--validate-from") {
+      a.validate_from_s = number_option(opt, value, -HUGE_VAL, HUGE_VAL, false, false, "a session time in s");
     } else if (opt == "--prewindow") {
       const auto p = api::parse_prewindow(value);
       if (!p) throw UsageError{"bad value '" + value + "' for --prewindow (want hold|zero)"};
@@ -201,6 +213,67 @@ std::string summary(const id::FirModel& m, const FitArgs& a) {
   return line;
 }
 
+// The FIR model and (with --compare) the order-1..3 process models side by side: fit on
+// the estimation samples and, when there is a validation part, on it, every model
+// simulated from the start of the record with the same offsets (seed 5.2.3).
+nlohmann::json comparison(const id::FirModel& fir, const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_all, int n_est,
+                          const signal::Grid& grid, bool process_models, std::vector<std::string>& lines) {
+  const int n_all = static_cast<int>(u_all.size()), n_val = n_all - n_est;
+  nlohmann::json c;
+  c["estimation"] = {{"t_from_s", grid.at(0)}, {"t_to_s", grid.at(static_cast<std::size_t>(n_est - 1))}, {"n_samples", n_est}};
+  if (n_val > 0) {
+    c["validation"] = {{"t_from_s", grid.at(static_cast<std::size_t>(n_est))}, {"t_to_s", grid.at(grid.n - 1)},
+                       {"n_samples", n_val}};
+  } else {
+    c["validation"] = nullptr;
+  }
+  auto fits = [&](const Eigen::VectorXd& y_hat, nlohmann::json& j) {
+    j["fit"] = id::fit_ratio(y_hat.head(n_est), y_all.head(n_est));
+    j["fit_validation"] = n_val > 0 ? nlohmann::json(id::fit_ratio(y_hat.tail(n_val), y_all.tail(n_val))) : nlohmann::json();
+  };
+  auto line_of = [](const std::string& name, const nlohmann::json& j, const std::string& params) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(4) << "physio fit: compare " << name << ": fit " << j["fit"].get<double>();
+    if (!j["fit_validation"].is_null()) s << ", validation fit " << j["fit_validation"].get<double>();
+    return s.str() + params;
+  };
+  nlohmann::json models = nlohmann::json::array();
+  nlohmann::json f = {{"model", "fir"}, {"kernel", std::string(id::to_string(fir.kernel))}, {"order", fir.order}};
+  fits(id::predict(fir, u_all), f);
+  lines.push_back(line_of("fir (" + std::string(id::to_string(fir.kernel)) + ")", f, ""));
+  models.push_back(f);
+  if (process_models) {
+    const Eigen::VectorXd u0 = u_all.array() - fir.baseline_input, y0 = y_all.array() - fir.baseline_output;
+    for (int order = 1; order <= 3; ++order) {
+      id::ProcessModelOptions po;
+      po.order = order;
+      po.sample_time_s = fir.sample_time_s;
+      po.time_index_s = fir.time_index_s;
+      po.gain = fir.gain;
+      const id::ProcessModel pm = id::fit_process_model(u0.head(n_est), y0.head(n_est), po);
+      nlohmann::json j = {{"model", "process"}, {"order", order}, {"status", id::to_string(pm.status)}};
+      if (pm.status != id::ProcessStatus::failed) {
+        j["gain"] = pm.gain;
+        j["time_constants_s"] = std::vector<double>(pm.time_constants_s.begin(), pm.time_constants_s.begin() + order);
+        j["delay_s"] = pm.delay_s;
+        fits(Eigen::VectorXd(id::simulate(pm, u0).array() + fir.baseline_output), j);
+        std::ostringstream params;
+        params << std::setprecision(4) << "; K " << pm.gain << ", T";
+        for (int i = 0; i < order; ++i) params << ' ' << pm.time_constants_s[static_cast<std::size_t>(i)];
+        params << " s, delay " << pm.delay_s << " s";
+        if (pm.status != id::ProcessStatus::ok) params << " (" << pm.message << ")";
+        lines.push_back(line_of("order " + std::to_string(order), j, params.str()));
+      } else {
+        j["message"] = pm.message;
+        lines.push_back("physio fit: compare order " + std::to_string(order) + ": failed: " + pm.message);
+      }
+      models.push_back(j);
+    }
+  }
+  c["models"] = models;
+  return c;
+}
+
 int run(const Args& args, Io& io) {
   FitArgs a;
   try {
@@ -235,8 +308,21 @@ int run(const Args& args, Io& io) {
                               std::to_string(n_samples) + " samples): nothing to identify");
   }
 
-  const Eigen::VectorXd u = Eigen::Map<const Eigen::VectorXd>(g.input.data(), n_samples);
-  const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(g.output.data(), n_samples);
+  const Eigen::VectorXd u_all = Eigen::Map<const Eigen::VectorXd>(g.input.data(), n_samples);
+  const Eigen::VectorXd y_all = Eigen::Map<const Eigen::VectorXd>(g.output.data(), n_samples);
+  // Estimation samples: all, or those before --validate-from.
+  int n_est = n_samples;
+  if (a.validate_from_s) {
+    n_est = 0;
+    while (n_est < n_samples && g.grid.at(static_cast<std::size_t>(n_est)) < *a.validate_from_s) ++n_est;
+    if (n_est < kMinSamples || n_samples - n_est < 2)
+      return data_error(io, a.csv + ": --validate-from " + std::to_string(*a.validate_from_s) + " leaves " +
+                                std::to_string(n_est) + " estimation and " + std::to_string(n_samples - n_est) +
+                                " validation samples (the record runs from " + std::to_string(g.grid.at(0)) + " to " +
+                                std::to_string(g.grid.at(g.grid.n - 1)) + " s); need at least " +
+                                std::to_string(kMinSamples) + " and 2");
+  }
+  const Eigen::VectorXd u = u_all.head(n_est), y = y_all.head(n_est);
   const id::FirModel m = id::fit_fir(u, y, a.options);
   if (m.status == id::FitStatus::failed) {
     std::string msg = m.message;
@@ -245,7 +331,11 @@ int run(const Args& args, Io& io) {
     return data_error(io, a.csv + ": the fit failed: " + msg);
   }
 
-  const std::string json = api::model_to_json(m, {a.input, a.output}, kSoftware).dump(2) + "\n";
+  nlohmann::json model = api::model_to_json(m, {a.input, a.output}, kSoftware);
+  std::vector<std::string> compare_lines;
+  if (a.compare || a.validate_from_s)
+    model["comparison"] = comparison(m, u_all, y_all, n_est, g.grid, a.compare, compare_lines);
+  const std::string json = model.dump(2) + "\n";
   if (a.json_out == "-") {
     io.out << json << std::flush;
   } else {
@@ -255,6 +345,7 @@ int run(const Args& args, Io& io) {
     if (!f) return data_error(io, "cannot write '" + a.json_out + "': " + std::strerror(errno));
   }
   io.err << summary(m, a) << '\n';
+  for (const std::string& line : compare_lines) io.err << line << '\n';
   return kExitOk;
 }
 

@@ -385,25 +385,34 @@ TEST(PhysioPredict, BadInputFailsWithOneClearLine) {
 // exponential amplitude A = 2062 ml/min and its TD + tau ln 4 = 12.0 + 22.7 x 1.386
 // = 43.5 s (the Time Index of its step response; data/whippr/REFERENCE.md).
 
-TEST(PhysioFit, WhipprBreathByBreathRecord) {
+// whippr's example_cosmed VO2 with the work-rate square wave of its protocol as the input
+// channel (0 before 360 s, 1 for 360-720 s, 0, 1 from 1080 s, 0 from 1440 s, 1 from 1800 s),
+// written as a session CSV into `dir`.
+std::filesystem::path write_whippr_session(const TempDir& dir) {
   const std::string bxb = read_file(PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed_bxb.csv");
-  ASSERT_FALSE(bxb.empty()) << "missing " PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed_bxb.csv";
+  EXPECT_FALSE(bxb.empty()) << "missing " PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed_bxb.csv";
   // Its columns are t_s,Rf_bpm,VT_l,VE_lmin,VO2_mlmin,VCO2_mlmin: name the time `t` and
   // it reads as a session CSV.
-  ASSERT_TRUE(bxb.starts_with("t_s,")) << bxb.substr(0, 80);
+  EXPECT_TRUE(bxb.starts_with("t_s,")) << bxb.substr(0, 80);
   const signal::SessionCsv raw = signal::parse_session_csv("t" + bxb.substr(3));
-  ASSERT_EQ(raw.status, signal::CsvStatus::ok) << raw.message;
+  EXPECT_EQ(raw.status, signal::CsvStatus::ok) << raw.message;
   const signal::Channel* vo2 = raw.find("VO2_mlmin");
-  ASSERT_TRUE(vo2);
-  ASSERT_EQ(vo2->series.t_s.size(), 754u);
+  EXPECT_TRUE(vo2);
+  if (!vo2) return {};
+  EXPECT_EQ(vo2->series.t_s.size(), 754u);
   const std::vector<signal::Channel> session = {
       {"work_rate", {{0, 360, 720, 1080, 1440, 1800}, {0, 1, 0, 1, 0, 1}}},
       {"vo2_ml_min", vo2->series},
   };
   const signal::CsvText text = signal::format_session_csv(session);
-  ASSERT_EQ(text.status, signal::CsvStatus::ok) << text.message;
-  TempDir dir;
+  EXPECT_EQ(text.status, signal::CsvStatus::ok) << text.message;
   write_file(dir / "whippr_session.csv", text.text);
+  return dir / "whippr_session.csv";
+}
+
+TEST(PhysioFit, WhipprBreathByBreathRecord) {
+  TempDir dir;
+  ASSERT_FALSE(write_whippr_session(dir).empty());
 
   const RunResult r = physio({"fit", "--csv", (dir / "whippr_session.csv").string(), "--input", "work_rate",
                               "--output", "vo2_ml_min", "--json", (dir / "m.json").string()});
@@ -443,6 +452,41 @@ TEST(PhysioFit, WhipprBreathByBreathRecord) {
   EXPECT_NEAR(gain, 2062.08, 0.2 * 2062.08);
   EXPECT_NEAR(ti, 43.5, 25.0);
   EXPECT_GT(fit, 0.5);
+}
+
+TEST(PhysioFit, CompareSetsProcessModelsBesideTheFirOnTheNextPeriod) {
+  TempDir dir;
+  const std::filesystem::path csv = write_whippr_session(dir);
+  ASSERT_FALSE(csv.empty());
+  // Estimate on the first transition pair (before 1080 s), validate on the rest (seed 5.2.3).
+  const RunResult r = physio({"fit", "--csv", csv.string(), "--input", "work_rate", "--output", "vo2_ml_min", "--compare",
+                              "--validate-from", "1080", "--json", (dir / "m.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::cout << r.err;
+  const json c = json::parse(read_file(dir / "m.json"))["comparison"];
+  EXPECT_EQ(c["estimation"]["t_to_s"], 1079.0);
+  EXPECT_EQ(c["validation"]["t_from_s"], 1080.0);
+  ASSERT_EQ(c["models"].size(), 4u);
+  EXPECT_EQ(c["models"][0]["model"], "fir");
+  for (const json& m : c["models"]) {
+    EXPECT_GT(m["fit"].get<double>(), 0.75) << m.dump();
+    EXPECT_GT(m["fit_validation"].get<double>(), 0.7) << m.dump();
+    EXPECT_LT(m["fit_validation"].get<double>(), m["fit"].get<double>()) << "the next period is predicted, not fitted";
+    if (m["model"] == "process") {
+      EXPECT_EQ(m["status"], "ok") << m.dump();
+      // whippr's mono-exponential amplitude on this record: 2062 ml/min (REFERENCE.md).
+      EXPECT_NEAR(m["gain"].get<double>(), 2062.0, 0.05 * 2062.0) << m.dump();
+    }
+  }
+  // The first-order model's lag (delay + T) against whippr's TD + tau = 12.0 + 22.7 s.
+  const json& p1 = c["models"][1];
+  EXPECT_NEAR(p1["delay_s"].get<double>() + p1["time_constants_s"][0].get<double>(), 34.7, 6.0) << p1.dump();
+
+  const RunResult bad = physio({"fit", "--csv", csv.string(), "--input", "work_rate", "--output", "vo2_ml_min",
+                                "--validate-from", "5000"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--validate-from"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
 }
 
 }  // namespace
