@@ -5,9 +5,8 @@
 #include <cmath>
 
 namespace physiod::signal {
-namespace {
 
-Resampled check(const Series& s) {
+Resampled check_series(const Series& s) {
   Resampled r;
   if (s.t_s.size() != s.value.size()) {
     r.status = ResampleStatus::size_mismatch;
@@ -32,10 +31,8 @@ Resampled check(const Series& s) {
   return r;
 }
 
-}  // namespace
-
 Resampled interpolate_linear(const Series& s, const Grid& grid) {
-  Resampled r = check(s);
+  Resampled r = check_series(s);
   if (r.status != ResampleStatus::ok) return r;
   r.value.resize(grid.n);
   std::size_t j = 0;  // s.t_s[j] <= t < s.t_s[j+1] once inside the span
@@ -55,7 +52,7 @@ Resampled interpolate_linear(const Series& s, const Grid& grid) {
 }
 
 Resampled hold_previous(const Series& s, const Grid& grid) {
-  Resampled r = check(s);
+  Resampled r = check_series(s);
   if (r.status != ResampleStatus::ok) return r;
   r.value.resize(grid.n);
   std::size_t j = 0;

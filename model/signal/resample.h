@@ -29,6 +29,10 @@ struct Grid {
   double at(std::size_t k) const { return t0_s + static_cast<double>(k) * step_s; }
 };
 
+// The checks every function here makes (equal lengths, at least one sample, finite
+// values, strictly increasing times): ok with no values, or the first problem found.
+Resampled check_series(const Series& s);
+
 // Linear interpolation between samples (outputs: one value per breath); outside the
 // sampled span the first / last value is held.
 Resampled interpolate_linear(const Series& s, const Grid& grid);
