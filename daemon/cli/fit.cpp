@@ -18,6 +18,7 @@
 
 #include "api/model_json.h"
 #include "daemon/cli/command.h"
+#include "daemon/cli/text_file.h"
 #include "daemon/cli/numbers.h"
 #include "model/identification/fir.h"
 #include "model/identification/process_model.h"
@@ -156,32 +157,6 @@ FitArgs parse_args(const Args& args) {
   return a;
 }
 
-// The whole file ('-': stdin), or nullopt with the reason in `error`.
-std::optional<std::string> read_text(const std::string& path, std::istream& in, std::string& error) {
-  if (path == "-") {
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    error = "cannot read '" + path + "': is a directory";
-    return std::nullopt;
-  }
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    error = "cannot read '" + path + "': " + std::strerror(errno);
-    return std::nullopt;
-  }
-  std::ostringstream s;
-  s << f.rdbuf();
-  if (f.bad()) {
-    error = "cannot read '" + path + "': read error";
-    return std::nullopt;
-  }
-  return s.str();
-}
-
 std::string list(const std::vector<std::string>& names) {
   std::string s;
   for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
@@ -284,7 +259,7 @@ int run(const Args& args, Io& io) {
   }
 
   std::string error;
-  const auto text = read_text(a.csv, io.in, error);
+  const auto text = read_input_file(a.csv, io.in, error);
   if (!text) return data_error(io, error);
   const signal::SessionCsv csv = signal::parse_session_csv(*text);
   if (csv.status != signal::CsvStatus::ok) return data_error(io, a.csv + ": " + csv.message);
@@ -336,14 +311,7 @@ int run(const Args& args, Io& io) {
   if (a.compare || a.validate_from_s)
     model["comparison"] = comparison(m, u_all, y_all, n_est, g.grid, a.compare, compare_lines);
   const std::string json = model.dump(2) + "\n";
-  if (a.json_out == "-") {
-    io.out << json << std::flush;
-  } else {
-    std::ofstream f(a.json_out, std::ios::binary | std::ios::trunc);
-    f << json;
-    f.close();
-    if (!f) return data_error(io, "cannot write '" + a.json_out + "': " + std::strerror(errno));
-  }
+  if (!write_file_atomically(a.json_out, json, io.out, error)) return data_error(io, error);
   io.err << summary(m, a) << '\n';
   for (const std::string& line : compare_lines) io.err << line << '\n';
   return kExitOk;

@@ -17,6 +17,7 @@
 
 #include "api/model_json.h"
 #include "daemon/cli/command.h"
+#include "daemon/cli/text_file.h"
 #include "model/identification/fir.h"
 #include "model/signal/session_csv.h"
 
@@ -72,31 +73,6 @@ PredictArgs parse_args(const Args& args) {
   return a;
 }
 
-std::optional<std::string> read_text(const std::string& path, std::istream& in, std::string& error) {
-  if (path == "-") {
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    error = "cannot read '" + path + "': is a directory";
-    return std::nullopt;
-  }
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    error = "cannot read '" + path + "': " + std::strerror(errno);
-    return std::nullopt;
-  }
-  std::ostringstream s;
-  s << f.rdbuf();
-  if (f.bad()) {
-    error = "cannot read '" + path + "': read error";
-    return std::nullopt;
-  }
-  return s.str();
-}
-
 std::string list(const std::vector<std::string>& names) {
   std::string s;
   for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
@@ -118,7 +94,7 @@ int run(const Args& args, Io& io) {
   }
 
   std::string error;
-  const auto model_text = read_text(a.model, io.in, error);
+  const auto model_text = read_input_file(a.model, io.in, error);
   if (!model_text) return data_error(io, error);
   const api::ModelJson mj = api::parse_model_json(*model_text);
   if (mj.status != api::ModelJsonStatus::ok) return data_error(io, a.model + ": " + mj.message);
@@ -126,7 +102,7 @@ int run(const Args& args, Io& io) {
   if (m.status == id::FitStatus::failed) return data_error(io, a.model + ": the model is a failed fit: " + m.message);
   if (a.input.empty()) a.input = mj.channels.input;
 
-  const auto csv_text = read_text(a.csv, io.in, error);
+  const auto csv_text = read_input_file(a.csv, io.in, error);
   if (!csv_text) return data_error(io, error);
   const signal::SessionCsv csv = signal::parse_session_csv(*csv_text);
   if (csv.status != signal::CsvStatus::ok) return data_error(io, a.csv + ": " + csv.message);
@@ -157,14 +133,7 @@ int run(const Args& args, Io& io) {
   const signal::CsvText text = signal::format_session_csv(columns);
   if (text.status != signal::CsvStatus::ok) return data_error(io, "cannot format the prediction: " + text.message);
 
-  if (a.out == "-") {
-    io.out << text.text << std::flush;
-  } else {
-    std::ofstream f(a.out, std::ios::binary | std::ios::trunc);
-    f << text.text;
-    f.close();
-    if (!f) return data_error(io, "cannot write '" + a.out + "': " + std::strerror(errno));
-  }
+  if (!write_file_atomically(a.out, text.text, io.out, error)) return data_error(io, error);
   if (measured) {
     const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(g.output.data(), n);
     const double fit = id::fit_ratio(y_hat, y);

@@ -15,6 +15,7 @@
 
 #include "model/signal/session_csv.h"
 #include "tests/support/process.h"
+#include "tests/support/rng.h"
 #include "tests/support/temp_dir.h"
 
 namespace physiod::test {
@@ -38,21 +39,7 @@ using nlohmann::json;
 // start; its value is the truth interpolated at the breath time plus N(0, 25^2) noise.
 // Rows are sparse (an event row has only `phase`, a breath row `vo2_ml_min` and, every
 // third breath, `hr_bpm`), and the session time starts at 47 s, not 0.
-// Random numbers: std::mt19937 with the seed given (its output sequence is fixed by the
-// C++ standard; <random>'s distributions are not, so uniform and normal are made here).
-class Rng {
- public:
-  explicit Rng(std::uint32_t seed) : gen_(seed) {}
-  double uniform() { return (static_cast<double>(gen_()) + 0.5) / 4294967296.0; }  // (0, 1)
-  double normal() {  // Box-Muller
-    const double a = uniform(), b = uniform();
-    return std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * std::numbers::pi * b);
-  }
-
- private:
-  std::mt19937 gen_;
-};
-
+// Random numbers: tests/support/rng.h with the seed given.
 constexpr std::uint32_t kSeed = 20240607;
 constexpr double kSessionStartS = 47.0;
 constexpr int kDurationS = 1800;
