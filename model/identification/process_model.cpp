@@ -89,6 +89,10 @@ Eigen::VectorXd simulate(const ProcessModel& m, const Eigen::VectorXd& u) {
   return simulate_params(q, m.order, m.sample_time_s, u);
 }
 
+// The minimiser is a projected LM of its own rather than kinetics/levenberg_marquardt.h:
+// that one has no bounds, and here they matter (on real VO2 records the second- and
+// third-order fits put the delay on its bound 0 and the smallest pole on 0.1 s; without
+// holding such parameters on the bound the iteration crawls along it).
 ProcessModel fit_process_model(const Eigen::VectorXd& u, const Eigen::VectorXd& y, const ProcessModelOptions& o) {
   ProcessModel best;
   best.order = o.order;
