@@ -43,6 +43,9 @@ find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# Gas-analyser xlsx exports (daemon/import/): the zip container and the XML parts.
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(PUGIXML REQUIRED IMPORTED_TARGET pugixml)
 
 # Everything includes from the repository root: #include "model/signal/resample.h".
 set(PHYSIOD_ROOT ${CMAKE_CURRENT_SOURCE_DIR})

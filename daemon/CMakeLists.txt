@@ -1,11 +1,13 @@
 # daemon/: the physiod process (sees every layer) and, in cli/, the physio command.
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/physiod_version.h @ONLY)
 
-file(GLOB physiod_daemon_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB physiod_daemon_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/import/*.cpp)
 list(REMOVE_ITEM physiod_daemon_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(physiod_daemon STATIC ${physiod_daemon_sources})
 target_include_directories(physiod_daemon PUBLIC ${PHYSIOD_ROOT} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(physiod_daemon PUBLIC physiod_api physiod_db physiod_drivers physiod_model PRIVATE physiod_warnings)
+# import/ reads xlsx files: libzip and pugixml stay behind its headers.
+target_link_libraries(physiod_daemon PRIVATE PkgConfig::LIBZIP PkgConfig::PUGIXML)
 
 add_executable(physiod main.cpp)
 target_link_libraries(physiod PRIVATE physiod_daemon physiod_warnings)

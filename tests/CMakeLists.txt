@@ -6,6 +6,9 @@ include(GoogleTest)
 add_library(physiod_test_support STATIC support/process.cpp support/pty.cpp support/raw_http.cpp support/temp_dir.cpp)
 target_include_directories(physiod_test_support PUBLIC ${PHYSIOD_ROOT})
 target_link_libraries(physiod_test_support PUBLIC GTest::gtest PRIVATE physiod_warnings)
+# Zip archives and xlsx packages written for the import tests.
+target_sources(physiod_test_support PRIVATE support/zip_writer.cpp)
+target_link_libraries(physiod_test_support PRIVATE PkgConfig::LIBZIP)
 
 function(physiod_test_suite name dir)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)

@@ -1,0 +1,212 @@
+// physio import: a gas analyser's breath-by-breath export (COSMED or CORTEX; xlsx, or the
+// sheet saved as CSV/TSV) -> the session CSV of DESIGN.md, one row per breath:
+// t, vo2_ml_min, vco2_ml_min, hr_bpm, rf_bpm, vt_l, ve_l_min (those the export has) and,
+// with --mass-kg, vo2_ml_min_kg and vco2_ml_min_kg. The file is read by daemon/import/,
+// the table by model/signal/analyser_table.h (layouts, units, times, HR 0 = no signal,
+// breaths sharing a time merged). The output file is written to a temporary file in its
+// folder and renamed into place, so a failed import leaves no file (and an existing one
+// untouched). Exit codes: 0 imported, 1 bad data or an unwritable output, 2 bad usage;
+// every failure is one line on stderr, a success one summary line.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "daemon/cli/command.h"
+#include "daemon/import/analyser_export.h"
+#include "model/signal/analyser_table.h"
+#include "model/signal/session_csv.h"
+
+namespace physiod::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::string_view kName = "physio import";
+constexpr std::string_view kUsage =
+    "FILE [--format cosmed|cortex|auto] [--mass-kg M] -o OUT.csv\n"
+    "  FILE: an analyser export, xlsx (its first worksheet) or CSV/TSV text ('-': stdin).\n"
+    "  Writes the session CSV to OUT.csv ('-': stdout): one row per breath, t in seconds\n"
+    "  (breaths sharing a time: one row, their mean; HR 0 is no heart-rate signal).\n"
+    "  --format: the export's layout (default auto: told by the headers).\n"
+    "  --mass-kg: body mass; adds vo2_ml_min_kg and vco2_ml_min_kg.";
+constexpr double kMaxMassKg = 1000.0;
+
+struct UsageError {
+  std::string message;
+};
+
+struct ImportArgs {
+  std::string input;
+  std::string output;
+  signal::AnalyserFormat format = signal::AnalyserFormat::automatic;
+  std::optional<double> mass_kg;
+};
+
+ImportArgs parse_args(const Args& args) {
+  ImportArgs a;
+  bool have_input = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string opt = args[i];
+    if (opt == "-" || !opt.starts_with("-")) {
+      if (have_input) throw UsageError{"unexpected argument '" + opt + "' (one FILE only)"};
+      a.input = opt;
+      have_input = true;
+      continue;
+    }
+    std::string value;
+    if (const auto eq = opt.find('='); opt.starts_with("--") && eq != std::string::npos) {
+      value = opt.substr(eq + 1);
+      opt = opt.substr(0, eq);
+    } else {
+      if (opt != "--format" && opt != "--mass-kg" && opt != "-o" && opt != "--out")
+        throw UsageError{"unknown option '" + opt + "'"};
+      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
+      value = args[++i];
+    }
+    if (opt == "--format") {
+      const auto f = signal::parse_analyser_format(value);
+      if (!f) throw UsageError{"bad value '" + value + "' for --format (want cosmed|cortex|auto)"};
+      a.format = *f;
+    } else if (opt == "--mass-kg") {
+      double m = 0.0;
+      const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), m);
+      if (ec != std::errc() || p != value.data() + value.size() || !(m > 0.0 && m < kMaxMassKg))
+        throw UsageError{"bad value '" + value + "' for --mass-kg (want a body mass in kg, > 0 and < 1000)"};
+      a.mass_kg = m;
+    } else if (opt == "-o" || opt == "--out") {
+      if (value.empty()) throw UsageError{"option " + opt + " needs a file name"};
+      a.output = value;
+    } else {
+      throw UsageError{"unknown option '" + opt + "'"};
+    }
+  }
+  if (!have_input) throw UsageError{"FILE is required"};
+  if (a.output.empty()) throw UsageError{"-o OUT.csv is required"};
+  return a;
+}
+
+// Writes `text` to `path` through a temporary file in the same folder and a rename, so
+// that readers never see a partial file. The error, or nullopt.
+std::optional<std::string> write_atomically(const std::string& path, const std::string& text) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return "cannot write '" + path + "': is a directory";
+  const fs::path target(path);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string tmp = (folder / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) return "cannot write '" + path + "': " + std::strerror(errno);
+  // mkstemp creates the file 0600; give it the mode a plain creation would have.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, 0666 & ~mask);
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      return "cannot write '" + path + "': " + err;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    return "cannot write '" + path + "': " + err;
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    return "cannot write '" + path + "': " + err;
+  }
+  return std::nullopt;
+}
+
+// h:mm:ss, with milliseconds when the time has them.
+std::string clock_text(double t_s) {
+  const bool negative = t_s < 0.0;
+  const long long ms = std::llround(std::fabs(t_s) * 1000.0);
+  char buf[48];
+  const long long s = ms / 1000;
+  if (ms % 1000 == 0)
+    std::snprintf(buf, sizeof buf, "%s%lld:%02lld:%02lld", negative ? "-" : "", s / 3600, s / 60 % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%s%lld:%02lld:%02lld.%03lld", negative ? "-" : "", s / 3600, s / 60 % 60, s % 60,
+                  ms % 1000);
+  return buf;
+}
+
+// The shortest text that reads back to t_s.
+std::string seconds(double t_s) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, t_s);
+  return std::string(buf, r.ptr);
+}
+
+std::string summary(const ImportArgs& a, const daemon::AnalyserExport& e, const signal::BreathTable& t,
+                    const signal::BreathChannels& c) {
+  std::string s = std::string(kName) + ": " + a.input + ": " + std::string(signal::format_name(t.format)) +
+                  (a.format == signal::AnalyserFormat::automatic ? " (detected)" : "") + ", " + e.source + ", header " +
+                  (t.naming == signal::CellNaming::spreadsheet ? "row " : "line ") + std::to_string(t.header_row) +
+                  ": " + std::to_string(t.breaths.size()) + " breaths, t " + seconds(c.t_first_s) + " s to " +
+                  seconds(c.t_last_s) + " s (" + clock_text(c.t_first_s) + " to " + clock_text(c.t_last_s) + "); " +
+                  std::to_string(c.rows) + " rows of ";
+  for (std::size_t k = 0; k < c.channels.size(); ++k) s += (k ? ", " : "") + c.channels[k].name;
+  s += " -> " + (a.output == "-" ? std::string("stdout") : a.output);
+  for (const std::string& n : c.notes) s += "; note: " + n;
+  return s;
+}
+
+int data_error(Io& io, const std::string& message) {
+  std::string line = message;
+  for (char& ch : line)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  io.err << kName << ": " << line << '\n';
+  return kExitFailure;
+}
+
+int run(const Args& args, Io& io) {
+  ImportArgs a;
+  try {
+    a = parse_args(args);
+  } catch (const UsageError& e) {
+    io.err << kName << ": " << e.message << " (usage: physio help import)\n";
+    return kExitUsage;
+  }
+
+  const daemon::AnalyserExport e = daemon::read_analyser_export(a.input, io.in);
+  if (e.status != daemon::ExportStatus::ok) return data_error(io, a.input + ": " + e.message);
+  const signal::BreathTable table = signal::read_breath_table(e.grid, {a.format});
+  if (table.status != signal::BreathTableStatus::ok)
+    return data_error(io, a.input + ": " + e.source + ": " + table.message);
+  const signal::BreathChannels channels = signal::breath_channels(table, {a.mass_kg});
+  if (channels.status != signal::BreathChannelStatus::ok) return data_error(io, a.input + ": " + channels.message);
+  const signal::CsvText csv = signal::format_session_csv(channels.channels);
+  if (csv.status != signal::CsvStatus::ok)
+    return data_error(io, a.input + ": cannot format the session CSV: " + csv.message);
+
+  if (a.output == "-") {
+    io.out << csv.text << std::flush;
+  } else if (const auto error = write_atomically(a.output, csv.text)) {
+    return data_error(io, *error);
+  }
+  io.err << summary(a, e, table, channels) << '\n';
+  return kExitOk;
+}
+
+const Registration kReg{
+    {"import", "convert a gas analyser's export (COSMED, CORTEX; xlsx, CSV, TSV) to a session CSV", kUsage, run}};
+
+}  // namespace
+}  // namespace physiod::cli
