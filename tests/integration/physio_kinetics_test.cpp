@@ -84,6 +84,30 @@ void print_beside_whippr(const char* title, const json& k) {
             << k["outliers_removed"][2] << " (" << kRemoved[0] << "/" << kRemoved[1] << "/" << kRemoved[2] << ")\n";
 }
 
+// The analyser's own file, end to end: physio import of example_cosmed.xlsx, then physio
+// kinetics with whippr's published settings on what it wrote (issue: "on example_cosmed.xlsx").
+TEST(PhysioKinetics, FromTheCosmedXlsxThroughImport) {
+  TempDir dir;
+  const RunResult imp = physio({"import", PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed.xlsx", "-o",
+                                (dir / "session.csv").string()});
+  ASSERT_EQ(imp.exit_code, 0) << imp.err;
+  std::vector<std::string> args{"kinetics", "--csv", (dir / "session.csv").string(), "--json", (dir / "k.json").string()};
+  std::vector<std::string> settings = kWhipprArgs;
+  settings[1] = "vo2_ml_min";  // the session CSV's name for the channel
+  args.insert(args.end(), settings.begin(), settings.end());
+  const RunResult r = physio(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json k = json::parse(read_file(dir / "k.json"));
+  print_beside_whippr("example_cosmed.xlsx -> physio import -> physio kinetics", k);
+  EXPECT_GE(k["td_s"]["estimate"].get<double>(), kTd.lower);
+  EXPECT_LE(k["td_s"]["estimate"].get<double>(), kTd.upper);
+  EXPECT_GE(k["tau_s"]["estimate"].get<double>(), kTau.lower);
+  EXPECT_LE(k["tau_s"]["estimate"].get<double>(), kTau.upper);
+  EXPECT_NEAR(k["amplitude"]["estimate"].get<double>(), kAmplitude.estimate, 0.03 * kAmplitude.estimate);
+  EXPECT_NEAR(k["baseline"]["estimate"].get<double>(), kBaseline.estimate, 0.03 * kBaseline.estimate);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(k["outliers_removed"][i].get<int>(), kRemoved[i], 5) << "transition " << i + 1;
+}
+
 // Our defaults: the piecewise eq. 2.1 in the cleaning fits and bins centred on their times.
 // Accepted: TD and tau inside whippr's 95 % intervals, baseline and amplitude within 3 %,
 // the removed counts within 5 of whippr's each. (whippr counts one breath more per
