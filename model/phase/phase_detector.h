@@ -1,0 +1,226 @@
+// The exercise phase (ascending, descending, level, standing) from an ankle IMU, live: an
+// explicit state machine fed one sample at a time (METHOD.md section 3).
+//
+// Method.
+//  1. Stance (zero-velocity) detection. A sample passes when |gyro| < gyro_threshold_rads
+//     and | |accel| - g | < accel_tolerance_mps2: the gyroscope-norm and accelerometer-
+//     magnitude tests that the SHOE detector combines into one statistic (Skog, Handel,
+//     Nilsson and Rantakokko 2010, "Zero-velocity detection: an algorithm evaluation",
+//     IEEE TBME 57(11), eqs. 10-15, and their angular-rate energy detector, eq. 17). The
+//     detector's sample flag is "all of the last window_s passed". On the ankle the shank
+//     rolls over the planted foot at about 1 rad/s during stance, so the gyro threshold is
+//     looser than a foot-mounted one (Skog et al. tune 0.1-0.5 rad/s equivalents; METHOD.md
+//     section 3), and a still period must last min_stance_s (counted with the window) to
+//     be a stance: the swing passes through zero angular rate twice, for a few ms, and the
+//     accelerometer test and the duration refuse those. The default 1.1 rad/s is a trade:
+//     the simulated ankle turns at ~0.7-0.9 rad/s in stance, while on the foot-mounted x-io
+//     recordings every 0.1 rad/s more ends the swing earlier, before the foot is flat, and
+//     adds ~1 cm of positive height bias per stride (1.6 rad/s: up to 0.18 m, an "ascent").
+//  2. Stride segmentation, stance to stance: a swing is the time between two stances. A
+//     swing shorter than min_swing_s is bridged (the stance goes on: a shuffle, or noise);
+//     one longer than max_swing_s, a gap in the timestamps over max_gap_s during it, or a
+//     stance-to-stance time under min_stride_s, gives no stride (counted as discarded).
+//  3. Strapdown integration of each swing (Titterton and Weston 2004, Strapdown Inertial
+//     Navigation Technology, ch. 3 and 11): attitude quaternion q (body to navigation,
+//     z up) advanced by the body increment exp(omega dt / 2) with the mean rate of two
+//     samples; specific force rotated to the navigation frame, gravity (0, 0, g) removed,
+//     velocity and position by the trapezoid rule.
+//  4. Zero-velocity update at stance (Foxlin 2005, "Pedestrian tracking with shoe-mounted
+//     inertial sensors", IEEE CG&A 25(6)): velocity is reset to 0 and, because the velocity
+//     error of the swing grows about linearly with time (a constant attitude or bias error),
+//     the position at the end of the swing is corrected by the integral of that linear
+//     drift, -v_end T / 2 (the linear de-drifting of x-io's Gait-Tracking). During stance
+//     the attitude still follows the gyro (the shank rotates) and its roll and pitch are
+//     pulled towards gravity as seen by the accelerometer, a first-order complementary
+//     correction with time constant tilt_time_constant_s (Mahony, Hamel and Pflimlin 2008,
+//     IEEE TAC 53(5), the accelerometer term only); yaw is free (it does not enter the
+//     height). The first stance aligns roll and pitch in full.
+//  5. The stride: dz_m = the corrected vertical displacement of the swing, length_m its
+//     horizontal length. Class: ascent when dz_m > class_threshold_m, descent when
+//     dz_m < -class_threshold_m, else level (METHOD.md: stair strides rise 31-38 cm, level
+//     strides stay within +-5.5 cm; the default 0.15 m is halfway).
+//  6. The phase, with hysteresis: a change to the phase of a stride class needs
+//     strides_to_change consecutive strides of that class; the new phase is dated from the
+//     start of the first of them. Standing: no stride for standing_after_s (dated from the
+//     end of the last stride). The detector starts standing (a session starts at rest).
+//     Confidence: the share of the last confidence_strides strides whose class agrees with
+//     the phase (1 for standing).
+//
+// States (DetectorState):
+//   initialising  no attitude yet: waiting for a first stance (also after a gap in time)
+//   stance        foot planted: ZUPT, attitude by gyro + gravity pull
+//   swing         strapdown integration; a stance candidate is watched
+//
+// Units: t_s seconds (the stream's own clock); accel m/s^2 (specific force, gravity
+// included); gyro rad/s; positions m in the navigation frame (z up). The magnetometer is
+// not used (yaw does not enter the height change).
+//
+// Pure: Eigen and the standard library only; no I/O, no clock, no threads.
+#pragma once
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <deque>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "model/phase/phase_types.h"
+
+namespace physiod::phase {
+
+struct PhaseDetectorOptions {
+  double rate_hz = 200.0;                // nominal sample rate: converts window_s to samples
+  double gravity_mps2 = 9.80665;
+  // Stance test.
+  double window_s = 0.05;                // every sample of this window must pass
+  double gyro_threshold_rads = 1.1;      // |gyro| below this (ankle: the shank rotates in stance)
+  double accel_tolerance_mps2 = 1.0;     // | |accel| - g | below this
+  double min_stance_s = 0.10;            // a stance lasts at least this (window included)
+  // Stride segmentation.
+  double min_swing_s = 0.15;             // shorter swings are bridged
+  double max_swing_s = 2.5;              // longer swings give no stride
+  double min_stride_s = 0.40;            // stance start to stance start
+  double max_gap_s = 0.10;               // a larger time step ends a swing without a stride
+  // Attitude.
+  double tilt_time_constant_s = 0.05;    // pull of roll and pitch towards gravity during stance
+  // Classes and phase.
+  double class_threshold_m = 0.15;       // |dz| above: ascent / descent
+  double standing_after_s = 2.0;         // no stride for this long: standing
+  int strides_to_change = 2;             // hysteresis: agreeing strides needed for a change
+  int confidence_strides = 4;            // strides in the confidence figure
+};
+
+// Empty when the options are usable, else the first problem found.
+std::string validate(const PhaseDetectorOptions& o);
+
+enum class DetectorState { initialising, stance, swing };
+std::string_view to_string(DetectorState s);
+
+struct StrideEvent {
+  double t_start_s = 0.0;   // end of the stance before (toe-off)
+  double t_end_s = 0.0;     // start of the stance after (the first sample of its window)
+  double dz_m = 0.0;        // height change, + up
+  double length_m = 0.0;    // horizontal displacement
+  StrideClass stride_class = StrideClass::level;
+  double margin_m = 0.0;    // distance of dz_m from the nearest class boundary
+};
+
+struct PhaseChange {
+  double t_s = 0.0;         // the time of the sample that decided it
+  double t_start_s = 0.0;   // when the new phase began (see 6. above)
+  ExercisePhase from = ExercisePhase::standing;
+  ExercisePhase to = ExercisePhase::standing;
+  double confidence = 0.0;  // 0..1
+};
+
+enum class FeedStatus {
+  used,
+  refused,  // a non-finite value, or a time not after the previous sample's
+};
+std::string_view to_string(FeedStatus s);
+
+struct FeedResult {
+  FeedStatus status = FeedStatus::used;
+  std::optional<StrideEvent> stride;
+  std::optional<PhaseChange> change;
+};
+
+struct DetectorCounters {
+  long samples_fed = 0;
+  long samples_refused = 0;
+  long gaps = 0;               // time steps over max_gap_s
+  long stances = 0;
+  long swings_bridged = 0;
+  long strides = 0;
+  long strides_discarded = 0;  // too long, too short, or cut by a gap
+  long phase_changes = 0;
+};
+
+struct PhaseDetectorCreated;
+
+class PhaseDetector {
+ public:
+  static PhaseDetectorCreated create(const PhaseDetectorOptions& options);
+
+  FeedResult feed(const ImuSample& sample);
+
+  DetectorState state() const { return state_; }
+  ExercisePhase phase() const { return phase_; }
+  double phase_confidence() const;
+  const DetectorCounters& counters() const { return counters_; }
+  const PhaseDetectorOptions& options() const { return options_; }
+  // Body to navigation attitude (valid once out of initialising).
+  const Eigen::Quaterniond& attitude() const { return q_; }
+
+ private:
+  explicit PhaseDetector(const PhaseDetectorOptions& options);
+  bool passes(const ImuSample& s) const;
+  void enter_stance(const ImuSample& s, double dt_s);
+  void stance_step(const ImuSample& s, double dt_s);
+  void swing_step(const ImuSample& s, double dt_s);
+  std::optional<StrideEvent> end_swing();
+  std::optional<PhaseChange> classify(const StrideEvent& e, double t_s);
+  std::optional<PhaseChange> change_to(ExercisePhase p, double t_s, double t_start_s);
+
+  PhaseDetectorOptions options_;
+  int window_n_ = 1;            // samples in the stance window
+  int confirm_n_ = 1;           // consecutive flagged samples that confirm a stance
+  DetectorState state_ = DetectorState::initialising;
+  DetectorCounters counters_;
+
+  // The stance window: pass flags and times of the last window_n_ samples.
+  std::deque<bool> passes_;
+  std::deque<double> times_;
+  int passing_ = 0;
+  int flagged_run_ = 0;         // consecutive samples whose window passed
+  Eigen::Vector3d accel_run_sum_ = Eigen::Vector3d::Zero();  // over the flagged run (initial alignment)
+
+  bool have_previous_ = false;
+  ImuSample previous_;
+  Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d f_nav_prev_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_ = Eigen::Vector3d::Zero(), p_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_stance_ = Eigen::Vector3d::Zero();  // where the last stance stood
+  double stance_start_s_ = 0.0;
+  double swing_start_s_ = 0.0;
+  // The candidate end of the swing: state when the stance window first passed.
+  double candidate_t_s_ = 0.0;       // the window's first sample: the stride's end
+  double candidate_flag_t_s_ = 0.0;  // when p and v were captured
+  Eigen::Vector3d candidate_p_ = Eigen::Vector3d::Zero(), candidate_v_ = Eigen::Vector3d::Zero();
+
+  ExercisePhase phase_ = ExercisePhase::standing;
+  std::optional<double> last_stride_end_s_;
+  std::deque<StrideClass> recent_;
+  StrideClass run_class_ = StrideClass::level;
+  int run_length_ = 0;
+  double run_start_s_ = 0.0;
+};
+
+struct PhaseDetectorCreated {
+  std::optional<PhaseDetector> detector;  // empty when the options are refused
+  std::string message;
+};
+
+// A whole record through the detector: every stride, every change, and the phase
+// segments from the first to the last sample (contiguous; a change dated earlier than the
+// segment it ends clips it).
+struct PhaseSegment {
+  double t_start_s = 0.0;
+  double t_end_s = 0.0;
+  ExercisePhase phase = ExercisePhase::standing;
+};
+
+struct PhaseTrack {
+  bool ok = false;
+  std::string message;
+  std::vector<StrideEvent> strides;
+  std::vector<PhaseChange> changes;
+  std::vector<PhaseSegment> segments;
+  DetectorCounters counters;
+};
+
+PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetectorOptions& options);
+
+}  // namespace physiod::phase
