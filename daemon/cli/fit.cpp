@@ -157,12 +157,6 @@ FitArgs parse_args(const Args& args) {
   return a;
 }
 
-std::string list(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s.empty() ? "none" : s;
-}
-
 int data_error(Io& io, const std::string& message) {
   io.err << kName << ": " << message << '\n';
   return kExitFailure;
@@ -266,7 +260,7 @@ int run(const Args& args, Io& io) {
   const signal::Channel* in = csv.find(a.input);
   const signal::Channel* out = csv.find(a.output);
   for (const auto& [ch, name] : {std::pair{in, a.input}, std::pair{out, a.output}})
-    if (!ch) return data_error(io, a.csv + ": no column '" + name + "' (columns: " + list(csv.column_names()) + ")");
+    if (!ch) return data_error(io, a.csv + ": no column '" + name + "' (columns: " + csv.column_list() + ")");
 
   const signal::GriddedPair g = signal::grid_input_output(in->series, out->series, a.options.sample_time_s);
   if (g.status != signal::GridStatus::ok)

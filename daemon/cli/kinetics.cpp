@@ -278,12 +278,6 @@ int data_error(Io& io, const std::string& message) {
   return kExitFailure;
 }
 
-std::string column_list(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s.empty() ? "none" : s;
-}
-
 int run(const Args& args, Io& io) {
   KineticsArgs a;
   try {
@@ -300,7 +294,7 @@ int run(const Args& args, Io& io) {
   if (csv.status != signal::CsvStatus::ok) return data_error(io, a.csv + ": " + csv.message);
   const signal::Channel* channel = csv.find(a.output);
   if (!channel)
-    return data_error(io, a.csv + ": no column '" + a.output + "' (columns: " + column_list(csv.column_names()) + ")");
+    return data_error(io, a.csv + ": no column '" + a.output + "' (columns: " + csv.column_list() + ")");
   if (channel->series.t_s.empty()) return data_error(io, a.csv + ": column '" + a.output + "' has no values");
 
   const kin::KineticsAnalysis r = kin::analyse_kinetics(channel->series, a.options);

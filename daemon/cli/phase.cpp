@@ -208,9 +208,7 @@ int run(const Args& args, Io& io) {
     const std::string& name = !a.columns.empty() ? a.columns[k] : kRequired[k];
     imu[k - 1] = csv.find(kRequired[k]);
     if (!imu[k - 1]) {
-      std::string have;
-      for (const std::string& n : csv.column_names()) have += (have.empty() ? "" : ", ") + n;
-      return data_error(io, a.csv + ": no column '" + name + "' (columns: t, " + have +
+      return data_error(io, a.csv + ": no column '" + name + "' (columns: t, " + csv.column_list() +
                                 "; want t,ax,ay,az,gx,gy,gz or the x-io names)");
     }
     if (imu[k - 1]->series.t_s.size() != csv.rows)

@@ -73,12 +73,6 @@ PredictArgs parse_args(const Args& args) {
   return a;
 }
 
-std::string list(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s.empty() ? "none" : s;
-}
-
 int data_error(Io& io, const std::string& message) {
   io.err << kName << ": " << message << '\n';
   return kExitFailure;
@@ -107,12 +101,12 @@ int run(const Args& args, Io& io) {
   const signal::SessionCsv csv = signal::parse_session_csv(*csv_text);
   if (csv.status != signal::CsvStatus::ok) return data_error(io, a.csv + ": " + csv.message);
   const signal::Channel* in = csv.find(a.input);
-  if (!in) return data_error(io, a.csv + ": no column '" + a.input + "' (columns: " + list(csv.column_names()) + ")");
+  if (!in) return data_error(io, a.csv + ": no column '" + a.input + "' (columns: " + csv.column_list() + ")");
   const signal::Channel* measured = nullptr;
   if (!a.output.empty()) {
     measured = csv.find(a.output);
     if (!measured)
-      return data_error(io, a.csv + ": no column '" + a.output + "' (columns: " + list(csv.column_names()) + ")");
+      return data_error(io, a.csv + ": no column '" + a.output + "' (columns: " + csv.column_list() + ")");
   }
 
   const signal::GriddedPair g = measured ? signal::grid_input_output(in->series, measured->series, m.sample_time_s)

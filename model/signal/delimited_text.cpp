@@ -36,13 +36,10 @@ std::vector<std::string_view> split_lines(std::string_view text) {
   return lines;
 }
 
-struct Fields {
-  std::vector<std::string> fields;
-  bool unterminated = false;
-};
+}  // namespace
 
-Fields split_fields(std::string_view line, char delimiter) {
-  Fields r;
+DelimitedFields split_delimited_line(std::string_view line, char delimiter) {
+  DelimitedFields r;
   std::size_t i = 0;
   const std::size_t n = line.size();
   while (true) {
@@ -86,6 +83,8 @@ Fields split_fields(std::string_view line, char delimiter) {
   return r;
 }
 
+namespace {
+
 bool is_blank_line(std::string_view line) {
   for (char c : line)
     if (c != ' ' && c != '\t') return false;
@@ -119,7 +118,7 @@ char detect_delimiter(std::string_view text) {
     char best = 0;
     std::size_t best_fields = 0;
     for (char d : kCandidates) {
-      const Fields f = split_fields(lines[i], d);
+      const DelimitedFields f = split_delimited_line(lines[i], d);
       if (f.unterminated) continue;
       bool has_t = false;
       for (const std::string& x : f.fields) has_t = has_t || x == "t";
@@ -133,10 +132,10 @@ char detect_delimiter(std::string_view text) {
   for (std::size_t i = 0; i < n; ++i) {
     if (is_blank_line(lines[i])) continue;
     char best = ',';  // on a tie (one field only, say): plain CSV
-    const Fields comma = split_fields(lines[i], ',');
+    const DelimitedFields comma = split_delimited_line(lines[i], ',');
     std::size_t best_fields = comma.unterminated ? 0 : comma.fields.size();
     for (char d : kCandidates) {
-      const Fields f = split_fields(lines[i], d);
+      const DelimitedFields f = split_delimited_line(lines[i], d);
       if (!f.unterminated && f.fields.size() > best_fields) {
         best = d;
         best_fields = f.fields.size();
@@ -158,7 +157,7 @@ DelimitedText split_delimited(std::string_view text, char delimiter) {
   for (std::size_t i = 0; i < lines.size(); ++i) {
     std::vector<Cell> row;
     if (!is_blank_line(lines[i])) {
-      Fields f = split_fields(lines[i], delimiter);
+      DelimitedFields f = split_delimited_line(lines[i], delimiter);
       if (f.unterminated) {
         out.status = DelimitedStatus::unterminated_quote;
         out.line = i + 1;

@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "model/signal/analyser_table.h"
 
@@ -42,6 +43,14 @@ DelimitedText split_delimited(std::string_view text);
 DelimitedText split_delimited(std::string_view text, char delimiter);
 // The delimiter split_delimited(text) would use.
 char detect_delimiter(std::string_view text);
+
+// One line split at `delimiter` under the rules above (quotes, blanks around fields);
+// `unterminated` when a quoted field has no closing quote. Shared with session_csv.cpp.
+struct DelimitedFields {
+  std::vector<std::string> fields;
+  bool unterminated = false;
+};
+DelimitedFields split_delimited_line(std::string_view line, char delimiter);
 
 // "comma", "semicolon" or "tab", for messages.
 std::string_view delimiter_name(char delimiter);

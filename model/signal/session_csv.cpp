@@ -7,6 +7,8 @@
 #include <cmath>
 #include <system_error>
 
+#include "model/signal/delimited_text.h"
+
 namespace physiod::signal {
 namespace {
 
@@ -22,58 +24,6 @@ std::string_view trim(std::string_view s) {
 }
 
 bool is_blank_line(std::string_view s) { return trim(s).empty(); }
-
-struct Cells {
-  std::vector<std::string> cells;
-  bool unterminated = false;
-};
-
-// Splits one line at commas. A field may be quoted (then commas inside are literal and
-// "" is one quote); blanks around fields are dropped.
-Cells split_line(std::string_view line) {
-  Cells r;
-  std::size_t i = 0;
-  const std::size_t n = line.size();
-  while (true) {
-    while (i < n && is_blank(line[i])) ++i;
-    std::string cell;
-    if (i < n && line[i] == '"') {
-      ++i;
-      bool closed = false;
-      while (i < n) {
-        if (line[i] == '"') {
-          if (i + 1 < n && line[i + 1] == '"') {
-            cell += '"';
-            i += 2;
-          } else {
-            ++i;
-            closed = true;
-            break;
-          }
-        } else {
-          cell += line[i++];
-        }
-      }
-      if (!closed) {
-        r.unterminated = true;
-        return r;
-      }
-      // Anything after the closing quote up to the comma is kept (then a number check
-      // refuses it), blanks excepted.
-      const std::size_t start = i;
-      while (i < n && line[i] != ',') ++i;
-      cell += trim(line.substr(start, i - start));
-    } else {
-      const std::size_t start = i;
-      while (i < n && line[i] != ',') ++i;
-      cell = std::string(trim(line.substr(start, i - start)));
-    }
-    r.cells.push_back(std::move(cell));
-    if (i >= n) break;
-    ++i;  // the comma
-  }
-  return r;
-}
 
 enum class NumberStatus { ok, not_numeric, not_finite, out_of_range };
 
@@ -153,6 +103,12 @@ const Channel* SessionCsv::find(std::string_view name) const {
   return nullptr;
 }
 
+std::string SessionCsv::column_list() const {
+  std::string s;
+  for (const Channel& c : channels) s += (s.empty() ? "" : ", ") + c.name;
+  return s.empty() ? "none" : s;
+}
+
 std::vector<std::string> SessionCsv::column_names() const {
   std::vector<std::string> names;
   names.reserve(channels.size());
@@ -176,20 +132,20 @@ SessionCsv parse_session_csv(std::string_view text) {
   }
   if (!have_header) return fail(out, CsvStatus::empty, 0, {}, "empty file: no header row");
   const std::size_t header_line = lines.number();
-  const Cells header = split_line(line);
+  const DelimitedFields header = split_delimited_line(line, ',');
   if (header.unterminated)
     return fail(out, CsvStatus::unterminated_quote, header_line, {},
                 "line " + std::to_string(header_line) + ": a quoted column name has no closing quote");
 
-  std::size_t t_index = header.cells.size();
-  std::vector<std::size_t> channel_of(header.cells.size(), 0);  // header column -> channel index
-  for (std::size_t k = 0; k < header.cells.size(); ++k) {
-    const std::string& name = header.cells[k];
+  std::size_t t_index = header.fields.size();
+  std::vector<std::size_t> channel_of(header.fields.size(), 0);  // header column -> channel index
+  for (std::size_t k = 0; k < header.fields.size(); ++k) {
+    const std::string& name = header.fields[k];
     if (name.empty())
       return fail(out, CsvStatus::bad_header, header_line, {},
                   "line " + std::to_string(header_line) + ": column " + std::to_string(k + 1) + " has no name");
     for (std::size_t m = 0; m < k; ++m)
-      if (header.cells[m] == name)
+      if (header.fields[m] == name)
         return fail(out, CsvStatus::duplicate_column, header_line, name,
                     "line " + std::to_string(header_line) + ": column " + quote(name) + " appears twice (columns " +
                         std::to_string(m + 1) + " and " + std::to_string(k + 1) + ")");
@@ -200,7 +156,7 @@ SessionCsv parse_session_csv(std::string_view text) {
       out.channels.push_back(Channel{name, {}});
     }
   }
-  if (t_index == header.cells.size())
+  if (t_index == header.fields.size())
     return fail(out, CsvStatus::no_time_column, header_line, std::string(kTimeColumn),
                 "line " + std::to_string(header_line) +
                     ": no 't' column (the session CSV needs the time in seconds from session start)");
@@ -212,15 +168,15 @@ SessionCsv parse_session_csv(std::string_view text) {
     if (is_blank_line(line)) continue;
     const std::size_t ln = lines.number();
     const std::string where = "line " + std::to_string(ln);
-    const Cells row = split_line(line);
+    const DelimitedFields row = split_delimited_line(line, ',');
     if (row.unterminated)
       return fail(out, CsvStatus::unterminated_quote, ln, {}, where + ": a quoted cell has no closing quote");
-    if (row.cells.size() != header.cells.size())
+    if (row.fields.size() != header.fields.size())
       return fail(out, CsvStatus::bad_row_length, ln, {},
-                  where + ": " + std::to_string(row.cells.size()) + " cells, the header has " +
-                      std::to_string(header.cells.size()));
+                  where + ": " + std::to_string(row.fields.size()) + " cells, the header has " +
+                      std::to_string(header.fields.size()));
 
-    const std::string& t_cell = row.cells[t_index];
+    const std::string& t_cell = row.fields[t_index];
     if (t_cell.empty())
       return fail(out, CsvStatus::empty_time, ln, std::string(kTimeColumn),
                   where + ", column 't': empty (every row needs a time)");
@@ -232,13 +188,13 @@ SessionCsv parse_session_csv(std::string_view text) {
                   where + ", column 't': time goes backwards (t = " + format_number(t) + " s after t = " +
                       format_number(t_prev) + " s on line " + std::to_string(t_prev_line) + ")");
 
-    for (std::size_t k = 0; k < row.cells.size(); ++k) {
-      if (k == t_index || row.cells[k].empty()) continue;
+    for (std::size_t k = 0; k < row.fields.size(); ++k) {
+      if (k == t_index || row.fields[k].empty()) continue;
       const std::size_t c = channel_of[k];
       Channel& ch = out.channels[c];
       double v = 0.0;
-      if (const NumberStatus s = parse_number(row.cells[k], v); s != NumberStatus::ok)
-        return fail(out, cell_status(s), ln, ch.name, where + ", column " + quote(ch.name) + ": " + cell_message(s, row.cells[k]));
+      if (const NumberStatus s = parse_number(row.fields[k], v); s != NumberStatus::ok)
+        return fail(out, cell_status(s), ln, ch.name, where + ", column " + quote(ch.name) + ": " + cell_message(s, row.fields[k]));
       if (!ch.series.t_s.empty() && ch.series.t_s.back() == t)
         return fail(out, CsvStatus::duplicate_sample, ln, ch.name,
                     where + ", column " + quote(ch.name) + ": a second value at t = " + format_number(t) +

@@ -61,6 +61,8 @@ struct SessionCsv {
 
   const Channel* find(std::string_view name) const;
   std::vector<std::string> column_names() const;  // `t` excluded
+  // "a, b, c" (or "none"): for messages naming what a file does hold.
+  std::string column_list() const;
 };
 
 SessionCsv parse_session_csv(std::string_view text);
