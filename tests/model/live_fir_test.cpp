@@ -5,6 +5,7 @@
 // Random numbers: std::mt19937_64 (its output sequence is fixed by the standard) turned
 // into uniforms and Box-Muller normals here, so the data are the same with any standard
 // library. Seeds are stated in each test.
+#include "tests/support/rng.h"
 #include "model/identification/live.h"
 
 #include <gtest/gtest.h>
@@ -26,27 +27,7 @@
 namespace physiod::identification {
 namespace {
 
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : g_(seed) {}
-  double uniform() { return (static_cast<double>(g_() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
-  double normal() {
-    if (have_) {
-      have_ = false;
-      return spare_;
-    }
-    const double r = std::sqrt(-2.0 * std::log(uniform())), a = 2.0 * std::numbers::pi * uniform();
-    spare_ = r * std::sin(a);
-    have_ = true;
-    return r * std::cos(a);
-  }
-  int integer(int lo, int hi) { return lo + static_cast<int>(uniform() * (hi - lo + 1)); }  // lo..hi
-
- private:
-  std::mt19937_64 g_;
-  bool have_ = false;
-  double spare_ = 0.0;
-};
+using Rng = test::Rng64;
 
 // A phase-like input: `rest` samples at 0, then levels 0/1/2, each held 30..90 s, every
 // change to one of the two other levels.

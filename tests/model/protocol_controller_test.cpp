@@ -6,6 +6,7 @@
 // Random numbers: std::mt19937_64 (its output sequence is fixed by the standard) turned into
 // uniforms and Box-Muller normals here, so the traces are the same with any standard library.
 // Seeds are stated in each test.
+#include "tests/support/rng.h"
 #include "model/protocol/controller.h"
 
 #include <gtest/gtest.h>
@@ -23,26 +24,7 @@
 namespace physiod::protocol {
 namespace {
 
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : g_(seed) {}
-  double uniform() { return (static_cast<double>(g_() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
-  double normal() {
-    if (have_) {
-      have_ = false;
-      return spare_;
-    }
-    const double r = std::sqrt(-2.0 * std::log(uniform())), a = 2.0 * std::numbers::pi * uniform();
-    spare_ = r * std::sin(a);
-    have_ = true;
-    return r * std::cos(a);
-  }
-
- private:
-  std::mt19937_64 g_;
-  bool have_ = false;
-  double spare_ = 0.0;
-};
+using Rng = test::Rng64;
 
 // HRmax 200 bpm (measured): upper 160, lower 120, ceiling 180, hysteresis 4 bpm.
 ProtocolOptions options_hr_max_200() {

@@ -23,4 +23,29 @@ class Rng {
   std::mt19937 gen_;
 };
 
+// The 64-bit variant the identification and protocol tests were written with (53-bit
+// uniforms, both Box-Muller values used): kept as is so that their seeds keep meaning
+// the same records.
+class Rng64 {
+ public:
+  explicit Rng64(std::uint64_t seed) : g_(seed) {}
+  double uniform() { return (static_cast<double>(g_() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
+  double normal() {
+    if (have_) {
+      have_ = false;
+      return spare_;
+    }
+    const double r = std::sqrt(-2.0 * std::log(uniform())), a = 2.0 * std::numbers::pi * uniform();
+    spare_ = r * std::sin(a);
+    have_ = true;
+    return r * std::cos(a);
+  }
+  int integer(int lo, int hi) { return lo + static_cast<int>(uniform() * (hi - lo + 1)); }  // lo..hi
+
+ private:
+  std::mt19937_64 g_;
+  bool have_ = false;
+  double spare_ = 0.0;
+};
+
 }  // namespace physiod::test
