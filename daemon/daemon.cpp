@@ -90,13 +90,13 @@ int run_daemon(const CommandLine& args, Logger& log) {
               " is not a standard baud rate");
     return 2;
   }
-  if (const drivers::gas::ProtocolCreated p =
-          drivers::gas::make_protocol(config.gas.protocol, {config.gas.columns, drivers::gas::ProtocolOptions{}.max_line_bytes});
-      !p.protocol) {
-    const bool columns = p.message.starts_with("column map");
-    log.error("physiod: configuration error: key '" + std::string(columns ? "gas.columns" : "gas.protocol") + "': " +
-              p.message);
-    return 2;
+  // The protocol alone first (a bad name is gas.protocol's fault), then with the column
+  // map (a refusal then is gas.columns').
+  for (const auto& [key, columns] : {std::pair{"gas.protocol", std::string()}, std::pair{"gas.columns", config.gas.columns}}) {
+    if (const drivers::gas::ProtocolCreated p = drivers::gas::make_protocol(config.gas.protocol, {columns}); !p.protocol) {
+      log.error(std::string("physiod: configuration error: key '") + key + "': " + p.message);
+      return 2;
+    }
   }
 
   const fs::path db_path = database_path(config);
