@@ -89,7 +89,7 @@ MonoExponentialFit fit_mono_exponential(const std::vector<double>& t_s, const st
   MonoExponential model;
   model.baseline = o.baseline;
   model.hold_before_delay = o.hold_before_delay;
-  const ResidualFunction residuals = [&](const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd& j) {
+  const numerics::ResidualFunction residuals = [&](const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd& j) {
     if (!(x(2) > 0.0)) return false;  // tau > 0: the domain of the model
     MonoExponential c = model;
     c.amplitude = x(0);
@@ -104,12 +104,12 @@ MonoExponentialFit fit_mono_exponential(const std::vector<double>& t_s, const st
     return true;
   };
 
-  LmResult best;
+  numerics::LmResult best;
   bool have_best = false;
   std::string last_failure;
   for (const MonoExponentialStart& s : starts) {
-    const LmResult r = levenberg_marquardt(residuals, Eigen::Vector3d(s.amplitude, s.td_s, s.tau_s), o.lm);
-    if (r.status != LmStatus::converged) {
+    const numerics::LmResult r = numerics::levenberg_marquardt(residuals, Eigen::Vector3d(s.amplitude, s.td_s, s.tau_s), o.lm);
+    if (r.status != numerics::LmStatus::converged) {
       last_failure = r.message;
       continue;
     }

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "model/kinetics/levenberg_marquardt.h"
+#include "model/numerics/levenberg_marquardt.h"
 
 namespace physiod::kinetics {
 
@@ -64,7 +64,7 @@ struct MonoExponentialOptions {
   // converge is kept. Empty: amplitude = mean of the last quarter of the points minus the
   // baseline, TD = the first time, tau = 10, 30 and 90 s.
   std::vector<MonoExponentialStart> starts;
-  LmOptions lm;
+  numerics::LmOptions lm;
 };
 
 struct MonoExponentialFit {

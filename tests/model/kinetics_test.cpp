@@ -15,7 +15,7 @@
 #include <set>
 
 #include "model/kinetics/kinetics_analysis.h"
-#include "model/kinetics/levenberg_marquardt.h"
+#include "model/numerics/levenberg_marquardt.h"
 #include "model/kinetics/mono_exponential.h"
 #include "model/kinetics/student_t.h"
 #include "model/kinetics/transition_cleaning.h"
@@ -166,6 +166,7 @@ TEST(MonoExponential, RecoversANoiseFreeTransitionExactly) {
 }
 
 TEST(LevenbergMarquardt, SolvesRosenbrockAsLeastSquares) {
+  using namespace numerics;
   // r = (10 (x2 - x1^2), 1 - x1): the minimum is (1, 1) with r = 0, from the classic start.
   const ResidualFunction f = [](const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd& j) {
     r.resize(2);

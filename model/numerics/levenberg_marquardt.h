@@ -1,5 +1,6 @@
 // A small Levenberg-Marquardt least-squares solver for a handful of parameters (the
-// kinetics models have 3): minimises |r(x)|^2 / 2 given the residuals and their Jacobian.
+// kinetics models have 3, a sensor calibration up to 12): minimises |r(x)|^2 / 2 given the
+// residuals and their Jacobian.
 // Marquardt's scaling (the damping is mu * diag(J^T J), so parameters of very different
 // magnitudes, ml/min and seconds, are damped alike; Marquardt 1963, SIAM J. Appl. Math.
 // 11(2)) with Nielsen's damping update (Madsen, Nielsen and Tingleff 2004, "Methods for
@@ -10,7 +11,7 @@
 #include <functional>
 #include <string>
 
-namespace physiod::kinetics {
+namespace physiod::numerics {
 
 // Fills the residuals r (m values) and the Jacobian J (m x p, dr_i / dx_j) at x. Returns
 // false when x is outside the model's domain (e.g. a time constant <= 0): that step is
@@ -41,4 +42,4 @@ struct LmResult {
 
 LmResult levenberg_marquardt(const ResidualFunction& f, const Eigen::VectorXd& x0, const LmOptions& options = {});
 
-}  // namespace physiod::kinetics
+}  // namespace physiod::numerics

@@ -1,10 +1,10 @@
 // Levenberg-Marquardt with Marquardt scaling and Nielsen's damping update (see the header).
-#include "model/kinetics/levenberg_marquardt.h"
+#include "model/numerics/levenberg_marquardt.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace physiod::kinetics {
+namespace physiod::numerics {
 namespace {
 
 bool finite(const Eigen::VectorXd& r, const Eigen::MatrixXd& j) { return r.allFinite() && j.allFinite(); }
@@ -102,4 +102,4 @@ LmResult levenberg_marquardt(const ResidualFunction& f, const Eigen::VectorXd& x
   return res;
 }
 
-}  // namespace physiod::kinetics
+}  // namespace physiod::numerics
