@@ -1,6 +1,7 @@
 # bench/: Google Benchmark programs and side-by-side studies.
 #   build/release/bench/physiod_bench         timings (see each *_bench.cpp for its command)
 #   build/release/bench/physiod_seed_study    the seed's simulation study, as a table
+#   build/release/bench/physiod_calibration_study  the seed's calibration study (bench/reports/)
 find_package(benchmark REQUIRED)
 file(GLOB physiod_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 add_executable(physiod_bench ${physiod_bench_sources})
@@ -8,3 +9,6 @@ target_link_libraries(physiod_bench PRIVATE physiod_daemon benchmark::benchmark_
 
 add_executable(physiod_seed_study seed_simulation_study.cpp)
 target_link_libraries(physiod_seed_study PRIVATE physiod_model physiod_warnings)
+
+add_executable(physiod_calibration_study calibration_study.cpp)
+target_link_libraries(physiod_calibration_study PRIVATE physiod_model physiod_warnings)

@@ -1,0 +1,364 @@
+// physio calibrate: field calibration of the IMU's accelerometer or magnetometer from a
+// recorded CSV (METHOD.md section 1; model/calibration/calibrate.h), written as the
+// Calibration JSON of DESIGN.md.
+//
+// Input: a header row and rows t,ax,ay,az,mx,my,mz[,gx,gy,gz] (parsed by the session CSV
+// parser, model/signal/session_csv.h; every row whole). Two kinds of file:
+//  - pose means: one row per static pose (the guided procedure's output, or a hand-made
+//    table); t is only an order;
+//  - a slow continuous tumble at the sensor rate, from which the still moments are picked
+//    (model/calibration/stillness.h) and averaged.
+// --input poses|tumble says which; auto (the default) takes a file of at most
+// kMaxPoseRows rows as pose means (no 12-pose procedure has more), a longer one as a
+// tumble. Raw values are taken as they come (counts, g, uT, Gauss): --raw-units names them
+// for the output (and lets the acceptance check compare a physical raw field with the
+// reference); gyro columns, used only for stillness, are in rad/s.
+//
+// Reference: --lat/--lon[/--alt-m/--date] gives the WMM2025 field and WGS-84 normal
+// gravity there (model/geomag); --field-uT/--inclination-deg states the field instead (g
+// then 9.80665 m/s^2, or --g-mps2). A magnetometer I-Calibration needs the calibrated
+// accelerometer: --accel-cal ACCEL.json (a previous `physio calibrate --sensor accel`),
+// or, without it, the accelerometer is calibrated first from the same file (accel9) and
+// that calibration is included in the output as "accel_calibration".
+//
+// Exit codes: 0 a calibration that passed the acceptance bounds; 1 bad data, a refused
+// calibration (nothing written) or one that failed acceptance (written, with the reasons
+// on stderr); 2 bad usage. Every failure is one line on stderr.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "api/calibration_json.h"
+#include "daemon/cli/command.h"
+#include "daemon/cli/numbers.h"
+#include "daemon/cli/text_file.h"
+#include "model/calibration/calibrate.h"
+#include "model/calibration/stillness.h"
+#include "model/geomag/gravity.h"
+#include "model/geomag/wmm.h"
+#include "model/signal/session_csv.h"
+#include "physiod_version.h"
+
+namespace physiod::cli {
+namespace {
+
+namespace cal = calibration;
+
+constexpr std::string_view kName = "physio calibrate";
+constexpr std::string_view kUsage =
+    "--csv FILE --sensor accel|mag [--method METHOD] [--accel-cal ACCEL.json]\n"
+    "  (--lat DEG --lon DEG [--alt-m M] [--date YYYY-MM-DD] | --field-uT F --inclination-deg I [--g-mps2 G])\n"
+    "  [--input auto|poses|tumble] [--raw-units NAME] [--json OUT]\n"
+    "  FILE ('-': stdin): rows t,ax,ay,az,mx,my,mz[,gx,gy,gz]: static pose means, or a slow\n"
+    "  continuous tumble (still moments are picked); raw units as they come (--raw-units\n"
+    "  names them, default 'raw'); gyro in rad/s.\n"
+    "  METHOD: accel: accel6|accel9|ellipsoid9 (default accel9);\n"
+    "          mag: mcal6|ellipsoid9|ical6|ical9|ical12|combined|auto (default auto).\n"
+    "  The reference field comes from WMM2025 at --lat/--lon/--alt-m on --date (default\n"
+    "  today) or is given; the accelerometer needs only g (normal gravity at --lat, or 9.80665).\n"
+    "  Writes the calibration JSON (v_cal = G*v_raw + o, with its quality) to OUT (default\n"
+    "  '-': stdout).";
+
+constexpr std::size_t kMaxPoseRows = 50;
+constexpr double kStandardGravity = 9.80665;  // m/s^2, when no location is given
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+
+struct UsageError {
+  std::string message;
+};
+
+enum class InputKind { automatic, poses, tumble };
+
+struct CalibrateArgs {
+  std::string csv;
+  std::string json_out = "-";
+  cal::Sensor sensor = cal::Sensor::mag;
+  bool sensor_given = false;
+  std::string method = "auto";
+  std::optional<std::string> accel_cal;
+  std::optional<double> lat_deg, lon_deg, alt_m, field_uT, inclination_deg, g_mps2;
+  std::optional<std::string> date;
+  InputKind input = InputKind::automatic;
+  std::string raw_units = "raw";
+};
+
+double number_option(const std::string& opt, const std::string& value, double lo, double hi, std::string_view what) {
+  const auto v = to_double(value);
+  if (!v || *v < lo || *v > hi)
+    throw UsageError{"bad value '" + value + "' for " + opt + " (want " + std::string(what) + ")"};
+  return *v;
+}
+
+CalibrateArgs parse_args(const Args& args) {
+  static const std::array<std::string_view, 15> kOptions = {
+      "--csv", "--json", "--sensor", "--method", "--accel-cal", "--lat", "--lon", "--alt-m",
+      "--date", "--field-uT", "--inclination-deg", "--g-mps2", "--input", "--raw-units", "--help"};
+  CalibrateArgs a;
+  bool method_given = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string opt = args[i], value;
+    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
+    if (const auto eq = opt.find('='); eq != std::string::npos) {
+      value = opt.substr(eq + 1);
+      opt = opt.substr(0, eq);
+    }
+    if (std::find(kOptions.begin(), kOptions.end(), opt) == kOptions.end() || opt == "--help")
+      throw UsageError{"unknown option '" + opt + "'"};
+    if (value.empty()) {
+      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
+      value = args[++i];
+    }
+    if (opt == "--csv") a.csv = value;
+    else if (opt == "--json") a.json_out = value;
+    else if (opt == "--sensor") {
+      if (value == "accel") a.sensor = cal::Sensor::accel;
+      else if (value == "mag") a.sensor = cal::Sensor::mag;
+      else throw UsageError{"bad value '" + value + "' for --sensor (want accel or mag)"};
+      a.sensor_given = true;
+    } else if (opt == "--method") {
+      a.method = value;
+      method_given = true;
+    } else if (opt == "--accel-cal") a.accel_cal = value;
+    else if (opt == "--lat") a.lat_deg = number_option(opt, value, -90, 90, "degrees in [-90, 90]");
+    else if (opt == "--lon") a.lon_deg = number_option(opt, value, -360, 360, "degrees in [-360, 360]");
+    else if (opt == "--alt-m") a.alt_m = number_option(opt, value, -1000, 850000, "metres in [-1000, 850000]");
+    else if (opt == "--date") a.date = value;
+    else if (opt == "--field-uT") a.field_uT = number_option(opt, value, 1, 100, "microtesla in [1, 100]");
+    else if (opt == "--inclination-deg") a.inclination_deg = number_option(opt, value, -90, 90, "degrees in [-90, 90]");
+    else if (opt == "--g-mps2") a.g_mps2 = number_option(opt, value, 9.7, 9.9, "m/s^2 in [9.7, 9.9]");
+    else if (opt == "--input") {
+      if (value == "auto") a.input = InputKind::automatic;
+      else if (value == "poses") a.input = InputKind::poses;
+      else if (value == "tumble") a.input = InputKind::tumble;
+      else throw UsageError{"bad value '" + value + "' for --input (want auto, poses or tumble)"};
+    } else if (opt == "--raw-units") a.raw_units = value;
+  }
+  if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
+  if (!a.sensor_given) throw UsageError{"--sensor accel|mag is required"};
+  if (!method_given && a.sensor == cal::Sensor::accel) a.method = "accel9";
+  const bool located = a.lat_deg || a.lon_deg || a.alt_m || a.date;
+  const bool stated = a.field_uT || a.inclination_deg;
+  if (located && stated) throw UsageError{"give the location (--lat/--lon) or the field (--field-uT/--inclination-deg), not both"};
+  if (located && (!a.lat_deg || !a.lon_deg)) throw UsageError{"--lat and --lon go together"};
+  if (stated && (!a.field_uT || !a.inclination_deg)) throw UsageError{"--field-uT and --inclination-deg go together"};
+  if (a.sensor == cal::Sensor::mag && !located && !stated)
+    throw UsageError{"a magnetometer calibration needs the local field: --lat/--lon or --field-uT/--inclination-deg"};
+  if (a.g_mps2 && located) throw UsageError{"--g-mps2 is for a stated field; with --lat the normal gravity is used"};
+  if (a.accel_cal && a.sensor == cal::Sensor::accel) throw UsageError{"--accel-cal is for --sensor mag"};
+  return a;
+}
+
+// The method words of `physio calibrate`: nullopt = auto (magnetometer only).
+std::optional<cal::Method> method_of(const std::string& word, cal::Sensor s) {
+  if (s == cal::Sensor::mag && word == "auto") return std::nullopt;
+  static const std::array<cal::Method, 7> kAll = {cal::Method::magnitude6, cal::Method::magnitude9,
+                                                  cal::Method::ellipsoid9, cal::Method::ical6,
+                                                  cal::Method::ical9,      cal::Method::ical12,
+                                                  cal::Method::combined};
+  for (const cal::Method m : kAll) {
+    const bool allowed = s == cal::Sensor::accel
+                             ? (m == cal::Method::magnitude6 || m == cal::Method::magnitude9 || m == cal::Method::ellipsoid9)
+                             : m != cal::Method::magnitude9;
+    if (allowed && word == cal::method_name(m, s)) return m;
+  }
+  throw UsageError{"bad value '" + word + "' for --method (want " +
+                   (s == cal::Sensor::accel ? std::string("accel6, accel9 or ellipsoid9")
+                                            : std::string("mcal6, ellipsoid9, ical6, ical9, ical12, combined or auto")) +
+                   ")"};
+}
+
+std::string today_iso() {
+  const auto days = std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now());
+  const std::chrono::year_month_day ymd{days};
+  std::ostringstream s;
+  s << static_cast<int>(ymd.year()) << '-' << std::setw(2) << std::setfill('0') << static_cast<unsigned>(ymd.month())
+    << '-' << std::setw(2) << std::setfill('0') << static_cast<unsigned>(ymd.day());
+  return s.str();
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+struct ReferenceOrError {
+  std::optional<api::CalibrationReference> reference;
+  std::string error;
+};
+
+ReferenceOrError reference_of(const CalibrateArgs& a) {
+  api::CalibrationReference r;
+  if (a.lat_deg) {
+    const double alt_m = a.alt_m.value_or(0.0);
+    r.values.g_mps2 = geomag::normal_gravity_mps2(*a.lat_deg, alt_m);
+    const std::string date = a.date.value_or(today_iso());
+    const auto year = geomag::decimal_year_from_iso(date);
+    if (!year) return {std::nullopt, "bad --date '" + date + "' (want a calendar date YYYY-MM-DD)"};
+    const geomag::WmmResult w = geomag::wmm_field({*a.lat_deg, *a.lon_deg, alt_m}, *year);
+    if (w.status != geomag::WmmStatus::ok) return {std::nullopt, w.message};
+    r.values.field_uT = w.field.f_nT / 1000.0;
+    r.values.inclination_rad = w.field.inclination_deg * kRadPerDeg;
+    r.source = "WMM-2025 at " + fixed(*a.lat_deg, 4) + " deg, " + fixed(*a.lon_deg, 4) + " deg, " + fixed(alt_m, 0) +
+               " m on " + date + "; WGS-84 normal gravity";
+  } else if (a.field_uT) {
+    r.values.g_mps2 = a.g_mps2.value_or(kStandardGravity);
+    r.values.field_uT = *a.field_uT;
+    r.values.inclination_rad = *a.inclination_deg * kRadPerDeg;
+    r.source = a.g_mps2 ? "given" : "given field; standard gravity";
+  } else {
+    r.values.g_mps2 = kStandardGravity;
+    r.source = "standard gravity (no location given)";
+  }
+  return {r, {}};
+}
+
+struct Samples {
+  std::vector<cal::RawSample> rows;
+  bool has_gyro = false;
+  std::string error;
+};
+
+Samples read_samples(const signal::SessionCsv& csv) {
+  static const std::array<std::string_view, 6> kRequired = {"ax", "ay", "az", "mx", "my", "mz"};
+  static const std::array<std::string_view, 3> kGyro = {"gx", "gy", "gz"};
+  Samples out;
+  std::array<const signal::Channel*, 9> col{};
+  for (std::size_t k = 0; k < kRequired.size(); ++k) {
+    col[k] = csv.find(kRequired[k]);
+    if (!col[k])
+      return {{}, false, "no column '" + std::string(kRequired[k]) + "' (columns: t, " + csv.column_list() +
+                             "; want t,ax,ay,az,mx,my,mz[,gx,gy,gz])"};
+  }
+  int gyro_columns = 0;
+  for (std::size_t k = 0; k < kGyro.size(); ++k) {
+    col[6 + k] = csv.find(kGyro[k]);
+    gyro_columns += col[6 + k] != nullptr;
+  }
+  if (gyro_columns != 0 && gyro_columns != 3) return {{}, false, "give all three gyro columns gx,gy,gz or none"};
+  out.has_gyro = gyro_columns == 3;
+  const std::size_t used = out.has_gyro ? 9 : 6;
+  for (std::size_t k = 0; k < used; ++k)
+    if (col[k]->series.t_s.size() != csv.rows)
+      return {{}, false, "column '" + col[k]->name + "' has " + std::to_string(csv.rows - col[k]->series.t_s.size()) +
+                             " empty cells: every row must hold a whole sample"};
+  out.rows.resize(csv.rows);
+  for (std::size_t i = 0; i < csv.rows; ++i) {
+    cal::RawSample& s = out.rows[i];
+    s.t_s = col[0]->series.t_s[i];
+    for (int k = 0; k < 3; ++k) {
+      s.accel(k) = col[static_cast<std::size_t>(k)]->series.value[i];
+      s.mag(k) = col[static_cast<std::size_t>(k + 3)]->series.value[i];
+      s.gyro(k) = out.has_gyro ? col[static_cast<std::size_t>(k + 6)]->series.value[i] : 0.0;
+    }
+    s.has_gyro = out.has_gyro;
+  }
+  return out;
+}
+
+std::vector<cal::Observation> observations_of(const Samples& s, bool tumble) {
+  if (tumble) return cal::find_still_moments(s.rows, {});
+  std::vector<cal::Observation> obs(s.rows.size());
+  for (std::size_t i = 0; i < s.rows.size(); ++i) obs[i] = {s.rows[i].accel, s.rows[i].mag, s.rows[i].gyro};
+  return obs;
+}
+
+int data_error(Io& io, const std::string& message) {
+  io.err << kName << ": " << message << '\n';
+  return kExitFailure;
+}
+
+bool refused(cal::Status s) { return s != cal::Status::ok && s != cal::Status::fallback; }
+
+std::string percent(double fraction) { return fixed(100.0 * fraction, 2) + " %"; }
+
+int run(const Args& args, Io& io) {
+  CalibrateArgs a;
+  std::optional<cal::Method> method;
+  try {
+    a = parse_args(args);
+    method = method_of(a.method, a.sensor);
+  } catch (const UsageError& e) {
+    io.err << kName << ": " << e.message << " (usage: physio help calibrate)\n";
+    return kExitUsage;
+  }
+  const ReferenceOrError ref = reference_of(a);
+  if (!ref.reference) return data_error(io, ref.error);
+
+  std::string error;
+  const auto text = read_input_file(a.csv, io.in, error);
+  if (!text) return data_error(io, error);
+  const signal::SessionCsv csv = signal::parse_session_csv(*text);
+  if (csv.status != signal::CsvStatus::ok) return data_error(io, a.csv + ": " + csv.message);
+  const Samples samples = read_samples(csv);
+  if (!samples.error.empty()) return data_error(io, a.csv + ": " + samples.error);
+  const bool tumble = a.input == InputKind::tumble || (a.input == InputKind::automatic && csv.rows > kMaxPoseRows);
+  const std::vector<cal::Observation> obs = observations_of(samples, tumble);
+  std::ostringstream summary;
+  summary << kName << ": " << a.csv << ": " << csv.rows << (tumble ? " samples, " : " pose rows, ") << obs.size()
+          << (tumble ? " still moments" : " observations");
+
+  cal::CalibrateOptions options;
+  options.raw_units = a.raw_units;
+  nlohmann::ordered_json accel_json;
+  cal::Calibration accel;  // identity: used only by the I-Calibrations
+  if (a.sensor == cal::Sensor::mag && method != cal::Method::magnitude6 && method != cal::Method::ellipsoid9) {
+    if (a.accel_cal) {
+      const auto accel_text = read_input_file(*a.accel_cal, io.in, error);
+      if (!accel_text) return data_error(io, error);
+      const api::CalibrationJson parsed = api::parse_calibration_json(*accel_text);
+      if (!parsed.ok) return data_error(io, *a.accel_cal + ": " + parsed.message);
+      if (parsed.calibration.sensor != cal::Sensor::accel)
+        return data_error(io, *a.accel_cal + ": is a magnetometer calibration; --accel-cal wants the accelerometer's");
+      accel = parsed.calibration;
+      summary << "; accelerometer from " << *a.accel_cal;
+    } else {
+      const cal::CalibrationResult ar =
+          cal::calibrate_accelerometer(obs, ref.reference->values, cal::Method::magnitude9, options);
+      if (refused(ar.status))
+        return data_error(io, "the accelerometer calibration the I-Calibration needs failed: " + ar.message);
+      accel = ar.calibration;
+      accel_json = api::calibration_to_json(ar, *ref.reference, obs.size(), kSoftware);
+      summary << "; accelerometer calibrated first (accel9, magnitude SD " << percent(ar.quality.after.sd) << ")";
+    }
+  }
+
+  cal::CalibrationResult r;
+  if (a.sensor == cal::Sensor::accel) {
+    r = cal::calibrate_accelerometer(obs, ref.reference->values, *method, options);
+  } else {
+    r = cal::calibrate_magnetometer(obs, accel, ref.reference->values, method, nullptr, options);
+  }
+  if (refused(r.status)) return data_error(io, a.csv + ": " + r.message);
+
+  nlohmann::ordered_json j = api::calibration_to_json(r, *ref.reference, obs.size(), kSoftware);
+  if (!accel_json.is_null()) j["accel_calibration"] = std::move(accel_json);
+  if (!write_file_atomically(a.json_out, j.dump(2) + "\n", io.out, error)) return data_error(io, error);
+
+  summary << "; " << cal::method_name(r.calibration.method, r.calibration.sensor) << ": normalised magnitude SD "
+          << percent(r.quality.before.sd) << " -> " << percent(r.quality.after.sd);
+  if (r.calibration.sensor == cal::Sensor::mag)
+    summary << ", inclination error rms " << fixed(r.quality.inclination_error_rms_deg, 2) << " deg";
+  if (r.status == cal::Status::fallback) summary << " (" << r.message << ")";
+  io.err << summary.str() << '\n';
+  if (!r.quality.accepted) {
+    for (const std::string& f : r.quality.failures) io.err << kName << ": not accepted: " << f << '\n';
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+const Registration kReg{{"calibrate", "field calibration of the IMU's accelerometer or magnetometer (WMM2025 reference)",
+                         kUsage, run}};
+
+}  // namespace
+}  // namespace physiod::cli
