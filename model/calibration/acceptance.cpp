@@ -1,5 +1,6 @@
 // Acceptance bounds and the coach's failure sentences (see the header).
 #include "model/calibration/acceptance.h"
+#include "model/calibration/quality.h"
 
 #include <array>
 #include <cctype>
@@ -14,20 +15,14 @@ namespace {
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr double kStandardGravity = 9.80665;  // m/s^2 per g (CGPM 1901)
 
-std::string format(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
 // A fraction as a percentage: whole percents from 10 % on, one decimal below.
 std::string percent(double fraction) {
   const double p = 100.0 * std::abs(fraction);
-  return format(p >= 10.0 ? "%.0f" : "%.1f", p) + " %";
+  return format_number(p >= 10.0 ? "%.0f" : "%.1f", p) + " %";
 }
 
 // A bound given as a fraction, as a percentage without trailing zeros ("2 %").
-std::string limit_percent(double fraction) { return format("%g", 100.0 * fraction) + " %"; }
+std::string limit_percent(double fraction) { return format_number("%g", 100.0 * fraction) + " %"; }
 
 bool same_word(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -37,7 +32,7 @@ bool same_word(std::string_view a, std::string_view b) {
 }
 
 std::string reference_text(double value, Sensor s) {
-  return s == Sensor::mag ? format("%.1f", value) + " uT" : format("%.2f", value) + " m/s^2";
+  return s == Sensor::mag ? format_number("%.1f", value) + " uT" : format_number("%.2f", value) + " m/s^2";
 }
 
 }  // namespace
@@ -99,25 +94,25 @@ std::vector<std::string> check_acceptance(const CalibrationResult& result, const
                        " the expected " + reference_text(reference, c.sensor));
 
   if (mag && q.inclination_error_rms_deg > bounds.max_inclination_rms_deg)
-    failures.push_back("the inclination is " + format("%.1f", q.inclination_error_rms_deg) + " deg off (rms) the expected " +
-                       format("%.1f", ref.inclination_rad * kDegPerRad) +
+    failures.push_back("the inclination is " + format_number("%.1f", q.inclination_error_rms_deg) + " deg off (rms) the expected " +
+                       format_number("%.1f", ref.inclination_rad * kDegPerRad) +
                        " deg: check the location and date, and keep away from steel");
 
   const double offset = c.o.norm();
   if (mag && offset > bounds.max_mag_offset_in_field * reference)
-    failures.push_back("remove the magnet or steel next to the sensor: the fitted offset is " + format("%.0f", offset) +
-                       " uT, " + format("%.1f", offset / reference) + " times the expected field of " +
-                       reference_text(reference, c.sensor) + " (limit " + format("%g", bounds.max_mag_offset_in_field) +
+    failures.push_back("remove the magnet or steel next to the sensor: the fitted offset is " + format_number("%.0f", offset) +
+                       " uT, " + format_number("%.1f", offset / reference) + " times the expected field of " +
+                       reference_text(reference, c.sensor) + " (limit " + format_number("%g", bounds.max_mag_offset_in_field) +
                        " times)");
   if (!mag && offset > bounds.max_accel_offset_in_g * kStandardGravity)
     failures.push_back("check the accelerometer's unit and range setting: its offset is " +
-                       format("%.2f", offset / kStandardGravity) + " g (limit " +
-                       format("%g", bounds.max_accel_offset_in_g) + " g)");
+                       format_number("%.2f", offset / kStandardGravity) + " g (limit " +
+                       format_number("%g", bounds.max_accel_offset_in_g) + " g)");
 
   if (q.condition_number > bounds.max_condition_number)
     failures.push_back("use clearly different poses (the guided set): they determine the calibration poorly, condition "
-                       "number " + format("%.3g", q.condition_number) + " (limit " +
-                       format("%.3g", bounds.max_condition_number) + ")");
+                       "number " + format_number("%.3g", q.condition_number) + " (limit " +
+                       format_number("%.3g", bounds.max_condition_number) + ")");
   return failures;
 }
 

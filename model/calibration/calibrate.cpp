@@ -13,12 +13,6 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-std::string format(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
 CalibrationResult refused(Status s, std::string message, Method requested, Sensor sensor) {
   CalibrationResult r;
   r.status = s;
@@ -103,7 +97,7 @@ CalibrationResult calibrate_accelerometer(std::span<const Observation> obs, cons
     return refused(Status::invalid_input, name + " is a magnetometer method; the accelerometer takes accel6, accel9 or ellipsoid9",
                    m, Sensor::accel);
   if (!std::isfinite(ref.g_mps2) || !(ref.g_mps2 > 0.0))
-    return refused(Status::invalid_input, "the reference gravity must be positive and finite (is " + format("%g", ref.g_mps2) +
+    return refused(Status::invalid_input, "the reference gravity must be positive and finite (is " + format_number("%g", ref.g_mps2) +
                                               " m/s^2)", m, Sensor::accel);
   if (const auto bad = first_non_finite(obs, false))
     return refused(Status::invalid_input, "observation " + std::to_string(*bad) + " has a NaN or infinite acceleration", m,
@@ -132,11 +126,11 @@ CalibrationResult calibrate_magnetometer(std::span<const Observation> obs, const
   const Method requested = m.value_or(Method::combined);
   const std::string name = m ? method_name(*m, Sensor::mag) : std::string("auto");
   if (!std::isfinite(ref.field_uT) || !(ref.field_uT > 0.0))
-    return refused(Status::invalid_input, "the reference field must be positive and finite (is " + format("%g", ref.field_uT) +
+    return refused(Status::invalid_input, "the reference field must be positive and finite (is " + format_number("%g", ref.field_uT) +
                                               " uT)", requested, Sensor::mag);
   if (!std::isfinite(ref.inclination_rad) || std::abs(ref.inclination_rad) > 0.5 * std::numbers::pi)
     return refused(Status::invalid_input, "the reference inclination must be within +-90 deg (is " +
-                                              format("%g", ref.inclination_rad * kDegPerRad) + " deg)", requested, Sensor::mag);
+                                              format_number("%g", ref.inclination_rad * kDegPerRad) + " deg)", requested, Sensor::mag);
   if (!accel.G.allFinite() || !accel.o.allFinite())
     return refused(Status::invalid_input, "the accelerometer calibration is not finite", requested, Sensor::mag);
   if (const auto bad = first_non_finite(obs, true))
@@ -170,9 +164,9 @@ CalibrationResult calibrate_magnetometer(std::span<const Observation> obs, const
     const double sin_i = std::sin(ref.inclination_rad);
     if (std::abs(sin_i) < options.inclination.min_abs_sin_inclination) {
       fallback_reason = name + " was asked for, but the location is near the magnetic equator (inclination " +
-                        format("%.1f", ref.inclination_rad * kDegPerRad) + " deg, |sin I| = " +
-                        format("%.3f", std::abs(sin_i)) + " < " +
-                        format("%.2g", options.inclination.min_abs_sin_inclination) +
+                        format_number("%.1f", ref.inclination_rad * kDegPerRad) + " deg, |sin I| = " +
+                        format_number("%.3f", std::abs(sin_i)) + " < " +
+                        format_number("%.2g", options.inclination.min_abs_sin_inclination) +
                         "), where the inclination equation carries almost no scale information";
     } else if (!m) {
       const Run probe = run_inclination(up, mag, ref, Method::ical9, options);

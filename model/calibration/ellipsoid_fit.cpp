@@ -11,19 +11,6 @@
 namespace physiod::calibration {
 namespace {
 
-std::string format(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
-EllipsoidFit refuse(Status s, std::string message) {
-  EllipsoidFit f;
-  f.status = s;
-  f.message = std::move(message);
-  return f;
-}
-
 Eigen::Matrix3d symmetric_of(const Eigen::VectorXd& x) {
   Eigen::Matrix3d g;
   g << x(0), x(3), x(4), x(3), x(1), x(5), x(4), x(5), x(2);
@@ -35,14 +22,14 @@ Eigen::Matrix3d symmetric_of(const Eigen::VectorXd& x) {
 EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double reference_magnitude, Sensor sensor,
                            const EllipsoidOptions& options) {
   if (!std::isfinite(reference_magnitude) || !(reference_magnitude > 0.0))
-    return refuse(Status::invalid_input, "the reference magnitude must be positive and finite (is " +
-                                             format("%g", reference_magnitude) + ")");
+    return refusal<EllipsoidFit>(Status::invalid_input, "the reference magnitude must be positive and finite (is " +
+                                             format_number("%g", reference_magnitude) + ")");
   for (std::size_t i = 0; i < raw.size(); ++i)
     if (!raw[i].allFinite())
-      return refuse(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
+      return refusal<EllipsoidFit>(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
   const int needed = minimum_observations(Method::ellipsoid9);
   if (static_cast<int>(raw.size()) < needed)
-    return refuse(Status::too_few_observations,
+    return refusal<EllipsoidFit>(Status::too_few_observations,
                   std::to_string(raw.size()) + " poses given, ellipsoid9 needs at least " + std::to_string(needed));
 
   const auto n = static_cast<Eigen::Index>(raw.size());
@@ -52,7 +39,7 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
   double ss = 0.0;
   for (const Eigen::Vector3d& v : raw) ss += (v - mean).squaredNorm();
   const double scale = std::sqrt(ss / static_cast<double>(n));
-  if (!(scale > 0.0)) return refuse(Status::ill_conditioned, "all observations are the same vector: no ellipsoid to fit");
+  if (!(scale > 0.0)) return refusal<EllipsoidFit>(Status::ill_conditioned, "all observations are the same vector: no ellipsoid to fit");
   std::vector<Eigen::Vector3d> w(raw.size());
   for (std::size_t i = 0; i < raw.size(); ++i) w[i] = (raw[i] - mean) / scale;
 
@@ -68,9 +55,9 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
   EllipsoidFit fit;
   fit.linear_condition_number = ls.condition_number;
   if (!(ls.condition_number <= options.max_condition_number))
-    return refuse(Status::ill_conditioned, "the poses do not determine an ellipsoid: condition number " +
-                                               format("%.3g", ls.condition_number) + " (limit " +
-                                               format("%.3g", options.max_condition_number) +
+    return refusal<EllipsoidFit>(Status::ill_conditioned, "the poses do not determine an ellipsoid: condition number " +
+                                               format_number("%.3g", ls.condition_number) + " (limit " +
+                                               format_number("%.3g", options.max_condition_number) +
                                                "); use clearly different orientations");
   const Eigen::Matrix3d q = symmetric_of(ls.x);
   const Eigen::Vector3d p = ls.x.tail<3>();
@@ -78,11 +65,11 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
   const std::string not_ellipsoid =
       "the data do not lie on an ellipsoid (the fitted quadric is not one); use clearly different orientations, "
       "each held still";
-  if (!lu.isInvertible()) return refuse(Status::ill_conditioned, not_ellipsoid);
+  if (!lu.isInvertible()) return refusal<EllipsoidFit>(Status::ill_conditioned, not_ellipsoid);
   const Eigen::Vector3d centre_w = -lu.solve(p);
   const double k = 1.0 - p.dot(centre_w);  // 1 + p^T Q^-1 p
   const auto root = k != 0.0 ? symmetric_sqrt(q / k) : std::nullopt;
-  if (!root) return refuse(Status::ill_conditioned, not_ellipsoid);
+  if (!root) return refusal<EllipsoidFit>(Status::ill_conditioned, not_ellipsoid);
 
   // In the scaled coordinates the calibrated vector in units of R is G'' w + o''; back in
   // raw units G = (R / s) G'', o = R o'' - G mean.
@@ -119,7 +106,7 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
   const Eigen::Vector3d o0 = -*root * centre_w;
   start << (*root)(0, 0), (*root)(1, 1), (*root)(2, 2), (*root)(0, 1), (*root)(0, 2), (*root)(1, 2), o0;
   const numerics::LmResult lm = numerics::levenberg_marquardt(residuals, start, options.lm);
-  if (lm.status == numerics::LmStatus::bad_start) return refuse(Status::ill_conditioned, not_ellipsoid);
+  if (lm.status == numerics::LmStatus::bad_start) return refusal<EllipsoidFit>(Status::ill_conditioned, not_ellipsoid);
   fit.iterations = lm.iterations;
   fit.calibration = to_calibration(symmetric_of(lm.x), lm.x.tail<3>());
   fit.condition_number = scaled_condition_number(lm.jacobian);
@@ -128,7 +115,7 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
   fit.status = converged ? Status::ok : Status::not_converged;
   fit.message = "ellipsoid fit refined by Levenberg-Marquardt in " + std::to_string(lm.iterations) + " iterations" +
                 (converged ? "" : " (not converged: " + lm.message + ")") + ", magnitude residual rms " +
-                format("%.3g", rms);
+                format_number("%.3g", rms);
   return fit;
 }
 

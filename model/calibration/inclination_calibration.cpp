@@ -19,19 +19,6 @@ constexpr double kMaxCombinedStartCondition = 100.0;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-std::string format(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
-InclinationFit refuse(Status s, std::string message) {
-  InclinationFit f;
-  f.status = s;
-  f.message = std::move(message);
-  return f;
-}
-
 // The magnetometer data in centred, scaled coordinates w = (m - mean) / scale, and the
 // calibrated field in units of F: m_cal / F = G'' w + o''.
 struct Scaled {
@@ -106,17 +93,17 @@ Linear solve_linear(Method method, const std::vector<Eigen::Vector3d>& u, const 
 }
 
 std::string conditioning_refusal(Method method, double cond, double limit) {
-  return method_name(method, Sensor::mag) + " is ill-conditioned: condition number " + format("%.3g", cond) +
-         " (limit " + format("%.3g", limit) + "); the poses do not determine its parameters, use clearly different " +
+  return method_name(method, Sensor::mag) + " is ill-conditioned: condition number " + format_number("%.3g", cond) +
+         " (limit " + format_number("%.3g", limit) + "); the poses do not determine its parameters, use clearly different " +
          "orientations and headings";
 }
 
 }  // namespace
 
 std::string poses_too_alike_message(double spread, double min_up_spread, std::optional<double> condition_number) {
-  return "the poses are too alike: the up directions do not span 3-D (rms component " + format("%.3f", spread) +
-         " along the least covered direction, limit " + format("%.2g", min_up_spread) + ", an even spread gives 0.58)" +
-         (condition_number ? "; condition number " + format("%.3g", *condition_number) : std::string()) +
+  return "the poses are too alike: the up directions do not span 3-D (rms component " + format_number("%.3f", spread) +
+         " along the least covered direction, limit " + format_number("%.2g", min_up_spread) + ", an even spread gives 0.58)" +
+         (condition_number ? "; condition number " + format_number("%.3g", *condition_number) : std::string()) +
          "; turn the sensor through clearly different orientations";
 }
 
@@ -125,31 +112,31 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
                                      const InclinationOptions& options) {
   const std::string name = method_name(method, Sensor::mag);
   if (method != Method::ical6 && method != Method::ical9 && method != Method::ical12 && method != Method::combined)
-    return refuse(Status::invalid_input, name + " is not an inclination calibration (ical6, ical9, ical12, combined)");
+    return refusal<InclinationFit>(Status::invalid_input, name + " is not an inclination calibration (ical6, ical9, ical12, combined)");
   if (accel_calibrated.size() != mag_raw.size())
-    return refuse(Status::invalid_input, std::to_string(accel_calibrated.size()) + " accelerometer and " +
+    return refusal<InclinationFit>(Status::invalid_input, std::to_string(accel_calibrated.size()) + " accelerometer and " +
                                              std::to_string(mag_raw.size()) + " magnetometer vectors: one of each per observation");
   for (std::size_t i = 0; i < mag_raw.size(); ++i) {
     if (!accel_calibrated[i].allFinite() || !mag_raw[i].allFinite())
-      return refuse(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
+      return refusal<InclinationFit>(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
     if (!(accel_calibrated[i].norm() > 0.0))
-      return refuse(Status::invalid_input, "observation " + std::to_string(i) + " has a zero acceleration: no up direction");
+      return refusal<InclinationFit>(Status::invalid_input, "observation " + std::to_string(i) + " has a zero acceleration: no up direction");
   }
   if (!std::isfinite(ref.field_uT) || !(ref.field_uT > 0.0))
-    return refuse(Status::invalid_input, "the reference field must be positive and finite (is " + format("%g", ref.field_uT) + " uT)");
+    return refusal<InclinationFit>(Status::invalid_input, "the reference field must be positive and finite (is " + format_number("%g", ref.field_uT) + " uT)");
   if (!std::isfinite(ref.inclination_rad) || std::abs(ref.inclination_rad) > 0.5 * std::numbers::pi)
-    return refuse(Status::invalid_input, "the reference inclination must be within +-90 deg (is " +
-                                             format("%g", ref.inclination_rad * kDegPerRad) + " deg)");
+    return refusal<InclinationFit>(Status::invalid_input, "the reference inclination must be within +-90 deg (is " +
+                                             format_number("%g", ref.inclination_rad * kDegPerRad) + " deg)");
   const int needed = minimum_observations(method);
   if (static_cast<int>(mag_raw.size()) < needed)
-    return refuse(Status::too_few_observations,
+    return refusal<InclinationFit>(Status::too_few_observations,
                   std::to_string(mag_raw.size()) + " poses given, " + name + " needs at least " + std::to_string(needed));
   const double sin_i = std::sin(ref.inclination_rad);
   if (std::abs(sin_i) < options.min_abs_sin_inclination)
-    return refuse(Status::ill_conditioned,
-                  "the location is near the magnetic equator (inclination " + format("%.1f", ref.inclination_rad * kDegPerRad) +
-                      " deg, |sin I| = " + format("%.3f", std::abs(sin_i)) + " < " +
-                      format("%.2g", options.min_abs_sin_inclination) +
+    return refusal<InclinationFit>(Status::ill_conditioned,
+                  "the location is near the magnetic equator (inclination " + format_number("%.1f", ref.inclination_rad * kDegPerRad) +
+                      " deg, |sin I| = " + format_number("%.3f", std::abs(sin_i)) + " < " +
+                      format_number("%.2g", options.min_abs_sin_inclination) +
                       "): the inclination equation carries almost no scale information there; use a magnitude "
                       "calibration (ellipsoid9)");
 
@@ -158,25 +145,25 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
   for (std::size_t i = 0; i < u.size(); ++i) u[i] = accel_calibrated[i].normalized();
   const Scaled s = scaled_of(mag_raw);
   if (!(s.scale > 0.0))
-    return refuse(Status::ill_conditioned, "all magnetometer observations are the same vector: nothing to calibrate");
+    return refusal<InclinationFit>(Status::ill_conditioned, "all magnetometer observations are the same vector: nothing to calibrate");
 
   // The linear solve of the method itself, or of ical9 for the combined fit's conditioning.
   const Method linear_method = method == Method::combined ? Method::ical9 : method;
   const Linear lin = solve_linear(linear_method, u, s, sin_i);
   const double spread = direction_spread(u);
   if (!(spread >= options.min_up_spread))
-    return refuse(Status::ill_conditioned, poses_too_alike_message(spread, options.min_up_spread, lin.condition_number));
+    return refusal<InclinationFit>(Status::ill_conditioned, poses_too_alike_message(spread, options.min_up_spread, lin.condition_number));
 
   if (method != Method::combined) {
     if (!(lin.condition_number <= options.max_condition_number))
-      return refuse(Status::ill_conditioned, conditioning_refusal(method, lin.condition_number, options.max_condition_number));
+      return refusal<InclinationFit>(Status::ill_conditioned, conditioning_refusal(method, lin.condition_number, options.max_condition_number));
     InclinationFit fit;
     fit.status = Status::ok;
     fit.calibration = calibration_of(lin.g_w, lin.o_w, s, ref.field_uT, method);
     fit.condition_number = lin.condition_number;
     fit.iterations = 1;
     fit.start = method;
-    fit.message = name + ": one linear least-squares solve, condition number " + format("%.3g", lin.condition_number);
+    fit.message = name + ": one linear least-squares solve, condition number " + format_number("%.3g", lin.condition_number);
     return fit;
   }
 
@@ -193,7 +180,7 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
       start = l12;
       fit.start = Method::ical12;
     } else {
-      why = "ical12 ill-conditioned (condition number " + format("%.3g", l12.condition_number) + "); ";
+      why = "ical12 ill-conditioned (condition number " + format_number("%.3g", l12.condition_number) + "); ";
     }
   } else {
     why = std::to_string(n) + " poses are too few for ical12; ";
@@ -202,10 +189,10 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
     start = lin;
     fit.start = Method::ical9;
   } else if (!start) {
-    why += "ical9 ill-conditioned (condition number " + format("%.3g", lin.condition_number) + "); ";
+    why += "ical9 ill-conditioned (condition number " + format_number("%.3g", lin.condition_number) + "); ";
     const EllipsoidFit e = fit_ellipsoid(mag_raw, ref.field_uT, Sensor::mag, {options.lm, options.max_condition_number});
     if (e.status != Status::ok)
-      return refuse(Status::ill_conditioned, "combined has no start: " + why + "ellipsoid9: " + e.message);
+      return refusal<InclinationFit>(Status::ill_conditioned, "combined has no start: " + why + "ellipsoid9: " + e.message);
     // Into the scaled coordinates: G'' = s G / F, o'' = (G mean + o) / F.
     start = Linear{e.calibration.G * (s.scale / ref.field_uT), (e.calibration.G * s.mean + e.calibration.o) / ref.field_uT,
                    e.condition_number};
@@ -246,7 +233,7 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
       start->g_w(2, 0), start->g_w(2, 1), start->g_w(2, 2), start->o_w;
   const numerics::LmResult lm = numerics::levenberg_marquardt(residuals, x0, options.lm);
   if (lm.status == numerics::LmStatus::bad_start)
-    return refuse(Status::ill_conditioned, "combined: the " + method_name(fit.start, Sensor::mag) +
+    return refusal<InclinationFit>(Status::ill_conditioned, "combined: the " + method_name(fit.start, Sensor::mag) +
                                                " start maps an observation to a zero field");
   Eigen::Matrix3d g;
   g << lm.x(0), lm.x(1), lm.x(2), lm.x(3), lm.x(4), lm.x(5), lm.x(6), lm.x(7), lm.x(8);

@@ -10,19 +10,6 @@
 namespace physiod::calibration {
 namespace {
 
-std::string format(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
-MagnitudeFit refuse(Status s, std::string message) {
-  MagnitudeFit f;
-  f.status = s;
-  f.message = std::move(message);
-  return f;
-}
-
 // Rows of eq. 3.6 (magnitude6) or of the symmetric generalisation (magnitude9).
 Eigen::MatrixXd regressor(std::span<const Eigen::Vector3d> raw, bool nine) {
   Eigen::MatrixXd x(static_cast<Eigen::Index>(raw.size()), nine ? 9 : 6);
@@ -92,16 +79,16 @@ std::optional<Eigen::Matrix3d> symmetric_sqrt(const Eigen::Matrix3d& a) {
 MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double reference_magnitude, Sensor sensor,
                                  Method method, const MagnitudeOptions& options) {
   if (method != Method::magnitude6 && method != Method::magnitude9)
-    return refuse(Status::invalid_input, method_name(method, sensor) + " is not a magnitude calibration (mcal6/mcal9, accel6/accel9)");
+    return refusal<MagnitudeFit>(Status::invalid_input, method_name(method, sensor) + " is not a magnitude calibration (mcal6/mcal9, accel6/accel9)");
   if (!std::isfinite(reference_magnitude) || !(reference_magnitude > 0.0))
-    return refuse(Status::invalid_input, "the reference magnitude must be positive and finite (is " +
-                                             format("%g", reference_magnitude) + ")");
+    return refusal<MagnitudeFit>(Status::invalid_input, "the reference magnitude must be positive and finite (is " +
+                                             format_number("%g", reference_magnitude) + ")");
   for (std::size_t i = 0; i < raw.size(); ++i)
     if (!raw[i].allFinite())
-      return refuse(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
+      return refusal<MagnitudeFit>(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
   const int needed = minimum_observations(method);
   if (static_cast<int>(raw.size()) < needed)
-    return refuse(Status::too_few_observations, std::to_string(raw.size()) + " poses given, " + method_name(method, sensor) +
+    return refusal<MagnitudeFit>(Status::too_few_observations, std::to_string(raw.size()) + " poses given, " + method_name(method, sensor) +
                                                     " needs at least " + std::to_string(needed));
 
   const bool nine = method == Method::magnitude9;
@@ -112,9 +99,9 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
   MagnitudeFit fit;
   fit.condition_number = ls.condition_number;
   if (!(fit.condition_number <= options.max_condition_number))
-    return refuse(Status::ill_conditioned,
+    return refusal<MagnitudeFit>(Status::ill_conditioned,
                   "the poses do not determine the " + method_name(method, sensor) + " parameters: condition number " +
-                      format("%.3g", fit.condition_number) + " (limit " + format("%.3g", options.max_condition_number) +
+                      format_number("%.3g", fit.condition_number) + " (limit " + format_number("%.3g", options.max_condition_number) +
                       "); use clearly different orientations");
   const Eigen::VectorXd& c = ls.x;
   const Quadric qc = quadric_of(c, nine);
@@ -122,7 +109,7 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
   const std::string not_ellipsoid =
       "the data do not lie on an ellipsoid: " + std::string(nine ? "A = G^T G" : "the squared scales G_j^2") +
       " came out not positive definite; use clearly different orientations, each held still";
-  if (!uc) return refuse(Status::ill_conditioned, not_ellipsoid);
+  if (!uc) return refusal<MagnitudeFit>(Status::ill_conditioned, not_ellipsoid);
   fit.contraction = uc->gamma;
 
   // Algorithm 1 as the seed runs it (eq. 3.8 to 3.10), while it converges: gamma^(0) = 0.
@@ -144,7 +131,7 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
     }
   }
   if (!converged) {
-    if (!(std::abs(1.0 + uc->gamma) > 0.0)) return refuse(Status::ill_conditioned, not_ellipsoid);
+    if (!(std::abs(1.0 + uc->gamma) > 0.0)) return refusal<MagnitudeFit>(Status::ill_conditioned, not_ellipsoid);
     gamma = r2 * uc->gamma / (1.0 + uc->gamma);
     fit.closed_form = true;
   }
@@ -152,7 +139,7 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
   const Quadric q = quadric_of((r2 - gamma) * c, nine);  // eq. 3.10: the solve with the last gamma
   const auto u = update_of(q);
   const auto g = symmetric_sqrt(q.a);
-  if (!u || !g || !positive_definite(q.a)) return refuse(Status::ill_conditioned, not_ellipsoid);
+  if (!u || !g || !positive_definite(q.a)) return refusal<MagnitudeFit>(Status::ill_conditioned, not_ellipsoid);
   fit.calibration.sensor = sensor;
   fit.calibration.method = method;
   fit.calibration.G = nine ? *g : Eigen::Matrix3d(g->diagonal().asDiagonal());
@@ -160,9 +147,9 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
   const double offset_fraction = std::sqrt(std::max(u->gamma, 0.0)) / reference_magnitude;
   fit.status = Status::ok;
   fit.message = converged ? "Algorithm 1 converged in " + std::to_string(fit.iterations) + " iterations (contraction " +
-                                format("%.3g", fit.contraction) + " per iteration)"
+                                format_number("%.3g", fit.contraction) + " per iteration)"
                           : "Algorithm 1's iteration does not converge here (the offset is " +
-                                format("%.0f", 100.0 * offset_fraction) +
+                                format_number("%.0f", 100.0 * offset_fraction) +
                                 " % of the reference; it converges only below 71 %): its fixed point was computed "
                                 "in closed form, R^2 c / (1 + gamma(c)) with c the least-squares solution of X c = 1";
   return fit;

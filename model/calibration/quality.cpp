@@ -1,6 +1,8 @@
 // Quality figures of a calibration (see the header for the definitions).
 #include "model/calibration/quality.h"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,6 +10,12 @@
 #include <vector>
 
 namespace physiod::calibration {
+
+std::string format_number(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
 namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;

@@ -15,12 +15,27 @@
 //    built on this calibration would make, and it needs no choice of a body axis.
 #pragma once
 
+#include <string>
+
 #include <Eigen/Dense>
 #include <span>
 
 #include "model/calibration/calibration_types.h"
 
 namespace physiod::calibration {
+
+// One number in a message, printf-style ("%.3g"): the calibrations' messages quote
+// condition numbers, inclinations and percentages.
+std::string format_number(const char* fmt, double v);
+
+// A fit result (any struct with status and message members) that refuses, with the reason.
+template <class Fit>
+Fit refusal(Status s, std::string message) {
+  Fit f;
+  f.status = s;
+  f.message = std::move(message);
+  return f;
+}
 
 // Least squares X x = y by the SVD of X with each column scaled to unit 2-norm (the scaling
 // makes the condition number independent of the units of the columns: uT and uT^2, counts
