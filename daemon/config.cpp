@@ -50,6 +50,8 @@ const std::vector<Field>& fields() {
        [](const Config& c) { return quote(c.imu.drdy_chip); }, "GPIO chip of the data-ready line"},
       {"imu.drdy_line", Kind::integer, -1, 1023, {}, [](Config& c, const json& v) { c.imu.drdy_line = v; },
        [](const Config& c) { return std::to_string(c.imu.drdy_line); }, "GPIO line offset of the data-ready line; -1: none (timer)"},
+      {"imu.rate_hz", Kind::integer, 5, 1125, {}, [](Config& c, const json& v) { c.imu.rate_hz = v; },
+       [](const Config& c) { return std::to_string(c.imu.rate_hz); }, "IMU output data rate, Hz (the chip runs at the nearest 1125/(1+div): 102.3 for 100)"},
       {"gas.port", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.gas.port = v; },
        [](const Config& c) { return quote(c.gas.port); }, "serial device of the gas analyser (/dev/serial/by-id/... accepted)"},
       {"gas.baud", Kind::integer, 1200, 4000000, {}, [](Config& c, const json& v) { c.gas.baud = v; },

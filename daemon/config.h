@@ -26,6 +26,7 @@ struct Config {
     int i2c_address = 0x68;
     std::string drdy_chip = "gpiochip0";
     int drdy_line = -1;                      // -1: no data-ready line, poll on a timer
+    int rate_hz = 100;                       // output data rate asked of the chip (1125 / (1 + div) Hz)
   } imu;
   struct Gas {
     std::string port = "/dev/ttyUSB0";

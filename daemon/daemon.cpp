@@ -14,8 +14,10 @@
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
 #include "daemon/gas_service.h"
+#include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
 #include "db/database.h"
+#include "drivers/gpio/gpiod_line.h"
 #include "drivers/serial/termios_port.h"
 #include "physiod_version.h"
 
@@ -41,10 +43,14 @@ LogLevel level_from(const std::string& name) {
   return LogLevel::info;
 }
 
-drivers::DeviceStatus imu_status(const Config& c) {
-  const auto source = c.simulate ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware;
-  return {"imu", source, drivers::DeviceState::not_started,
-          c.simulate ? "simulator not built into this version" : "driver not built into this version (" + c.imu.i2c_bus + ")"};
+ImuServiceOptions imu_options(const Config& c) {
+  ImuServiceOptions o;
+  o.simulated = c.simulate;
+  o.stream.bus = c.imu.i2c_bus;
+  if (c.imu.drdy_line >= 0) o.stream.drdy = c.imu.drdy_chip + ":" + std::to_string(c.imu.drdy_line);
+  o.stream.driver.address = static_cast<std::uint8_t>(c.imu.i2c_address);
+  o.stream.driver.rate_hz = c.imu.rate_hz;
+  return o;
 }
 
 drivers::gas::GasReaderOptions gas_options(const Config& c) {
@@ -90,6 +96,12 @@ int run_daemon(const CommandLine& args, Logger& log) {
               " is not a standard baud rate");
     return 2;
   }
+  if (const ImuServiceOptions imu = imu_options(config); !imu.stream.drdy.empty()) {
+    if (const auto p = drivers::gpio::parse_gpio_line_spec(imu.stream.drdy); !p.error.empty()) {
+      log.error("physiod: configuration error: key 'imu.drdy_chip': " + p.error);
+      return 2;
+    }
+  }
   // The protocol alone first (a bad name is gas.protocol's fault), then with the column
   // map (a refusal then is gas.columns').
   for (const auto& [key, columns] : {std::pair{"gas.protocol", std::string()}, std::pair{"gas.columns", config.gas.columns}}) {
@@ -126,8 +138,8 @@ int run_daemon(const CommandLine& args, Logger& log) {
     log.error("physiod: gas analyser: " + gas_error);
     return 1;
   }
-  const drivers::DeviceStatus imu = imu_status(config);
-  DaemonBackend backend(*database, [&imu, &gas] { return std::vector<drivers::DeviceStatus>{imu, gas->status()}; });
+  auto imu = std::make_unique<ImuService>(imu_options(config), log);
+  DaemonBackend backend(*database, [&imu, &gas] { return std::vector<drivers::DeviceStatus>{imu->status(), gas->status()}; });
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files};
@@ -174,6 +186,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
 
   ioc.run();
   listener.reset();
+  imu.reset();
   gas.reset();
   database.reset();
   log.info("physiod: stopped, database closed");

@@ -3,9 +3,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(physiod_test_support STATIC support/process.cpp support/pty.cpp support/raw_http.cpp support/temp_dir.cpp)
+add_library(physiod_test_support STATIC support/process.cpp support/pty.cpp support/raw_http.cpp support/temp_dir.cpp support/daemon.cpp)
 target_include_directories(physiod_test_support PUBLIC ${PHYSIOD_ROOT})
-target_link_libraries(physiod_test_support PUBLIC GTest::gtest PRIVATE physiod_warnings)
+target_link_libraries(physiod_test_support PUBLIC GTest::gtest nlohmann_json::nlohmann_json PRIVATE physiod_warnings)
+# support/daemon.cpp asks the daemon with the real `physio health`.
+target_compile_definitions(physiod_test_support PRIVATE PHYSIO_BIN="$<TARGET_FILE:physio>")
 # Zip archives and xlsx packages written for the import tests.
 target_sources(physiod_test_support PRIVATE support/zip_writer.cpp)
 target_link_libraries(physiod_test_support PRIVATE PkgConfig::LIBZIP)

@@ -21,6 +21,7 @@
 #include "daemon/gas_json.h"
 #include "drivers/gas/gas_reader.h"
 #include "drivers/serial/termios_port.h"
+#include "tests/support/daemon.h"
 #include "tests/support/process.h"
 #include "tests/support/pty.h"
 #include "tests/support/temp_dir.h"
@@ -254,39 +255,12 @@ TEST(PhysioGasRead, RunsUntilInterruptedAndRefusesBadUsage) {
   }
 }
 
-// The daemon's gas device, as health reports it.
-nlohmann::json gas_health(const std::string& url) {
-  const test::RunResult r = test::run({PHYSIO_BIN, "health", "--url", url});
-  const nlohmann::json h = nlohmann::json::parse(r.out, nullptr, false);
-  if (h.is_discarded()) return {};
-  for (const nlohmann::json& d : h["devices"])
-    if (d["name"] == "gas") return d;
-  return {};
-}
-
-std::string daemon_url(test::Process& p) {
-  const auto line = p.wait_for_line("dashboard at", std::chrono::seconds(20));
-  if (!line) return {};
-  return line->substr(line->find("http://"));
-}
-
-template <class Done>
-nlohmann::json wait_for_gas(const std::string& url, std::chrono::seconds timeout, Done done) {
-  const auto deadline = Clock::now() + timeout;
-  nlohmann::json g = gas_health(url);
-  while (!done(g) && Clock::now() < deadline) {
-    usleep(200000);
-    g = gas_health(url);
-  }
-  return g;
-}
-
 TEST(PhysiodGas, SimulatedAnalyserStreamsThroughTheRealDriver) {
   test::TempDir dir;
   test::Process p({PHYSIOD_BIN, "--db", (dir / "s.db").string(), "--listen", "127.0.0.1:0", "--simulate"});
-  const std::string url = daemon_url(p);
+  const std::string url = test::daemon_url(p);
   ASSERT_FALSE(url.empty()) << p.output();
-  const nlohmann::json g = wait_for_gas(url, std::chrono::seconds(15), [](const nlohmann::json& d) {
+  const nlohmann::json g = test::wait_for_device(url, "gas", std::chrono::seconds(15), [](const nlohmann::json& d) {
     return d.is_object() && d["detail"].get<std::string>().find(" 0 breaths") == std::string::npos;
   });
   ASSERT_TRUE(g.is_object());
@@ -305,9 +279,9 @@ TEST(PhysiodGas, AMissingAnalyserIsReportedAndPickedUpWhenPluggedIn) {
   test::write_file(dir / "physiod.json", nlohmann::json{{"gas", {{"port", port.string()}, {"baud", 115200}}}}.dump());
   test::Process p({PHYSIOD_BIN, "--config", (dir / "physiod.json").string(), "--db", (dir / "s.db").string(), "--listen",
                    "127.0.0.1:0"});
-  const std::string url = daemon_url(p);
+  const std::string url = test::daemon_url(p);
   ASSERT_FALSE(url.empty()) << p.output();
-  nlohmann::json g = wait_for_gas(url, std::chrono::seconds(5), [](const nlohmann::json& d) {
+  nlohmann::json g = test::wait_for_device(url, "gas", std::chrono::seconds(5), [](const nlohmann::json& d) {
     return d.is_object() && d["state"] == "reconnecting";
   });
   EXPECT_EQ(g["state"], "reconnecting") << g.dump();
@@ -316,10 +290,10 @@ TEST(PhysiodGas, AMissingAnalyserIsReportedAndPickedUpWhenPluggedIn) {
 
   test::Pty pty;  // plugged in
   fs::create_symlink(pty.slave_path(), port);
-  g = wait_for_gas(url, std::chrono::seconds(8), [](const nlohmann::json& d) { return d.is_object() && d["state"] == "streaming"; });
+  g = test::wait_for_device(url, "gas", std::chrono::seconds(8), [](const nlohmann::json& d) { return d.is_object() && d["state"] == "streaming"; });
   EXPECT_EQ(g["state"], "streaming") << g.dump();
   ASSERT_TRUE(pty.write("t;VO2;VCO2;HR\r\n1;1000,5;800;99\r\n"));
-  g = wait_for_gas(url, std::chrono::seconds(3), [](const nlohmann::json& d) {
+  g = test::wait_for_device(url, "gas", std::chrono::seconds(3), [](const nlohmann::json& d) {
     return d.is_object() && d["detail"].get<std::string>().find("; 1 breaths") != std::string::npos;
   });
   EXPECT_NE(g["detail"].get<std::string>().find("; 1 breaths"), std::string::npos) << g.dump();

@@ -1,0 +1,121 @@
+// The IMU's thread in physiod (see imu_service.h).
+#include "daemon/imu_service.h"
+
+#include <condition_variable>
+#include <cstdio>
+#include <utility>
+#include <vector>
+
+#include "daemon/simulated_ankle.h"
+
+namespace physiod::daemon {
+
+namespace imu = drivers::imu;
+using drivers::DeviceState;
+
+namespace {
+
+DeviceState device_state_of(imu::Icm20948::State s) {
+  switch (s) {
+    case imu::Icm20948::State::not_started: return DeviceState::not_started;
+    case imu::Icm20948::State::waiting_reset:
+    case imu::Icm20948::State::configuring: return DeviceState::connecting;
+    case imu::Icm20948::State::streaming: return DeviceState::streaming;
+    case imu::Icm20948::State::backoff: return DeviceState::reconnecting;
+    case imu::Icm20948::State::failed: return DeviceState::failed;
+  }
+  return DeviceState::failed;
+}
+
+// Sleeps up to `d`, or less when a stop is requested.
+void sleep_unless_stopped(std::stop_token stop, std::chrono::nanoseconds d) {
+  std::mutex m;
+  std::condition_variable_any cv;
+  std::unique_lock lock(m);
+  cv.wait_for(lock, stop, d, [] { return false; });
+}
+
+}  // namespace
+
+ImuService::ImuService(ImuServiceOptions options, Logger& log)
+    : options_(std::move(options)), log_(log), thread_([this](std::stop_token stop) { run(stop); }) {}
+
+ImuService::~ImuService() {
+  thread_.request_stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+void ImuService::publish(DeviceState state, std::string detail) {
+  bool changed = false;
+  {
+    std::lock_guard lock(mutex_);
+    changed = state != state_ || detail != detail_;
+    state_ = state;
+    detail_ = std::move(detail);
+  }
+  if (changed) {
+    const LogLevel level =
+        state == DeviceState::reconnecting || state == DeviceState::failed ? LogLevel::warning : LogLevel::info;
+    log_.log(level, "physiod: imu " + std::string(drivers::to_string(state)) + ": " + detail_);
+  }
+}
+
+void ImuService::run(std::stop_token stop) {
+  imu::ImuStreamOptions stream_options = options_.stream;
+  // The driver keeps probing a device that is absent or not (yet) an ICM-20948: a
+  // daemon waits for its sensor, unlike `physio imu-read`, which says so and exits.
+  stream_options.driver.fail_on_first_probe = false;
+  if (options_.simulated) {
+    publish(DeviceState::connecting, "simulating the stair-session ankle");
+    SimulatedAnkleMotion ankle = simulated_ankle_motion();
+    if (!ankle.motion) {
+      publish(DeviceState::failed, ankle.message);
+      return;
+    }
+    stream_options.simulate = std::move(ankle.motion);
+  }
+
+  std::vector<imu::ImuSample> samples;
+  while (!stop.stop_requested()) {
+    imu::ImuStreamOpened opened = imu::open_imu_stream(stream_options);
+    if (!opened.stream) {
+      publish(DeviceState::reconnecting, opened.message + "; retrying in " +
+                                             std::to_string(kReopenInterval.count()) + " s");
+      sleep_unless_stopped(stop, kReopenInterval);
+      continue;
+    }
+    imu::ImuStream& stream = *opened.stream;
+    const std::string where = stream.data_ready_name();
+    while (!stop.stop_requested()) {
+      samples.clear();
+      if (!stream.step(std::chrono::nanoseconds(kStepWait).count(), samples)) {
+        publish(DeviceState::reconnecting, "data-ready line " + where + ": " + std::string(stream.error()));
+        break;
+      }
+      const imu::Icm20948& driver = stream.driver();
+      std::string detail = std::string(driver.status_message());
+      if (driver.state() == imu::Icm20948::State::streaming) {
+        char rate[32];
+        std::snprintf(rate, sizeof rate, "%.1f Hz", driver.odr_hz());
+        detail = std::string("ICM-20948 at ") + rate + " (" + (driver.fifo_mode() ? "FIFO" : "direct") +
+                 "), data-ready " + where;
+      }
+      publish(device_state_of(driver.state()), detail);
+      std::lock_guard lock(mutex_);
+      counters_ = driver.counters();
+    }
+  }
+}
+
+drivers::DeviceStatus ImuService::status() const {
+  std::lock_guard lock(mutex_);
+  const imu::Icm20948Counters& c = counters_;
+  std::string detail = detail_ + "; " + std::to_string(c.samples) + " samples, " + std::to_string(c.mag_samples) +
+                       " magnetometer, " + std::to_string(c.transfer_errors) + " transfer errors, " +
+                       std::to_string(c.resets) + " resets, " + std::to_string(c.missed_edges) + " missed edges, " +
+                       std::to_string(c.fifo_overflows) + " FIFO overflows";
+  return {"imu", options_.simulated ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware, state_,
+          detail};
+}
+
+}  // namespace physiod::daemon

@@ -1,0 +1,57 @@
+// The ankle IMU inside physiod: a thread that opens the ICM-20948 stream
+// (drivers/imu/imu_stream.h: the driver, its bus and its data-ready line, polled on this
+// thread's loop) and runs it, and in --simulate mode first builds the simulated
+// stair-session ankle the device model is fed (simulated_ankle.h). A bus or line that
+// cannot be opened (a missing /dev/i2c-N, a GPIO line in use) is retried every
+// kReopenInterval with the reason in the status, so a gateway that boots before its
+// i2c-dev module loads still comes up. Keeps the device status and the driver's counters
+// for the API; logs state changes. (The samples go nowhere yet: the session pipeline that
+// feeds them to calibration and the phase detector is its own work.) Stops within kStepWait of
+// destruction.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "daemon/log.h"
+#include "drivers/device_state.h"
+#include "drivers/imu/icm20948/icm20948.h"
+#include "drivers/imu/imu_stream.h"
+
+namespace physiod::daemon {
+
+struct ImuServiceOptions {
+  drivers::imu::ImuStreamOptions stream;  // `simulate` left empty: filled here when simulated
+  bool simulated = false;                 // the device model, fed simulated_ankle_motion()
+};
+
+class ImuService {
+ public:
+  ImuService(ImuServiceOptions options, Logger& log);
+  ~ImuService();
+  ImuService(const ImuService&) = delete;
+  ImuService& operator=(const ImuService&) = delete;
+
+  // The driver's state, what it says, and its counters, for the health endpoint.
+  drivers::DeviceStatus status() const;
+
+  static constexpr std::chrono::milliseconds kStepWait{20};
+  static constexpr std::chrono::seconds kReopenInterval{5};
+
+ private:
+  void run(std::stop_token stop);
+  void publish(drivers::DeviceState state, std::string detail);
+
+  const ImuServiceOptions options_;
+  Logger& log_;
+  mutable std::mutex mutex_;  // guards what follows
+  drivers::DeviceState state_ = drivers::DeviceState::not_started;
+  std::string detail_;
+  drivers::imu::Icm20948Counters counters_;
+  std::jthread thread_;  // last: starts after everything above exists
+};
+
+}  // namespace physiod::daemon

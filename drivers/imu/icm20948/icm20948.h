@@ -1,0 +1,290 @@
+// The ICM-20948 driver: accelerometer, gyroscope and the AK09916 magnetometer behind the
+// chip's auxiliary I2C master, on an I2C bus it is given (never owns), with the INT pin's
+// data-ready edges (or a timer's ticks) handed in by the caller. Register facts come
+// from icm20948_registers.h and ak09916_registers.h (ICM-20948 datasheet DS-000189
+// rev 1.3: the register map and the user bank 0-3 register descriptions; AK09916
+// datasheet section 9, registers).
+//
+// A small state machine, driven by the caller's clock (every call takes now_ns; the
+// driver never sleeps and never reads a clock, so tests run in simulated time):
+//
+//   not_started --poll--> probe (REG_BANK_SEL, WHO_AM_I) --0xEA--> DEVICE_RESET
+//        --> waiting_reset (100 ms, then PWR_MGMT_1 reads its reset value 0x41)
+//        --> configuring (the configuration program: wake, sensors, rate, DLPF, INT pin,
+//            the I2C master, the AK09916 through slave 4, slave 0, the FIFO; then every
+//            table entry read back and compared) --> streaming
+//   streaming --register drifted / no samples--> configuring  (counted: reconfigurations)
+//   any state --max_consecutive_errors transfer failures / WHO_AM_I changed-->
+//        backoff (100 ms doubling to 5 s) --> probe ... (counted: resets)
+//   the first probe refused (no device, not an ICM-20948) --> failed (fail_on_first_probe)
+//
+// The probe reads before it writes: 0x68 is also the DS3231/DS1307 real-time clocks'
+// address, and a DEVICE_RESET written to one of those would set its year register (0x06).
+//
+// Sample path (on_data_ready), chosen by the output data rate:
+//  - direct (ODR up to fifo_above_hz): one burst per data-ready edge of ACCEL_XOUT_H..
+//    EXT_SLV_SENS_DATA_08 (bank 0 0x2D..0x43, 23 bytes: accel, gyro, temperature and the
+//    AK09916's ST1..ST2 as slave 0 read them at that sample), timestamped with the edge.
+//  - FIFO (above it, and always with a timer instead of the INT pin: a timer's ticks
+//    are not the chip's samples, and only FIFO_COUNT says how many arrived): the same
+//    23-byte record per sample in the FIFO (accel, gyro, temp, slave 0: register order),
+//    read every ~ODR/fifo_read_hz samples as FIFO_COUNT then the whole frames in one
+//    burst; each frame is one data-ready edge, the newest frame read takes the newest
+//    edge's time and the older ones are back-computed at the ODR. A FIFO that cannot
+//    take another frame (snapshot mode: the chip drops what does not fit) is an
+//    overflow: counted, the FIFO reset, and the samples lost show as a sequence gap.
+//
+// INT pin: active high, push-pull, a 50 us pulse per sample (INT_PIN_CFG = 0), not
+// latched: a latched pin stays high until the host reads, so in FIFO mode (one read per
+// ~10 samples) the samples between reads would make no edge, and the edge count is what
+// maps FIFO frames to times. The Pi's GPIO edge detector latches a 50 us pulse.
+//
+// The caller calls poll(now) on every loop iteration (it is cheap when nothing is due:
+// it advances reset/wait/configure and, while streaming, re-reads a few configuration
+// entries every check_interval_ns) and on_data_ready() with the edges a line read gave.
+// Errors are values: a failed transfer is counted and shows in status_message(); nothing
+// throws on these paths. Thread-compatible, not thread-safe: one owner thread.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "drivers/device_state.h"
+#include "drivers/gpio/data_ready_line.h"
+#include "drivers/i2c/i2c_bus.h"
+#include "drivers/imu/icm20948/ak09916_registers.h"
+#include "drivers/imu/icm20948/icm20948_registers.h"
+#include "drivers/imu/imu_sample.h"
+
+namespace physiod::drivers::imu {
+
+// The ICM-20948's 7-bit addresses, b110100X with X the AD0 pin (datasheet, "I2C interface").
+inline constexpr std::uint8_t kIcm20948AddressAd0Low = 0x68;
+inline constexpr std::uint8_t kIcm20948AddressAd0High = 0x69;
+
+enum class Icm20948ReadMode {
+  automatic,  // FIFO above fifo_above_hz or when edges are not samples, direct otherwise
+  direct,     // one burst per data-ready edge (needs edges_are_samples)
+  fifo,       // the FIFO at any rate
+};
+
+struct Icm20948Config {
+  std::uint8_t address = kIcm20948AddressAd0Low;
+  // Requested gyro/accel output data rate; the chip runs at 1125 / (1 + div) Hz with the
+  // divider that comes nearest (100 -> 102.3 Hz, 1125 -> 1125 Hz): see odr_hz().
+  double rate_hz = 100.0;
+  // Full scales. The defaults leave headroom for an ankle: heel strikes reach ~10 g and
+  // the shank swings at up to ~1000 dps when running; resolution is still 4.8 mm/s^2
+  // and 1.06 mrad/s per LSB.
+  icm20948::AccelFs accel_fs = icm20948::AccelFs::FS_16G;
+  icm20948::GyroFs gyro_fs = icm20948::GyroFs::FS_2000_DPS;
+  // DLPFCFG (0..7) for GYRO_CONFIG_1 / ACCEL_CONFIG; unset: the widest 3 dB bandwidth at
+  // most ODR / 4 (datasheet GYRO_CONFIG_1 and ACCEL_CONFIG tables), see dlpfcfg_for().
+  std::optional<std::uint8_t> gyro_dlpfcfg;
+  std::optional<std::uint8_t> accel_dlpfcfg;
+  bool magnetometer = true;  // read the AK09916 (100 Hz, or the fastest mode not above the ODR)
+  Icm20948ReadMode read_mode = Icm20948ReadMode::automatic;
+  double fifo_above_hz = 400.0;
+  // true: the edges are the INT pin's (one per sample); false: a timer's ticks.
+  bool edges_are_samples = true;
+  double fifo_read_hz = 100.0;  // FIFO mode: reads per second (frames per read = ODR / this)
+  int fifo_size_bytes = icm20948::kFifoSizeDatasheetBytes;  // what the overflow test assumes
+  int max_consecutive_errors = 5;  // failed transfers in a row before a reset
+  std::int64_t first_backoff_ns = 100'000'000;
+  std::int64_t max_backoff_ns = 5'000'000'000;
+  // Configuration re-check cadence while streaming: 2 entries per 50 ms cycle through the
+  // ~28 entries in 0.7 s, ~1.6 transfers each (bank selects); a spontaneous reset stops
+  // the samples, and the stall watch (200 ms) sees that sooner.
+  std::int64_t check_interval_ns = 50'000'000;
+  int checks_per_call = 2;                     // entries re-read per check
+  // true: a refused first probe (no device, wrong WHO_AM_I) is final (State::failed), so a
+  // field tool can say so and exit; false: it is retried with backoff like a lost device.
+  bool fail_on_first_probe = true;
+};
+
+// Empty when the configuration is usable, otherwise why not (one line).
+std::string check_config(const Icm20948Config& config);
+
+// The DLPFCFG chosen when the config leaves it unset: the widest 3 dB bandwidth at most
+// odr_hz / 4, from the datasheet's tables (gyro: 196.6, 151.8, 119.5, 51.2, 23.9, 11.6,
+// 5.7, 361.4 Hz for DLPFCFG 0..7; accel: 246.0, 246.0, 111.4, 50.4, 23.9, 11.5, 5.7, 473 Hz).
+std::uint8_t gyro_dlpfcfg_for(double odr_hz);
+std::uint8_t accel_dlpfcfg_for(double odr_hz);
+
+// One configuration register: `value` under `mask` is what the driver writes and later
+// expects to read back (bits outside the mask are reserved or self-clearing).
+struct Icm20948Setting {
+  icm20948::Bank bank = icm20948::Bank::USER_BANK_0;
+  std::uint8_t reg = 0;
+  std::uint8_t value = 0;
+  std::uint8_t mask = 0xFF;
+  std::string_view name;  // "PWR_MGMT_1"
+};
+
+struct Icm20948Counters {
+  std::uint64_t transfers = 0;         // bus calls made (register selects included)
+  std::uint64_t transfer_errors = 0;   // bus calls that failed
+  std::uint64_t resets = 0;            // recoveries through DEVICE_RESET (error bursts, WHO_AM_I changes)
+  std::uint64_t reconfigurations = 0;  // a drifted register or a stalled stream: configured again
+  std::uint64_t fifo_overflows = 0;    // FIFO reads that found it full (then reset)
+  std::uint64_t missed_edges = 0;      // edge gaps beyond 1.5 periods plus the line's EdgeRead::missed
+  std::uint64_t skipped_samples = 0;   // direct mode: samples overwritten before they were read
+  std::uint64_t mag_overflows = 0;     // AK09916 measurements with ST2.HOFL
+  std::uint64_t mag_overruns = 0;      // AK09916 ST1.DOR seen (a measurement skipped)
+  std::uint64_t mag_samples = 0;       // fresh magnetometer measurements delivered
+  std::uint64_t samples = 0;           // samples delivered
+};
+
+class Icm20948 {
+ public:
+  enum class State {
+    not_started,    // before the first poll()
+    waiting_reset,  // DEVICE_RESET written, waiting for the chip
+    configuring,    // running the configuration program
+    streaming,      // delivering samples
+    backoff,        // lost; the next probe is due at next_poll_ns()
+    failed,         // gave up: status_message() says why
+  };
+
+  // `bus` must outlive the driver. A configuration that check_config() refuses leaves the
+  // driver failed at the first poll(), with that message.
+  Icm20948(i2c::I2cBus& bus, Icm20948Config config);
+
+  // Advances the state machine; while streaming re-checks the configuration and watches
+  // for a stalled stream. Call it on every loop iteration, at the latest at next_poll_ns().
+  void poll(std::int64_t now_ns);
+
+  // The edges one read of the data-ready line gave (oldest first) and the ones the line
+  // says it lost; appends the samples read to `out` and returns how many. Nothing is
+  // read unless streaming; in FIFO mode it reads when enough frames are due.
+  std::size_t on_data_ready(std::span<const gpio::Edge> edges, std::uint64_t line_missed, std::int64_t now_ns,
+                            std::vector<ImuSample>& out);
+  std::vector<ImuSample> on_data_ready(const gpio::EdgeRead& read, std::int64_t now_ns);
+
+  State state() const { return state_; }
+  DeviceState device_state() const;
+  std::string_view status_message() const { return message_; }
+  const Icm20948Counters& counters() const { return counters_; }
+  const Icm20948Config& config() const { return config_; }
+
+  // The latest time poll() wants to be called (INT64_MAX when failed).
+  std::int64_t next_poll_ns() const;
+  double odr_hz() const { return odr_hz_; }     // the chip's output data rate, Hz
+  bool fifo_mode() const { return fifo_mode_; }
+  bool magnetometer_active() const { return mag_active_; }
+  // What a timer line should tick at when the INT pin is not wired (FIFO reads per second).
+  double read_rate_hz() const;
+  // The configuration table (the registers written, read back and re-checked).
+  std::span<const Icm20948Setting> settings() const { return settings_; }
+
+ private:
+  // One step of the configuration program.
+  struct Step {
+    enum class Kind {
+      setting,     // write settings_[index]
+      write,       // a register write that is an action, not a setting (resets, interim values)
+      wait,        // let wait_ns pass
+      slv4_write,  // AK09916 register `reg` = value, through slave 4
+      slv4_read,   // AK09916 register `reg`, expected value under mask
+      verify,      // every setting read back
+    };
+    Kind kind = Kind::wait;
+    std::size_t index = 0;
+    icm20948::Bank bank = icm20948::Bank::USER_BANK_0;
+    std::uint8_t reg = 0;
+    std::uint8_t value = 0;
+    std::uint8_t mask = 0xFF;
+    std::int64_t wait_ns = 0;
+    std::string_view what;
+  };
+  enum class StepResult { done, wait, failed };
+
+  // Bus access, counted; bank selects cached.
+  bool select_bank(icm20948::Bank bank);
+  bool read_regs(icm20948::Bank bank, std::uint8_t reg, std::span<std::uint8_t> into);
+  bool write_reg(icm20948::Bank bank, std::uint8_t reg, std::uint8_t value);
+  bool transfer_failed(const i2c::I2cStatus& status, std::string_view what);
+
+  void build_program();
+  void start(std::int64_t now_ns);  // probe + reset
+  void wait_reset(std::int64_t now_ns);
+  void configure(std::int64_t now_ns);
+  StepResult run_step(const Step& step, std::int64_t now_ns);
+  void start_streaming(std::int64_t now_ns);
+  void check_configuration(std::int64_t now_ns);
+  void reconfigure(std::int64_t now_ns, std::string why);
+  void lose(std::int64_t now_ns, std::string why);
+  void fail(std::string why);
+
+  std::size_t read_direct(std::span<const gpio::Edge> edges, std::uint64_t line_missed, std::vector<ImuSample>& out);
+  std::size_t read_fifo(std::span<const gpio::Edge> edges, std::uint64_t line_missed, std::int64_t now_ns,
+                        std::vector<ImuSample>& out);
+  std::uint64_t count_gaps(std::span<const gpio::Edge> edges, std::uint64_t line_missed);
+  bool reset_fifo();
+  std::int64_t slave4_timeout_ns() const;
+  ImuSample decode(const std::uint8_t* frame, std::int64_t t_ns);
+  std::uint64_t next_sequence(std::int64_t t_ns);
+  std::string where() const;  // "0x68 on /dev/i2c-1"
+
+  i2c::I2cBus& bus_;
+  Icm20948Config config_;
+  std::string config_error_;
+
+  // Derived from the configuration.
+  std::uint8_t rate_div_ = 0;
+  double odr_hz_ = 0.0;
+  double exact_period_ns_ = 0.0;  // 1e9 / ODR: back-computed times do not accumulate rounding
+  std::int64_t period_ns_ = 0;
+  bool fifo_mode_ = false;
+  bool mag_active_ = false;
+  ak09916::Mode mag_mode_ = ak09916::Mode::CONTINUOUS_100HZ;
+  std::size_t frame_bytes_ = 0;
+  std::uint64_t frames_per_read_ = 1;
+  double accel_mps2_per_lsb_ = 0.0;
+  double gyro_rps_per_lsb_ = 0.0;
+  std::vector<Icm20948Setting> settings_;
+  std::vector<Step> program_;
+
+  State state_ = State::not_started;
+  std::string message_;
+  Icm20948Counters counters_;
+  std::optional<icm20948::Bank> bank_;  // what REG_BANK_SEL holds, when known
+  int consecutive_errors_ = 0;
+  std::string last_error_;
+  bool streamed_once_ = false;
+
+  // Timing of the waits (the caller's clock).
+  std::int64_t due_ns_ = 0;           // next step of reset/configure/backoff
+  std::int64_t reset_at_ns_ = 0;
+  std::int64_t backoff_ns_ = 0;
+  std::size_t step_ = 0;              // program cursor
+  bool step_started_ = false;         // a slave-4 transfer issued, awaiting I2C_SLV4_DONE
+  std::int64_t step_deadline_ns_ = 0;
+  int configure_attempts_ = 0;
+  bool mag_failed_ = false;           // the AK09916 did not answer: stream without it
+
+  // Streaming.
+  std::int64_t stream_start_ns_ = 0;
+  std::int64_t next_check_ns_ = 0;
+  std::size_t check_cursor_ = 0;
+  std::int64_t last_data_ns_ = 0;     // when samples last arrived (for the stall watch)
+  bool samples_since_configure_ = false;
+  std::optional<std::int64_t> last_edge_ns_;
+  std::uint64_t pending_frames_ = 0;  // FIFO frames announced by edges, not read yet
+  std::int64_t pending_newest_ns_ = 0;
+  std::int64_t last_read_ns_ = 0;
+  std::uint64_t reported_missed_credit_ = 0;
+  std::optional<std::int64_t> last_sample_ns_;
+  std::uint64_t next_sequence_ = 0;
+  std::uint64_t last_sequence_ = 0;
+  bool sequence_resync_ = false;      // first sample after a (re)start: sequence from the time gap
+  std::vector<std::uint8_t> buffer_;  // FIFO burst, reused
+};
+
+std::string_view to_string(Icm20948::State s);
+
+}  // namespace physiod::drivers::imu

@@ -1,0 +1,103 @@
+// The IMU stream: driver, bus and data-ready line run together in real time (see
+// imu_stream.h).
+#include "drivers/imu/imu_stream.h"
+
+#include <poll.h>
+#include <time.h>
+
+#include <algorithm>
+#include <utility>
+
+#include "drivers/gpio/gpiod_line.h"
+#include "drivers/gpio/timer_line.h"
+#include "drivers/i2c/linux_i2c_bus.h"
+#include "drivers/i2c/simulated_bus.h"
+
+namespace physiod::drivers::imu {
+
+std::int64_t monotonic_now_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+ImuStreamOpened open_imu_stream(ImuStreamOptions options) {
+  Icm20948Config config = options.driver;
+  // The model's INT edges come through the virtual line; on hardware only a named pin
+  // gives one edge per sample.
+  config.edges_are_samples = options.simulate.has_value() || !options.drdy.empty();
+  if (const std::string why = check_config(config); !why.empty()) return {nullptr, "IMU configuration: " + why};
+
+  std::unique_ptr<Icm20948Model> model;
+  std::unique_ptr<i2c::I2cBus> bus;
+  if (options.simulate) {
+    Icm20948ModelOptions mo;
+    mo.start_ns = monotonic_now_ns();
+    model = std::make_unique<Icm20948Model>(std::move(*options.simulate), mo);
+    auto simulated = std::make_unique<i2c::SimulatedBus>();
+    if (const i2c::I2cStatus st = simulated->attach(config.address, *model); !st) return {nullptr, st.message};
+    bus = std::move(simulated);
+  } else {
+    i2c::LinuxI2cBusOpened opened = i2c::open_linux_i2c_bus(options.bus);
+    if (!opened.bus) return {nullptr, opened.message};
+    bus = std::move(opened.bus);
+  }
+  std::unique_ptr<ImuStream> stream(new ImuStream(std::move(model), std::move(bus), config));
+
+  if (stream->model_) {
+    gpio::VirtualLineOpened v = gpio::make_virtual_line();
+    if (!v.line) return {nullptr, v.message};
+    stream->model_int_ = std::move(v.line);
+    stream->model_->set_data_ready_callback([pin = stream->model_int_.get()](std::int64_t t_ns) { pin->raise(t_ns); });
+    gpio::TimerLineOpened t = gpio::make_timer_line({kSimulationStepHz});
+    if (!t.line) return {nullptr, t.message};
+    stream->line_ = std::move(t.line);
+  } else if (!options.drdy.empty()) {
+    gpio::GpiodLineOpened g = gpio::open_gpiod_line(options.drdy, options.consumer);
+    if (!g.line) return {nullptr, g.message};
+    stream->line_ = std::move(g.line);
+  } else {
+    gpio::TimerLineOpened t = gpio::make_timer_line({stream->driver_.read_rate_hz()});
+    if (!t.line) return {nullptr, t.message};
+    stream->line_ = std::move(t.line);
+  }
+  return {std::move(stream), {}};
+}
+
+ImuStream::ImuStream(std::unique_ptr<Icm20948Model> model, std::unique_ptr<i2c::I2cBus> bus,
+                     const Icm20948Config& config)
+    : model_(std::move(model)), bus_(std::move(bus)), driver_(*bus_, config) {}
+
+ImuStream::~ImuStream() {
+  // The model's callback points at the virtual line: cut it before the line goes.
+  if (model_) model_->set_data_ready_callback({});
+}
+
+std::string ImuStream::data_ready_name() const {
+  if (model_) return "virtual (model INT), " + std::string(line_->name()) + " steps";
+  return std::string(line_->name());
+}
+
+bool ImuStream::step(std::int64_t max_wait_ns, std::vector<ImuSample>& out) {
+  const std::int64_t before = monotonic_now_ns();
+  const std::int64_t due = driver_.next_poll_ns();
+  const std::int64_t wait_ns = due <= before ? 0 : std::min(due - before, max_wait_ns);
+  pollfd p{line_->fd(), POLLIN, 0};
+  ::poll(&p, 1, static_cast<int>((wait_ns + 999'999) / 1'000'000));
+  gpio::EdgeRead edges = line_->read_edges();
+  if (!edges.error.empty()) {
+    error_ = edges.error;
+    return false;
+  }
+  const std::int64_t now = monotonic_now_ns();
+  if (model_) {
+    model_->advance_to(now);
+    edges = model_int_->read_edges();  // the model's INT edges up to now
+  }
+  driver_.poll(now);
+  driver_.on_data_ready(edges.edges, edges.missed, now, out);
+  driver_.poll(now);
+  return true;
+}
+
+}  // namespace physiod::drivers::imu

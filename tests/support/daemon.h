@@ -1,0 +1,26 @@
+// A running physiod seen from outside, for integration tests: its URL from the "dashboard
+// at" line it logs, and one device's entry of GET /api/v1/health (read with the real
+// `physio health` client), polled until a condition holds.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/support/process.h"
+
+namespace physiod::test {
+
+// "http://127.0.0.1:PORT/", or empty when the daemon did not say within 20 s.
+std::string daemon_url(Process& daemon);
+
+// The health entry of device `name` ("imu", "gas"); null when the daemon did not answer.
+nlohmann::json device_health(const std::string& url, const std::string& name);
+
+// device_health() every 200 ms until `done` holds for it or `timeout` passes; the last
+// entry read.
+nlohmann::json wait_for_device(const std::string& url, const std::string& name, std::chrono::milliseconds timeout,
+                               const std::function<bool(const nlohmann::json&)>& done);
+
+}  // namespace physiod::test
