@@ -14,7 +14,6 @@
 #include <numbers>
 #include <utility>
 
-
 namespace physiod::drivers::imu {
 
 namespace reg = icm20948;
@@ -435,17 +434,18 @@ void Icm20948::start(std::int64_t now_ns) {
     return "I2C " + std::string(i2c::to_string(st.error)) + " " + std::string(what) + " at " + where() +
            (st.message.empty() ? "" : ": " + st.message);
   };
-  std::uint8_t bank_sel = 0;
-  {
-    const std::uint8_t out[1] = {value(Bank0::REG_BANK_SEL)};
+  // One register of the bank the chip is in (the bank is not known yet, so not read_regs).
+  const auto probe_read = [&](Bank0 r, std::string_view what, std::uint8_t& into) {
+    const std::uint8_t out[1] = {value(r)};
     ++counters_.transfers;
-    const i2c::I2cStatus st = bus_.write_read(config_.address, out, std::span<std::uint8_t>(&bank_sel, 1));
-    if (!st) {
-      ++counters_.transfer_errors;
-      refuse(bus_message(st, "reading REG_BANK_SEL"));
-      return;
-    }
-  }
+    const i2c::I2cStatus st = bus_.write_read(config_.address, out, std::span<std::uint8_t>(&into, 1));
+    if (st) return true;
+    ++counters_.transfer_errors;
+    refuse(bus_message(st, what));
+    return false;
+  };
+  std::uint8_t bank_sel = 0;
+  if (!probe_read(Bank0::REG_BANK_SEL, "reading REG_BANK_SEL", bank_sel)) return;
   if ((bank_sel & reg::kBankSelMask) != value(Bank::USER_BANK_0)) {
     if (!select_bank(Bank::USER_BANK_0)) {
       refuse(last_error_);
@@ -455,16 +455,7 @@ void Icm20948::start(std::int64_t now_ns) {
     bank_ = Bank::USER_BANK_0;
   }
   std::uint8_t who = 0;
-  {
-    const std::uint8_t out[1] = {value(Bank0::WHO_AM_I)};
-    ++counters_.transfers;
-    const i2c::I2cStatus st = bus_.write_read(config_.address, out, std::span<std::uint8_t>(&who, 1));
-    if (!st) {
-      ++counters_.transfer_errors;
-      refuse(bus_message(st, "reading WHO_AM_I"));
-      return;
-    }
-  }
+  if (!probe_read(Bank0::WHO_AM_I, "reading WHO_AM_I", who)) return;
   if (who != reg::kWhoAmI) {
     refuse("WHO_AM_I " + hex(who) + " at " + where() + ": not an ICM-20948 (want " + hex(reg::kWhoAmI) + ")");
     return;
