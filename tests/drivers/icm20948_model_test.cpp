@@ -685,6 +685,22 @@ TEST(Icm20948ModelFaults, MagnetometerOverflow) {
   EXPECT_EQ(ext[8] & 0x08, 0x08) << "HOFL in ST2";
 }
 
+// A recording played back: state k holds on [k/rate, (k+1)/rate) and the recording
+// repeats; an empty one is at rest.
+TEST(Motion, LoopedRecordingHoldsEachStateAndRepeats) {
+  std::vector<MotionState> states(4);
+  for (int k = 0; k < 4; ++k) states[k].temp_c = 10.0 * k;
+  const MotionTrajectory m = looped_motion(states, 2.0);  // 2 Hz: 2 s long
+  EXPECT_EQ(m(0.0).temp_c, 0.0);
+  EXPECT_EQ(m(0.49).temp_c, 0.0);
+  EXPECT_EQ(m(0.5).temp_c, 10.0);
+  EXPECT_EQ(m(1.99).temp_c, 30.0);
+  EXPECT_EQ(m(2.0).temp_c, 0.0);
+  EXPECT_EQ(m(7.6).temp_c, 30.0);   // 7.6 s = 3 loops + 1.6 s: state 3
+  EXPECT_EQ(m(-0.1).temp_c, 30.0);  // before 0: the end of the previous loop
+  EXPECT_NEAR(looped_motion({}, 2.0)(1.0).specific_force_mps2.z(), kG, 1e-12);
+}
+
 TEST(Motion, TumbleIsARigidRotation) {
   const auto tumble = slow_tumble(0.5);
   const MotionState s0 = tumble(0.0);
