@@ -39,7 +39,7 @@
 
 #include "api/calibration_json.h"
 #include "daemon/cli/command.h"
-#include "daemon/cli/numbers.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/text_file.h"
 #include "model/calibration/calibrate.h"
 #include "model/calibration/stillness.h"
@@ -72,10 +72,6 @@ constexpr std::size_t kMaxPoseRows = 50;
 constexpr double kStandardGravity = 9.80665;  // m/s^2, when no location is given
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
-struct UsageError {
-  std::string message;
-};
-
 enum class InputKind { automatic, poses, tumble };
 
 struct CalibrateArgs {
@@ -91,56 +87,45 @@ struct CalibrateArgs {
   std::string raw_units = "raw";
 };
 
-double number_option(const std::string& opt, const std::string& value, double lo, double hi, std::string_view what) {
-  const auto v = to_double(value);
-  if (!v || *v < lo || *v > hi)
-    throw UsageError{"bad value '" + value + "' for " + opt + " (want " + std::string(what) + ")"};
-  return *v;
+double number_option(const ParsedOption& opt, double lo, double hi, std::string_view what) {
+  const double v = number_value(opt, what);
+  if (v < lo || v > hi) bad_value(opt, what);
+  return v;
 }
 
+constexpr OptionSpec kOptions[] = {
+    {"--csv"},  {"--json"},     {"--sensor"},          {"--method"}, {"--accel-cal"}, {"--lat"},      {"--lon"},
+    {"--alt-m"}, {"--date"}, {"--field-uT"}, {"--inclination-deg"}, {"--g-mps2"},   {"--input"}, {"--raw-units"}};
+
 CalibrateArgs parse_args(const Args& args) {
-  static const std::array<std::string_view, 15> kOptions = {
-      "--csv", "--json", "--sensor", "--method", "--accel-cal", "--lat", "--lon", "--alt-m",
-      "--date", "--field-uT", "--inclination-deg", "--g-mps2", "--input", "--raw-units", "--help"};
   CalibrateArgs a;
   bool method_given = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i], value;
-    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
-    if (const auto eq = opt.find('='); eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    }
-    if (std::find(kOptions.begin(), kOptions.end(), opt) == kOptions.end() || opt == "--help")
-      throw UsageError{"unknown option '" + opt + "'"};
-    if (value.empty()) {
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
-    if (opt == "--csv") a.csv = value;
-    else if (opt == "--json") a.json_out = value;
-    else if (opt == "--sensor") {
+  for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+    const std::string& value = opt.value;
+    if (opt.name == "--csv") a.csv = value;
+    else if (opt.name == "--json") a.json_out = value;
+    else if (opt.name == "--sensor") {
       if (value == "accel") a.sensor = cal::Sensor::accel;
       else if (value == "mag") a.sensor = cal::Sensor::mag;
-      else throw UsageError{"bad value '" + value + "' for --sensor (want accel or mag)"};
+      else bad_value(opt, "accel or mag");
       a.sensor_given = true;
-    } else if (opt == "--method") {
+    } else if (opt.name == "--method") {
       a.method = value;
       method_given = true;
-    } else if (opt == "--accel-cal") a.accel_cal = value;
-    else if (opt == "--lat") a.lat_deg = number_option(opt, value, -90, 90, "degrees in [-90, 90]");
-    else if (opt == "--lon") a.lon_deg = number_option(opt, value, -360, 360, "degrees in [-360, 360]");
-    else if (opt == "--alt-m") a.alt_m = number_option(opt, value, -1000, 850000, "metres in [-1000, 850000]");
-    else if (opt == "--date") a.date = value;
-    else if (opt == "--field-uT") a.field_uT = number_option(opt, value, 1, 100, "microtesla in [1, 100]");
-    else if (opt == "--inclination-deg") a.inclination_deg = number_option(opt, value, -90, 90, "degrees in [-90, 90]");
-    else if (opt == "--g-mps2") a.g_mps2 = number_option(opt, value, 9.7, 9.9, "m/s^2 in [9.7, 9.9]");
-    else if (opt == "--input") {
+    } else if (opt.name == "--accel-cal") a.accel_cal = value;
+    else if (opt.name == "--lat") a.lat_deg = number_option(opt, -90, 90, "degrees in [-90, 90]");
+    else if (opt.name == "--lon") a.lon_deg = number_option(opt, -360, 360, "degrees in [-360, 360]");
+    else if (opt.name == "--alt-m") a.alt_m = number_option(opt, -1000, 850000, "metres in [-1000, 850000]");
+    else if (opt.name == "--date") a.date = value;
+    else if (opt.name == "--field-uT") a.field_uT = number_option(opt, 1, 100, "microtesla in [1, 100]");
+    else if (opt.name == "--inclination-deg") a.inclination_deg = number_option(opt, -90, 90, "degrees in [-90, 90]");
+    else if (opt.name == "--g-mps2") a.g_mps2 = number_option(opt, 9.7, 9.9, "m/s^2 in [9.7, 9.9]");
+    else if (opt.name == "--input") {
       if (value == "auto") a.input = InputKind::automatic;
       else if (value == "poses") a.input = InputKind::poses;
       else if (value == "tumble") a.input = InputKind::tumble;
-      else throw UsageError{"bad value '" + value + "' for --input (want auto, poses or tumble)"};
-    } else if (opt == "--raw-units") a.raw_units = value;
+      else bad_value(opt, "auto, poses or tumble");
+    } else if (opt.name == "--raw-units") a.raw_units = value;
   }
   if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
   if (!a.sensor_given) throw UsageError{"--sensor accel|mag is required"};
@@ -288,8 +273,7 @@ int run(const Args& args, Io& io) {
     a = parse_args(args);
     method = method_of(a.method, a.sensor);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help calibrate)\n";
-    return kExitUsage;
+    return usage_failure(io, "calibrate", e.message);
   }
   const ReferenceOrError ref = reference_of(a);
   if (!ref.reference) return data_error(io, ref.error);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "daemon/cli/command.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/text_file.h"
 #include "model/calibration/design.h"
@@ -42,46 +43,32 @@ constexpr std::string_view kUsage =
     "  need headings and an inclination (default 60 deg). Prints {model, poses, n, p,\n"
     "  d_efficiency, g_efficiency, max_leverage, det_information} as JSON.";
 
-struct UsageError {
-  std::string message;
-};
-
 struct DesignArgs {
   cal::DesignModel model = cal::DesignModel::accel9;
   std::string poses;
   double inclination_deg = 60.0;
 };
 
+constexpr OptionSpec kOptions[] = {{"--model"}, {"--poses"}, {"--inclination-deg"}};
+
 DesignArgs parse_args(const Args& args) {
   DesignArgs a;
   bool have_model = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i], value;
-    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
-    if (const auto eq = opt.find('='); eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    } else {
-      if (opt != "--model" && opt != "--poses" && opt != "--inclination-deg")
-        throw UsageError{"unknown option '" + opt + "'"};
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
-    if (opt == "--model") {
+  for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+    const std::string& value = opt.value;
+    if (opt.name == "--model") {
       const auto m = cal::parse_design_model(value);
-      if (!m) throw UsageError{"bad value '" + value + "' for --model (want accel6, accel9, mcal6, ellipsoid9, ical6 or ical9)"};
+      if (!m) bad_value(opt, "accel6, accel9, mcal6, ellipsoid9, ical6 or ical9");
       a.model = *m;
       have_model = true;
-    } else if (opt == "--poses") {
+    } else if (opt.name == "--poses") {
       if (value.empty()) throw UsageError{"--poses needs icosahedron, octahedron or a file"};
       a.poses = value;
-    } else if (opt == "--inclination-deg") {
+    } else if (opt.name == "--inclination-deg") {
       const auto v = to_double(value);
       if (!v || *v < -90.0 || *v > 90.0)
-        throw UsageError{"bad value '" + value + "' for --inclination-deg (want degrees in [-90, 90])"};
+        bad_value(opt, "degrees in [-90, 90]");
       a.inclination_deg = *v;
-    } else {
-      throw UsageError{"unknown option '" + opt + "'"};
     }
   }
   if (!have_model) throw UsageError{"--model is required"};
@@ -176,8 +163,7 @@ int run(const Args& args, Io& io) {
   try {
     a = parse_args(args);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help design)\n";
-    return kExitUsage;
+    return usage_failure(io, "design", e.message);
   }
   cal::PoseSet set;
   if (a.poses == "icosahedron") {

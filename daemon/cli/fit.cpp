@@ -20,6 +20,7 @@
 #include "daemon/cli/command.h"
 #include "daemon/cli/text_file.h"
 #include "daemon/cli/numbers.h"
+#include "daemon/cli/options.h"
 #include "model/identification/fir.h"
 #include "model/identification/process_model.h"
 #include "model/signal/session_csv.h"
@@ -48,10 +49,6 @@ constexpr std::string_view kUsage =
 // here too so that the message can say what the grid holds.
 constexpr int kMinSamples = id::kMinResidualSamples + 10;
 
-struct UsageError {
-  std::string message;
-};
-
 struct FitArgs {
   std::string csv;
   std::string input;
@@ -62,92 +59,77 @@ struct FitArgs {
   id::FirOptions options;
 };
 
-double number_option(const std::string& opt, const std::string& value, double lo, double hi, bool lo_open,
-                     bool hi_open, std::string_view domain) {
-  const auto v = to_double(value);
+double number_option(const ParsedOption& opt, double lo, double hi, bool lo_open, bool hi_open,
+                     std::string_view domain) {
+  const auto v = to_double(opt.value);
   const bool ok = v && (lo_open ? *v > lo : *v >= lo) && (hi_open ? *v < hi : *v <= hi);
-  if (!ok) throw UsageError{"bad value '" + value + "' for " + opt + " (want " + std::string(domain) + ")"};
+  if (!ok) bad_value(opt, domain);
   return *v;
 }
 
+constexpr OptionSpec kOptions[] = {
+    {"--csv"},    {"--input"},  {"--output"}, {"--kernel"},           {"--order"},  {"--tune"},
+    {"--noise"},  {"--lambda"}, {"--rho"},    {"--c"},                {"--sigma2"}, {"--baseline-samples"},
+    {"--offset"}, {"--prewindow"}, {"--json"}, {"--validate-from"}, {"--compare", false}};
+
 FitArgs parse_args(const Args& args) {
   FitArgs a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i];
-    std::string value;
-    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
-    if (opt == "--compare") {
-      a.compare = true;
-      continue;
-    }
-    if (const auto eq = opt.find('='); eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    } else {
-      static constexpr std::string_view kKnown[] = {"--csv",   "--input",  "--output",           "--kernel",
-                                                    "--order", "--tune",   "--noise",            "--lambda",
-                                                    "--rho",   "--c",      "--sigma2",           "--baseline-samples",
-                                                    "--offset", "--prewindow", "--json", "--validate-from"};
-      bool known = false;
-      for (std::string_view k : kKnown) known = known || k == opt;
-      if (!known) throw UsageError{"unknown option '" + opt + "'"};
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
+  for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+    const std::string& value = opt.value;
     id::FirOptions& o = a.options;
-    if (opt == "--csv") {
+    if (opt.name == "--compare") {
+      a.compare = true;
+    } else if (opt.name == "--csv") {
       a.csv = value;
-    } else if (opt == "--input") {
+    } else if (opt.name == "--input") {
       a.input = value;
-    } else if (opt == "--output") {
+    } else if (opt.name == "--output") {
       a.output = value;
-    } else if (opt == "--json") {
+    } else if (opt.name == "--json") {
       a.json_out = value;
-    } else if (opt == "--kernel") {
+    } else if (opt.name == "--kernel") {
       if (value == "auto") {
         o.auto_kernel = true;
       } else if (const auto k = id::parse_kernel(value)) {
         o.kernel = *k;
         o.auto_kernel = false;
       } else {
-        throw UsageError{"bad value '" + value + "' for --kernel (want tc|ss|dc|di|auto)"};
+        bad_value(opt, "tc|ss|dc|di|auto");
       }
-    } else if (opt == "--order") {
+    } else if (opt.name == "--order") {
       const auto n = to_int(value);
-      if (!n || *n < 1) throw UsageError{"bad value '" + value + "' for --order (want an integer >= 1)"};
+      if (!n || *n < 1) bad_value(opt, "an integer >= 1");
       o.order = *n;
-    } else if (opt == "--tune") {
+    } else if (opt.name == "--tune") {
       const auto t = api::parse_tuning(value);
-      if (!t) throw UsageError{"bad value '" + value + "' for --tune (want ml|gcv|sure|grid|fixed)"};
+      if (!t) bad_value(opt, "ml|gcv|sure|grid|fixed");
       o.tune.tuning = *t;
-    } else if (opt == "--noise") {
+    } else if (opt.name == "--noise") {
       const auto n = api::parse_noise(value);
-      if (!n) throw UsageError{"bad value '" + value + "' for --noise (want ls|joint)"};
+      if (!n) bad_value(opt, "ls|joint");
       o.tune.noise = *n;
-    } else if (opt == "--lambda") {
-      o.kernel_params.lambda = number_option(opt, value, 0.0, 1.0, true, true, "a number in (0, 1)");
-    } else if (opt == "--rho") {
-      o.kernel_params.rho = number_option(opt, value, -1.0, 1.0, true, true, "a number in (-1, 1)");
-    } else if (opt == "--c") {
-      o.kernel_params.c = number_option(opt, value, 0.0, HUGE_VAL, true, true, "a number > 0");
-    } else if (opt == "--sigma2") {
-      o.sigma2 = number_option(opt, value, 0.0, HUGE_VAL, true, true, "a number > 0");
-    } else if (opt == "--baseline-samples") {
+    } else if (opt.name == "--lambda") {
+      o.kernel_params.lambda = number_option(opt, 0.0, 1.0, true, true, "a number in (0, 1)");
+    } else if (opt.name == "--rho") {
+      o.kernel_params.rho = number_option(opt, -1.0, 1.0, true, true, "a number in (-1, 1)");
+    } else if (opt.name == "--c") {
+      o.kernel_params.c = number_option(opt, 0.0, HUGE_VAL, true, true, "a number > 0");
+    } else if (opt.name == "--sigma2") {
+      o.sigma2 = number_option(opt, 0.0, HUGE_VAL, true, true, "a number > 0");
+    } else if (opt.name == "--baseline-samples") {
       const auto k = to_int(value);
-      if (!k || *k < 1) throw UsageError{"bad value '" + value + "' for --baseline-samples (want an integer >= 1)"};
+      if (!k || *k < 1) bad_value(opt, "an integer >= 1");
       o.baseline_samples = *k;
-    } else if (opt == "--offset") {
+    } else if (opt.name == "--offset") {
       const auto m = api::parse_offset(value);
-      if (!m) throw UsageError{"bad value '" + value + "' for --offset (want baseline|constant)"};
+      if (!m) bad_value(opt, "baseline|constant");
       o.offset = *m;
-    } else if (opt == "--validate-from") {
-      a.validate_from_s = number_option(opt, value, -HUGE_VAL, HUGE_VAL, false, false, "a session time in s");
-    } else if (opt == "--prewindow") {
+    } else if (opt.name == "--validate-from") {
+      a.validate_from_s = number_option(opt, -HUGE_VAL, HUGE_VAL, false, false, "a session time in s");
+    } else if (opt.name == "--prewindow") {
       const auto p = api::parse_prewindow(value);
-      if (!p) throw UsageError{"bad value '" + value + "' for --prewindow (want hold|zero)"};
+      if (!p) bad_value(opt, "hold|zero");
       o.prewindow = *p;
-    } else {
-      throw UsageError{"unknown option '" + opt + "'"};
     }
   }
   if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
@@ -248,8 +230,7 @@ int run(const Args& args, Io& io) {
   try {
     a = parse_args(args);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help fit)\n";
-    return kExitUsage;
+    return usage_failure(io, "fit", e.message);
   }
 
   std::string error;

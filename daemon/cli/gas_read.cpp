@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon/cli/command.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/stop_signal.h"
 #include "daemon/gas_json.h"
@@ -28,45 +29,42 @@ constexpr std::string_view kUsage =
     "  breaths; --seconds S: stop after S s; --no-receive-time: leave out the host receive time.\n"
     "  Ends with a \"counters\" status object.";
 
-int usage(Io& io, const std::string& message) {
-  io.err << "physio gas-read: " << message << " (usage: physio help gas-read)\n";
-  return kExitUsage;
-}
+int usage(Io& io, const std::string& message) { return usage_failure(io, "gas-read", message); }
+
+constexpr OptionSpec kOptions[] = {{"--device"}, {"--baud"},    {"--format"},
+                                   {"--columns"}, {"--count"}, {"--seconds"}, {"--no-receive-time", false}};
 
 int run(const Args& args, Io& io) {
   gas::GasReaderOptions o;
   long count = -1;
   double seconds = -1.0;
   bool receive_time = true;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    if (a == "--no-receive-time") {
-      receive_time = false;
-    } else if (!has_value && (a == "--device" || a == "--baud" || a == "--format" || a == "--columns" ||
-                              a == "--count" || a == "--seconds")) {
-      return usage(io, a + " needs a value");
-    } else if (a == "--device") {
-      o.port.path = args[++i];
-    } else if (a == "--baud") {
-      const auto b = to_int(args[++i]);
-      if (!b || !drivers::serial::is_standard_baud(*b)) return usage(io, "bad baud rate '" + args[i] + "'");
-      o.port.baud = *b;
-    } else if (a == "--format") {
-      o.protocol = args[++i];
-    } else if (a == "--columns") {
-      o.protocol_options.column_map = args[++i];
-    } else if (a == "--count") {
-      const auto n = to_int(args[++i]);
-      if (!n || *n < 1) return usage(io, "bad --count '" + args[i] + "'");
-      count = *n;
-    } else if (a == "--seconds") {
-      const auto s = to_double(args[++i]);
-      if (!s || *s <= 0) return usage(io, "bad --seconds '" + args[i] + "'");
-      seconds = *s;
-    } else {
-      return usage(io, "unexpected argument '" + a + "'");
+  try {
+    for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+      if (opt.name == "--no-receive-time") {
+        receive_time = false;
+      } else if (opt.name == "--device") {
+        o.port.path = opt.value;
+      } else if (opt.name == "--baud") {
+        const auto b = to_int(opt.value);
+        if (!b || !drivers::serial::is_standard_baud(*b)) bad_value(opt, "a standard baud rate: 9600, 19200, ..., 115200");
+        o.port.baud = *b;
+      } else if (opt.name == "--format") {
+        o.protocol = opt.value;
+      } else if (opt.name == "--columns") {
+        o.protocol_options.column_map = opt.value;
+      } else if (opt.name == "--count") {
+        const auto n = to_int(opt.value);
+        if (!n || *n < 1) bad_value(opt, "a number of breaths >= 1");
+        count = *n;
+      } else if (opt.name == "--seconds") {
+        const double v = number_value(opt, "seconds > 0");
+        if (!(v > 0)) bad_value(opt, "seconds > 0");
+        seconds = v;
+      }
     }
+  } catch (const UsageError& e) {
+    return usage(io, e.message);
   }
   if (o.port.path.empty()) return usage(io, "--device PATH is required");
   gas::GasReaderCreated created = gas::GasReader::create(o, drivers::serial::open_termios_port);

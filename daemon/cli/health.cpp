@@ -4,19 +4,18 @@
 
 #include "daemon/cli/command.h"
 #include "daemon/cli/http_client.h"
+#include "daemon/cli/options.h"
 
 namespace physiod::cli {
 namespace {
 
 int run(const Args& args, Io& io) {
   std::string url = "http://127.0.0.1:8080";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--url" && i + 1 < args.size()) {
-      url = args[++i];
-    } else {
-      io.err << "physio health: unexpected argument '" << args[i] << "'\nusage: physio health [--url URL]\n";
-      return kExitUsage;
-    }
+  static constexpr OptionSpec kOptions[] = {{"--url"}};
+  try {
+    for (const ParsedOption& opt : parse_options(args, kOptions).options) url = opt.value;
+  } catch (const UsageError& e) {
+    return usage_failure(io, "health", e.message);
   }
   while (!url.empty() && url.back() == '/') url.pop_back();
   Url u = parse_url(url + "/api/v1/health");

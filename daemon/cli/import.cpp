@@ -12,8 +12,8 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <cmath>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -21,6 +21,7 @@
 #include <optional>
 
 #include "daemon/cli/command.h"
+#include "daemon/cli/options.h"
 #include "daemon/import/analyser_export.h"
 #include "model/signal/analyser_table.h"
 #include "model/signal/session_csv.h"
@@ -40,10 +41,6 @@ constexpr std::string_view kUsage =
     "  --mass-kg: body mass; adds vo2_ml_min_kg and vco2_ml_min_kg.";
 constexpr double kMaxMassKg = 1000.0;
 
-struct UsageError {
-  std::string message;
-};
-
 struct ImportArgs {
   std::string input;
   std::string output;
@@ -51,45 +48,29 @@ struct ImportArgs {
   std::optional<double> mass_kg;
 };
 
+constexpr OptionSpec kOptions[] = {{"--format"}, {"--mass-kg"}, {"-o"}, {"--out"}};
+
 ImportArgs parse_args(const Args& args) {
   ImportArgs a;
-  bool have_input = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i];
-    if (opt == "-" || !opt.starts_with("-")) {
-      if (have_input) throw UsageError{"unexpected argument '" + opt + "' (one FILE only)"};
-      a.input = opt;
-      have_input = true;
-      continue;
-    }
-    std::string value;
-    if (const auto eq = opt.find('='); opt.starts_with("--") && eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    } else {
-      if (opt != "--format" && opt != "--mass-kg" && opt != "-o" && opt != "--out")
-        throw UsageError{"unknown option '" + opt + "'"};
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
-    if (opt == "--format") {
+  const ParsedArgs parsed = parse_options(args, kOptions, 1);
+  for (const ParsedOption& opt : parsed.options) {
+    const std::string& value = opt.value;
+    if (opt.name == "--format") {
       const auto f = signal::parse_analyser_format(value);
-      if (!f) throw UsageError{"bad value '" + value + "' for --format (want cosmed|cortex|auto)"};
+      if (!f) bad_value(opt, "cosmed|cortex|auto");
       a.format = *f;
-    } else if (opt == "--mass-kg") {
-      double m = 0.0;
-      const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), m);
-      if (ec != std::errc() || p != value.data() + value.size() || !(m > 0.0 && m < kMaxMassKg))
-        throw UsageError{"bad value '" + value + "' for --mass-kg (want a body mass in kg, > 0 and < 1000)"};
+    } else if (opt.name == "--mass-kg") {
+      constexpr std::string_view kWant = "a body mass in kg, > 0 and < 1000";
+      const double m = number_value(opt, kWant);
+      if (!(m > 0.0 && m < kMaxMassKg)) bad_value(opt, kWant);
       a.mass_kg = m;
-    } else if (opt == "-o" || opt == "--out") {
-      if (value.empty()) throw UsageError{"option " + opt + " needs a file name"};
+    } else if (opt.name == "-o" || opt.name == "--out") {
+      if (value.empty()) throw UsageError{"option " + std::string(opt.name) + " needs a file name"};
       a.output = value;
-    } else {
-      throw UsageError{"unknown option '" + opt + "'"};
     }
   }
-  if (!have_input) throw UsageError{"FILE is required"};
+  if (parsed.positional.empty()) throw UsageError{"FILE is required"};
+  a.input = parsed.positional.front();
   if (a.output.empty()) throw UsageError{"-o OUT.csv is required"};
   return a;
 }
@@ -181,8 +162,7 @@ int run(const Args& args, Io& io) {
   try {
     a = parse_args(args);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help import)\n";
-    return kExitUsage;
+    return usage_failure(io, "import", e.message);
   }
 
   const daemon::AnalyserExport e = daemon::read_analyser_export(a.input, io.in);

@@ -21,6 +21,7 @@
 
 #include "daemon/cli/command.h"
 #include "daemon/cli/numbers.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/stop_signal.h"
 #include "drivers/gpio/gpiod_line.h"
 #include "drivers/imu/icm20948/icm20948.h"
@@ -48,10 +49,10 @@ constexpr std::string_view kUsage =
 
 constexpr std::int64_t kMaxWait_ns = 100'000'000;
 
-int usage(Io& io, const std::string& message) {
-  io.err << "physio imu-read: " << message << " (usage: physio help imu-read)\n";
-  return kExitUsage;
-}
+int usage(Io& io, const std::string& message) { return usage_failure(io, "imu-read", message); }
+
+constexpr OptionSpec kOptions[] = {{"--bus"},  {"--address"}, {"--drdy"},
+                                   {"--rate"}, {"--count"},   {"--simulate", false}};
 
 double rounded(double v, double scale) { return std::round(v * scale) / scale; }
 
@@ -90,39 +91,35 @@ struct Tally {
 
 int run(const Args& args, Io& io) {
   Options o;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    if (a == "--simulate") {
-      o.simulate = true;
-    } else if (!has_value && (a == "--bus" || a == "--address" || a == "--drdy" || a == "--rate" || a == "--count")) {
-      return usage(io, a + " needs a value");
-    } else if (a == "--bus") {
-      o.bus = args[++i];
-    } else if (a == "--address") {
-      const std::string& v = args[++i];
-      if (v == "0x68" || v == "0X68" || v == "104") {
-        o.address = imu::kIcm20948AddressAd0Low;
-      } else if (v == "0x69" || v == "0X69" || v == "105") {
-        o.address = imu::kIcm20948AddressAd0High;
-      } else {
-        return usage(io, "bad --address '" + v + "' (the ICM-20948 is at 0x68 or 0x69)");
+  try {
+    for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+      if (opt.name == "--simulate") {
+        o.simulate = true;
+      } else if (opt.name == "--bus") {
+        o.bus = opt.value;
+      } else if (opt.name == "--address") {
+        const std::string& v = opt.value;
+        if (v == "0x68" || v == "0X68" || v == "104") {
+          o.address = imu::kIcm20948AddressAd0Low;
+        } else if (v == "0x69" || v == "0X69" || v == "105") {
+          o.address = imu::kIcm20948AddressAd0High;
+        } else {
+          bad_value(opt, "0x68 or 0x69, the ICM-20948's addresses");
+        }
+      } else if (opt.name == "--drdy") {
+        o.drdy = opt.value;
+        const gpio::GpioLineSpecParsed p = gpio::parse_gpio_line_spec(o.drdy);
+        if (!p.error.empty()) throw UsageError{"bad --drdy: " + p.error};
+      } else if (opt.name == "--rate") {
+        o.rate_hz = number_value(opt, "Hz");
+      } else if (opt.name == "--count") {
+        const auto n = to_int(opt.value);
+        if (!n || *n < 1) bad_value(opt, "a number of samples >= 1");
+        o.count = *n;
       }
-    } else if (a == "--drdy") {
-      o.drdy = args[++i];
-      const gpio::GpioLineSpecParsed p = gpio::parse_gpio_line_spec(o.drdy);
-      if (!p.error.empty()) return usage(io, "bad --drdy '" + o.drdy + "': " + p.error);
-    } else if (a == "--rate") {
-      const auto r = to_double(args[++i]);
-      if (!r) return usage(io, "bad --rate '" + args[i] + "'");
-      o.rate_hz = *r;
-    } else if (a == "--count") {
-      const auto n = to_int(args[++i]);
-      if (!n || *n < 1) return usage(io, "bad --count '" + args[i] + "'");
-      o.count = *n;
-    } else {
-      return usage(io, "unexpected argument '" + a + "'");
     }
+  } catch (const UsageError& e) {
+    return usage(io, e.message);
   }
   imu::ImuStreamOptions so;
   so.bus = o.bus;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "daemon/cli/command.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/text_file.h"
 #include "model/kinetics/kinetics_analysis.h"
@@ -43,10 +44,6 @@ constexpr std::string_view kUsage =
     "  --bins nearest: bins centred on their times; ceiling: (t - bin, t], whippr 0.1.4's\n"
     "  rule (its figures exactly, but TD late by (bin - 1)/2 s). OUT: JSON ('-': stdout).";
 
-struct UsageError {
-  std::string message;
-};
-
 struct KineticsArgs {
   std::string csv;
   std::string output;
@@ -55,11 +52,16 @@ struct KineticsArgs {
   kin::KineticsOptions options;
 };
 
-double seconds_option(const std::string& opt, const std::string& value) {
-  const auto v = to_double(value);
-  if (!v || *v < 0.0) throw UsageError{"bad value '" + value + "' for " + opt + " (want a number of seconds >= 0)"};
-  return *v;
+double seconds_option(const ParsedOption& opt) {
+  const double v = number_value(opt, "a number of seconds >= 0");
+  if (v < 0.0) bad_value(opt, "a number of seconds >= 0");
+  return v;
 }
+
+constexpr OptionSpec kOptions[] = {
+    {"--csv"},      {"--output"},       {"--onsets"}, {"--transition-s"}, {"--pre-onset-s"},  {"--baseline-s"},
+    {"--phase1-s"}, {"--fit-window-s"}, {"--clean"},  {"--clean-k"},      {"--clean-model"}, {"--baseline-fit"},
+    {"--bin-s"},    {"--bins"},         {"--json"}};
 
 std::vector<std::string> split_commas(const std::string& s) {
   std::vector<std::string> parts;
@@ -73,57 +75,39 @@ std::vector<std::string> split_commas(const std::string& s) {
 }
 
 KineticsArgs parse_args(const Args& args) {
-  static constexpr std::string_view kKnown[] = {
-      "--csv",      "--output", "--onsets",      "--transition-s", "--pre-onset-s",  "--baseline-s",
-      "--phase1-s", "--fit-window-s", "--clean", "--clean-k",      "--clean-model", "--baseline-fit",
-      "--bin-s",    "--bins",   "--json"};
   KineticsArgs a;
   kin::KineticsOptions& o = a.options;
   bool have_onsets = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i];
-    std::string value;
-    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
-    bool known = false;
-    const auto eq = opt.find('=');
-    if (eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    }
-    for (std::string_view k : kKnown) known = known || k == opt;
-    if (!known) throw UsageError{"unknown option '" + opt + "'"};
-    if (eq == std::string::npos) {
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
-    if (opt == "--csv") {
+  for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+    const std::string& value = opt.value;
+    if (opt.name == "--csv") {
       a.csv = value;
-    } else if (opt == "--output") {
+    } else if (opt.name == "--output") {
       a.output = value;
-    } else if (opt == "--json") {
+    } else if (opt.name == "--json") {
       a.json_out = value;
-    } else if (opt == "--onsets") {
+    } else if (opt.name == "--onsets") {
       o.onsets_s.clear();
       for (const std::string& part : split_commas(value)) {
         const auto t = to_double(part);
-        if (!t) throw UsageError{"bad value '" + value + "' for --onsets (want increasing times in s, e.g. 360,1080,1800)"};
+        if (!t) bad_value(opt, "increasing times in s, e.g. 360,1080,1800");
         o.onsets_s.push_back(*t);
       }
       have_onsets = true;
-    } else if (opt == "--transition-s") {
-      o.transition_s = seconds_option(opt, value);
-    } else if (opt == "--pre-onset-s") {
-      o.pre_onset_s = seconds_option(opt, value);
+    } else if (opt.name == "--transition-s") {
+      o.transition_s = seconds_option(opt);
+    } else if (opt.name == "--pre-onset-s") {
+      o.pre_onset_s = seconds_option(opt);
       a.pre_onset_given = true;
-    } else if (opt == "--baseline-s") {
-      o.baseline_s = seconds_option(opt, value);
-    } else if (opt == "--phase1-s") {
-      o.phase1_s = seconds_option(opt, value);
-    } else if (opt == "--fit-window-s") {
-      o.fit_window_s = seconds_option(opt, value);
-    } else if (opt == "--bin-s") {
-      o.bin_s = seconds_option(opt, value);
-    } else if (opt == "--clean") {
+    } else if (opt.name == "--baseline-s") {
+      o.baseline_s = seconds_option(opt);
+    } else if (opt.name == "--phase1-s") {
+      o.phase1_s = seconds_option(opt);
+    } else if (opt.name == "--fit-window-s") {
+      o.fit_window_s = seconds_option(opt);
+    } else if (opt.name == "--bin-s") {
+      o.bin_s = seconds_option(opt);
+    } else if (opt.name == "--clean") {
       if (value == "none") {
         o.cleaning = kin::CleaningMethod::none;
       } else if (value == "local") {
@@ -131,30 +115,30 @@ KineticsArgs parse_args(const Args& args) {
       } else {
         const auto level = to_double(value);
         if (!level || !(*level > 0.0 && *level < 1.0))
-          throw UsageError{"bad value '" + value + "' for --clean (want a level in (0, 1), local or none)"};
+          bad_value(opt, "a level in (0, 1), local or none");
         o.cleaning = kin::CleaningMethod::prediction_band;
         o.cleaning_level = *level;
       }
-    } else if (opt == "--clean-k") {
+    } else if (opt.name == "--clean-k") {
       const auto k = to_double(value);
-      if (!k || !(*k > 0.0)) throw UsageError{"bad value '" + value + "' for --clean-k (want a number > 0)"};
+      if (!k || !(*k > 0.0)) bad_value(opt, "a number > 0");
       o.local_sd.k_sd = *k;
-    } else if (opt == "--clean-model") {
+    } else if (opt.name == "--clean-model") {
       if (value != "whippr" && value != "piecewise")
-        throw UsageError{"bad value '" + value + "' for --clean-model (want whippr|piecewise)"};
+        bad_value(opt, "whippr|piecewise");
       o.cleaning_hold_before_delay = value == "piecewise";
-    } else if (opt == "--baseline-fit") {
+    } else if (opt.name == "--baseline-fit") {
       o.baseline_models.clear();
       if (value != "auto")
         for (const std::string& part : split_commas(value)) {
           if (part == "constant") o.baseline_models.push_back(kin::BaselineModel::constant);
           else if (part == "exponential") o.baseline_models.push_back(kin::BaselineModel::exponential);
-          else throw UsageError{"bad value '" + value + "' for --baseline-fit (want auto or constant|exponential per onset)"};
+          else bad_value(opt, "auto or constant|exponential per onset");
         }
-    } else if (opt == "--bins") {
+    } else if (opt.name == "--bins") {
       if (value == "ceiling") o.bin_rule = signal::BinRule::ceiling;
       else if (value == "nearest") o.bin_rule = signal::BinRule::nearest;
-      else throw UsageError{"bad value '" + value + "' for --bins (want ceiling|nearest)"};
+      else bad_value(opt, "ceiling|nearest");
     }
   }
   if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
@@ -283,8 +267,7 @@ int run(const Args& args, Io& io) {
   try {
     a = parse_args(args);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help kinetics)\n";
-    return kExitUsage;
+    return usage_failure(io, "kinetics", e.message);
   }
 
   std::string error;

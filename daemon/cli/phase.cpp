@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "daemon/cli/command.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/text_file.h"
 #include "model/phase/phase_detector.h"
@@ -54,10 +55,6 @@ constexpr double kMinDurationS = 1.0;
 constexpr std::size_t kMinSamples = 10;
 const std::array<std::string, 7> kRequired = {"t", "ax", "ay", "az", "gx", "gy", "gz"};
 
-struct UsageError {
-  std::string message;
-};
-
 struct PhaseArgs {
   std::string csv;
   std::string json_out = "-";
@@ -66,41 +63,31 @@ struct PhaseArgs {
   std::vector<std::string> columns;  // --columns, in kRequired order
 };
 
+constexpr OptionSpec kOptions[] = {{"--csv"}, {"--rate"}, {"--units"}, {"--json"}, {"--columns"}};
+
 PhaseArgs parse_args(const Args& args) {
   PhaseArgs a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i], value;
-    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
-    if (const auto eq = opt.find('='); eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    } else {
-      if (opt != "--csv" && opt != "--rate" && opt != "--units" && opt != "--json" && opt != "--columns")
-        throw UsageError{"unknown option '" + opt + "'"};
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
-    if (opt == "--csv") {
+  for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+    const std::string& value = opt.value;
+    if (opt.name == "--csv") {
       a.csv = value;
-    } else if (opt == "--json") {
+    } else if (opt.name == "--json") {
       a.json_out = value;
-    } else if (opt == "--rate") {
+    } else if (opt.name == "--rate") {
       const auto r = to_double(value);
-      if (!r || *r < 1.0 || *r > 10000.0) throw UsageError{"bad value '" + value + "' for --rate (want Hz in [1, 10000])"};
+      if (!r || *r < 1.0 || *r > 10000.0) bad_value(opt, "Hz in [1, 10000]");
       a.rate_hz = *r;
-    } else if (opt == "--units") {
+    } else if (opt.name == "--units") {
       if (value == "si") a.g_dps = false;
       else if (value == "g,dps") a.g_dps = true;
-      else throw UsageError{"bad value '" + value + "' for --units (want si or g,dps)"};
-    } else if (opt == "--columns") {
+      else bad_value(opt, "si or g,dps");
+    } else if (opt.name == "--columns") {
       std::stringstream s(value);
       std::string name;
       while (std::getline(s, name, ',')) a.columns.push_back(name);
       if (a.columns.size() != kRequired.size() ||
           std::any_of(a.columns.begin(), a.columns.end(), [](const std::string& n) { return n.empty(); }))
-        throw UsageError{"bad value '" + value + "' for --columns (want 7 names: T,AX,AY,AZ,GX,GY,GZ)"};
-    } else {
-      throw UsageError{"unknown option '" + opt + "'"};
+        bad_value(opt, "7 names: T,AX,AY,AZ,GX,GY,GZ");
     }
   }
   if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
@@ -191,8 +178,7 @@ int run(const Args& args, Io& io) {
   try {
     a = parse_args(args);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help phase)\n";
-    return kExitUsage;
+    return usage_failure(io, "phase", e.message);
   }
 
   std::string error;

@@ -17,6 +17,7 @@
 
 #include "api/model_json.h"
 #include "daemon/cli/command.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/text_file.h"
 #include "model/identification/fir.h"
 #include "model/signal/session_csv.h"
@@ -32,10 +33,6 @@ constexpr std::string_view kUsage =
     "  --input defaults to the model's input; the CSV goes to OUT.csv (default '-': stdout);\n"
     "  with --output the measured output is added and the fit ratio printed on stderr.";
 
-struct UsageError {
-  std::string message;
-};
-
 struct PredictArgs {
   std::string model;
   std::string csv;
@@ -44,28 +41,18 @@ struct PredictArgs {
   std::string out = "-";
 };
 
+constexpr OptionSpec kOptions[] = {{"--model"}, {"--csv"}, {"--input"}, {"--output"}, {"-o"}, {"--out"}};
+
 PredictArgs parse_args(const Args& args) {
   PredictArgs a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i];
-    std::string value;
-    if (!opt.starts_with("-") || opt == "-") throw UsageError{"unexpected argument '" + opt + "'"};
-    if (const auto eq = opt.find('='); opt.starts_with("--") && eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    } else {
-      if (opt != "--model" && opt != "--csv" && opt != "--input" && opt != "--output" && opt != "-o" && opt != "--out")
-        throw UsageError{"unknown option '" + opt + "'"};
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
-    if (value.empty()) throw UsageError{"option " + opt + " needs a non-empty value"};
-    if (opt == "--model") a.model = value;
-    else if (opt == "--csv") a.csv = value;
-    else if (opt == "--input") a.input = value;
-    else if (opt == "--output") a.output = value;
-    else if (opt == "-o" || opt == "--out") a.out = value;
-    else throw UsageError{"unknown option '" + opt + "'"};
+  for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+    const std::string& value = opt.value;
+    if (value.empty()) throw UsageError{"option " + std::string(opt.name) + " needs a non-empty value"};
+    if (opt.name == "--model") a.model = value;
+    else if (opt.name == "--csv") a.csv = value;
+    else if (opt.name == "--input") a.input = value;
+    else if (opt.name == "--output") a.output = value;
+    else if (opt.name == "-o" || opt.name == "--out") a.out = value;
   }
   if (a.model.empty()) throw UsageError{"--model MODEL.json is required"};
   if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
@@ -83,8 +70,7 @@ int run(const Args& args, Io& io) {
   try {
     a = parse_args(args);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help predict)\n";
-    return kExitUsage;
+    return usage_failure(io, "predict", e.message);
   }
 
   std::string error;

@@ -11,12 +11,14 @@
 #include <poll.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <sstream>
 #include <thread>
 
 #include "daemon/cli/command.h"
 #include "daemon/cli/numbers.h"
+#include "daemon/cli/options.h"
 #include "daemon/cli/stop_signal.h"
 #include "daemon/simulated_analyser.h"
 
@@ -42,10 +44,10 @@ std::optional<Phase> parse_phase(std::string_view s) {
   return std::nullopt;
 }
 
-int usage(Io& io, const std::string& m) {
-  io.err << "physio simulate: " << m << " (usage: physio help simulate)\n";
-  return kExitUsage;
-}
+int usage(Io& io, const std::string& m) { return usage_failure(io, "simulate", m); }
+
+constexpr OptionSpec kGasOptions[] = {{"--link"}, {"--schedule"}, {"--rate"},    {"--seconds"},
+                                      {"--age"},  {"--mass-kg"},  {"--seed"},    {"--no-artefacts", false}};
 
 // One stdin command; false on `quit` or a failed reconnect.
 bool command(const std::string& line, daemon::SimulatedAnalyser& sim, Io& io) {
@@ -80,43 +82,46 @@ int run_gas(const Args& args, Io& io) {
   daemon::SimulatedAnalyserOptions o;
   o.schedule = {{0, Phase::rest}, {120, Phase::ascending}, {300, Phase::descending}, {420, Phase::rest}};
   double seconds = -1.0;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--no-artefacts") {
-      o.athlete.artefacts = false;
-      continue;
-    }
-    if (i + 1 >= args.size()) return usage(io, a + ": missing value or unknown option");
-    const std::string& v = args[++i];
-    const auto num = to_double(v);
-    if (a == "--link") {
-      o.link = v;
-    } else if (a == "--rate" && num && *num > 0 && *num <= 1000) {
-      o.rate = *num;
-    } else if (a == "--seconds" && num && *num > 0) {
-      seconds = *num;
-    } else if (a == "--age" && num && *num >= 10 && *num <= 90) {
-      o.athlete.age_years = *num;
-    } else if (a == "--mass-kg" && num && *num >= 20 && *num <= 200) {
-      o.athlete.mass_kg = *num;
-    } else if (a == "--seed" && to_int(v) && *to_int(v) >= 0) {
-      o.athlete.seed = static_cast<std::uint32_t>(*to_int(v));
-    } else if (a == "--schedule") {
-      o.schedule.clear();
-      std::stringstream ss(v);
-      std::string item;
-      while (std::getline(ss, item, ',')) {
-        const std::size_t colon = item.find(':');
-        const auto t = colon == std::string::npos ? std::nullopt : to_double(item.substr(0, colon));
-        const auto p = colon == std::string::npos ? std::nullopt : parse_phase(item.substr(colon + 1));
-        if (!t || !p || (!o.schedule.empty() && *t < o.schedule.back().t_s))
-          return usage(io, "bad schedule entry '" + item + "' (want T:PHASE, T increasing)");
-        o.schedule.push_back({*t, *p});
+  try {
+    for (const ParsedOption& opt : parse_options(Args(args.begin() + 1, args.end()), kGasOptions).options) {
+      const auto in_range = [&opt](double lo, double hi, std::string_view want) {
+        const double v = number_value(opt, want);
+        if (!(v >= lo && v <= hi)) bad_value(opt, want);
+        return v;
+      };
+      if (opt.name == "--no-artefacts") {
+        o.athlete.artefacts = false;
+      } else if (opt.name == "--link") {
+        o.link = opt.value;
+      } else if (opt.name == "--rate") {
+        o.rate = in_range(1e-3, 1000, "simulated seconds per second, up to 1000");
+      } else if (opt.name == "--seconds") {
+        seconds = in_range(1e-3, HUGE_VAL, "seconds > 0");
+      } else if (opt.name == "--age") {
+        o.athlete.age_years = in_range(10, 90, "years in [10, 90]");
+      } else if (opt.name == "--mass-kg") {
+        o.athlete.mass_kg = in_range(20, 200, "kg in [20, 200]");
+      } else if (opt.name == "--seed") {
+        const int seed = integer_value(opt, "an integer >= 0");
+        if (seed < 0) bad_value(opt, "an integer >= 0");
+        o.athlete.seed = static_cast<std::uint32_t>(seed);
+      } else if (opt.name == "--schedule") {
+        o.schedule.clear();
+        std::stringstream ss(opt.value);
+        std::string item;
+        while (std::getline(ss, item, ',')) {
+          const std::size_t colon = item.find(':');
+          const auto t = colon == std::string::npos ? std::nullopt : to_double(item.substr(0, colon));
+          const auto p = colon == std::string::npos ? std::nullopt : parse_phase(item.substr(colon + 1));
+          if (!t || !p || (!o.schedule.empty() && *t < o.schedule.back().t_s))
+            throw UsageError{"bad schedule entry '" + item + "' (want T:PHASE, T increasing)"};
+          o.schedule.push_back({*t, *p});
+        }
+        if (o.schedule.empty()) throw UsageError{"empty --schedule"};
       }
-      if (o.schedule.empty()) return usage(io, "empty --schedule");
-    } else {
-      return usage(io, "bad option or value: " + a + " " + v);
     }
+  } catch (const UsageError& e) {
+    return usage(io, e.message);
   }
 
   std::string error;

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "daemon/cli/command.h"
-#include "daemon/cli/numbers.h"
+#include "daemon/cli/options.h"
 #include "model/geomag/gravity.h"
 #include "model/geomag/wmm_coefficients.h"
 
@@ -30,10 +30,6 @@ constexpr std::string_view kUsage =
     "  Z down, inclination positive downwards, declination east of true north, g the normal\n"
     "  gravity there.";
 
-struct UsageError {
-  std::string message;
-};
-
 struct WmmArgs {
   std::optional<double> lat_deg, lon_deg;
   double alt_m = 0.0;
@@ -41,39 +37,24 @@ struct WmmArgs {
   std::optional<double> year;       // --year
 };
 
-double number_option(const std::string& opt, const std::string& value, const char* want) {
-  const auto v = to_double(value);
-  if (!v) throw UsageError{"bad value '" + value + "' for " + opt + " (want " + want + ")"};
-  return *v;
-}
+constexpr OptionSpec kOptions[] = {{"--lat"}, {"--lon"}, {"--alt-m"}, {"--date"}, {"--year"}};
 
 WmmArgs parse_args(const Args& args) {
   WmmArgs a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string opt = args[i], value;
-    if (!opt.starts_with("--")) throw UsageError{"unexpected argument '" + opt + "'"};
-    if (const auto eq = opt.find('='); eq != std::string::npos) {
-      value = opt.substr(eq + 1);
-      opt = opt.substr(0, eq);
-    }
-    if (opt != "--lat" && opt != "--lon" && opt != "--alt-m" && opt != "--date" && opt != "--year")
-      throw UsageError{"unknown option '" + opt + "'"};
-    if (args[i].find('=') == std::string::npos) {
-      if (i + 1 >= args.size()) throw UsageError{"option " + opt + " needs a value"};
-      value = args[++i];
-    }
-    if (opt == "--lat") {
-      a.lat_deg = number_option(opt, value, "degrees");
-    } else if (opt == "--lon") {
-      a.lon_deg = number_option(opt, value, "degrees");
-    } else if (opt == "--alt-m") {
-      a.alt_m = number_option(opt, value, "metres");
-    } else if (opt == "--date") {
+  for (const ParsedOption& opt : parse_options(args, kOptions).options) {
+    const std::string& value = opt.value;
+    if (opt.name == "--lat") {
+      a.lat_deg = number_value(opt, "degrees");
+    } else if (opt.name == "--lon") {
+      a.lon_deg = number_value(opt, "degrees");
+    } else if (opt.name == "--alt-m") {
+      a.alt_m = number_value(opt, "metres");
+    } else if (opt.name == "--date") {
       if (!geomag::decimal_year_from_iso(value))
-        throw UsageError{"bad value '" + value + "' for --date (want a calendar date YYYY-MM-DD)"};
+        bad_value(opt, "a calendar date YYYY-MM-DD");
       a.date = value;
     } else {
-      a.year = number_option(opt, value, "a decimal year such as 2027.5");
+      a.year = number_value(opt, "a decimal year such as 2027.5");
     }
   }
   if (!a.lat_deg) throw UsageError{"--lat DEG is required"};
@@ -96,8 +77,7 @@ int run(const Args& args, Io& io) {
   try {
     a = parse_args(args);
   } catch (const UsageError& e) {
-    io.err << kName << ": " << e.message << " (usage: physio help wmm)\n";
-    return kExitUsage;
+    return usage_failure(io, "wmm", e.message);
   }
   if (!a.year && !a.date) a.date = today_utc();
   const double year = a.year ? *a.year : *geomag::decimal_year_from_iso(*a.date);

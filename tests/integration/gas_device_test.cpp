@@ -241,7 +241,7 @@ TEST(PhysioGasRead, RunsUntilInterruptedAndRefusesBadUsage) {
     const char* says;
   } bad[] = {
       {{"gas-read"}, "--device PATH is required"},
-      {{"gas-read", "--device", "/dev/null", "--baud", "12345"}, "bad baud rate '12345'"},
+      {{"gas-read", "--device", "/dev/null", "--baud", "12345"}, "bad value '12345' for --baud (want a standard baud rate"},
       {{"gas-read", "--device", "/dev/null", "--format", "x"}, "unknown protocol 'x'"},
       {{"gas-read", "--device", "/dev/null", "--columns", "t_s"}, "not field=NAME"},
       {{"gas-read", "--device"}, "--device needs a value"},
