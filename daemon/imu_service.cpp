@@ -3,10 +3,12 @@
 
 #include <condition_variable>
 #include <cstdio>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include "daemon/simulated_ankle.h"
+#include "model/phase/phase_detector.h"
 
 namespace physiod::daemon {
 
@@ -75,7 +77,6 @@ void ImuService::run(std::stop_token stop) {
     stream_options.simulate = std::move(ankle.motion);
   }
 
-  std::vector<imu::ImuSample> samples;
   while (!stop.stop_requested()) {
     imu::ImuStreamOpened opened = imu::open_imu_stream(stream_options);
     if (!opened.stream) {
@@ -84,25 +85,54 @@ void ImuService::run(std::stop_token stop) {
       sleep_unless_stopped(stop, kReopenInterval);
       continue;
     }
-    imu::ImuStream& stream = *opened.stream;
-    const std::string where = stream.data_ready_name();
-    while (!stop.stop_requested()) {
-      samples.clear();
-      if (!stream.step(std::chrono::nanoseconds(kStepWait).count(), samples)) {
-        publish(DeviceState::reconnecting, "data-ready line " + where + ": " + std::string(stream.error()));
-        break;
+    run_stream(stop, *opened.stream);
+  }
+}
+
+void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
+  const std::string where = stream.data_ready_name();
+  phase::PhaseDetectorOptions detector_options;
+  detector_options.rate_hz = stream.driver().odr_hz();
+  // A rate the detector refuses (it needs enough samples per stance window) leaves the
+  // IMU streaming without phase detection, and says so.
+  std::optional<phase::PhaseDetector> detector = phase::PhaseDetector::create(detector_options).detector;
+  if (!detector) {
+    const std::string why = phase::validate(detector_options);
+    log_.warning("physiod: no phase detection at " + std::to_string(detector_options.rate_hz) + " Hz: " + why);
+    std::lock_guard lock(mutex_);
+    phase_ = "not detected: " + why;
+  }
+  std::optional<phase::ExercisePhase> logged_phase;
+  std::vector<imu::ImuSample> samples;
+  while (!stop.stop_requested()) {
+    samples.clear();
+    if (!stream.step(std::chrono::nanoseconds(kStepWait).count(), samples)) {
+      publish(DeviceState::reconnecting, "data-ready line " + where + ": " + std::string(stream.error()));
+      return;
+    }
+    if (detector) {
+      for (const imu::ImuSample& s : samples)
+        detector->feed({static_cast<double>(s.t_ns) / 1e9, s.accel_mps2, s.gyro_rps, s.mag_uT});
+      if (!samples.empty() && detector->phase() != logged_phase) {
+        logged_phase = detector->phase();
+        log_.info("physiod: phase " + std::string(phase::to_string(detector->phase())));
       }
-      const imu::Icm20948& driver = stream.driver();
-      std::string detail = std::string(driver.status_message());
-      if (driver.state() == imu::Icm20948::State::streaming) {
-        char rate[32];
-        std::snprintf(rate, sizeof rate, "%.1f Hz", driver.odr_hz());
-        detail = std::string("ICM-20948 at ") + rate + " (" + (driver.fifo_mode() ? "FIFO" : "direct") +
-                 "), data-ready " + where;
-      }
-      publish(device_state_of(driver.state()), detail);
-      std::lock_guard lock(mutex_);
-      counters_ = driver.counters();
+    }
+    const imu::Icm20948& driver = stream.driver();
+    std::string detail = std::string(driver.status_message());
+    if (driver.state() == imu::Icm20948::State::streaming) {
+      char rate[32];
+      std::snprintf(rate, sizeof rate, "%.1f Hz", driver.odr_hz());
+      detail = std::string("ICM-20948 at ") + rate + " (" + (driver.fifo_mode() ? "FIFO" : "direct") +
+               "), data-ready " + where;
+    }
+    publish(device_state_of(driver.state()), detail);
+    std::lock_guard lock(mutex_);
+    counters_ = driver.counters();
+    if (detector && !samples.empty()) {
+      char confidence[16];
+      std::snprintf(confidence, sizeof confidence, "%.2f", detector->phase_confidence());
+      phase_ = std::string(phase::to_string(detector->phase())) + " (confidence " + confidence + ")";
     }
   }
 }
@@ -114,6 +144,7 @@ drivers::DeviceStatus ImuService::status() const {
                        " magnetometer, " + std::to_string(c.transfer_errors) + " transfer errors, " +
                        std::to_string(c.resets) + " resets, " + std::to_string(c.missed_edges) + " missed edges, " +
                        std::to_string(c.fifo_overflows) + " FIFO overflows";
+  if (!phase_.empty()) detail += "; phase " + phase_;
   return {"imu", options_.simulated ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware, state_,
           detail};
 }

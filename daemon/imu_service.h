@@ -4,9 +4,11 @@
 // stair-session ankle the device model is fed (simulated_ankle.h). A bus or line that
 // cannot be opened (a missing /dev/i2c-N, a GPIO line in use) is retried every
 // kReopenInterval with the reason in the status, so a gateway that boots before its
-// i2c-dev module loads still comes up. Keeps the device status and the driver's counters
-// for the API; logs state changes. (The samples go nowhere yet: the session pipeline that
-// feeds them to calibration and the phase detector is its own work.) Stops within kStepWait of
+// i2c-dev module loads still comes up. The samples go through the stair phase detector
+// (model/phase/phase_detector.h) at the chip's rate; the detected phase, the driver's
+// state and its counters are kept for the API, and phase changes and state changes are
+// logged. (Applying a stored calibration first, and sending the samples on to the
+// session pipeline, are not built yet.) Stops within kStepWait of
 // destruction.
 #pragma once
 
@@ -44,6 +46,7 @@ class ImuService {
  private:
   void run(std::stop_token stop);
   void publish(drivers::DeviceState state, std::string detail);
+  void run_stream(std::stop_token stop, drivers::imu::ImuStream& stream);
 
   const ImuServiceOptions options_;
   Logger& log_;
@@ -51,6 +54,7 @@ class ImuService {
   drivers::DeviceState state_ = drivers::DeviceState::not_started;
   std::string detail_;
   drivers::imu::Icm20948Counters counters_;
+  std::string phase_;  // the detector's phase and confidence, empty before the first sample
   std::jthread thread_;  // last: starts after everything above exists
 };
 

@@ -1,11 +1,11 @@
 // The simulated stair-session ankle of physiod --simulate (see simulated_ankle.h).
 #include "daemon/simulated_ankle.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
 
-#include "model/phase/ankle_simulator.h"
 
 namespace physiod::daemon {
 
@@ -39,7 +39,7 @@ SimulatedAnkleMotion simulated_ankle_motion(const SimulatedAnkleCycle& cycle) {
   script.push_back({phase::SegmentKind::stand, cycle.period_s, 0});  // cut to the period below
 
   phase::SimulatedSession session = phase::simulate_ankle_session(script, options);
-  if (!session.ok) return {{}, "ankle simulator: " + session.message};
+  if (!session.ok) return {{}, "ankle simulator: " + session.message, {}};
   // Exactly one period: cut the final stand, or hold the last (standing) sample.
   const auto n = static_cast<std::size_t>(std::llround(cycle.period_s * kRateHz));
   std::vector<drivers::imu::MotionState> states;
@@ -53,7 +53,14 @@ SimulatedAnkleMotion simulated_ankle_motion(const SimulatedAnkleCycle& cycle) {
     m.temp_c = 31.0;  // a sensor strapped to skin, a little under it
     states.push_back(m);
   }
-  return {drivers::imu::looped_motion(std::move(states), kRateHz), {}};
+  std::vector<phase::TruePhase> truth;
+  for (phase::TruePhase p : session.phases) {
+    if (p.t_start_s >= cycle.period_s) break;
+    p.t_end_s = std::min(p.t_end_s, cycle.period_s);
+    truth.push_back(p);
+  }
+  if (!truth.empty()) truth.back().t_end_s = cycle.period_s;  // held standing to the end
+  return {drivers::imu::looped_motion(std::move(states), kRateHz), {}, std::move(truth)};
 }
 
 }  // namespace physiod::daemon

@@ -6,8 +6,10 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "drivers/imu/motion.h"
+#include "model/phase/ankle_simulator.h"
 
 namespace physiod::daemon {
 
@@ -21,6 +23,7 @@ struct SimulatedAnkleCycle {
 struct SimulatedAnkleMotion {
   drivers::imu::MotionTrajectory motion;  // empty when the simulator refused the script
   std::string message;
+  std::vector<phase::TruePhase> truth;    // the phases of one cycle, from 0 to period_s
 };
 
 // One cycle simulated at 200 Hz (about 96 000 states, 7.7 MB) and looped. Takes about a

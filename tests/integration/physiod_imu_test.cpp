@@ -3,7 +3,8 @@
 //  - --simulate: the ICM-20948 device model, fed the simulated stair-session ankle, read
 //    by the real driver through the virtual INT line: the device streams at the chip's
 //    1125/11 = 102.27 Hz (the sample count over wall time, loose: the machine is busy),
-//    with no transfer error, reset or FIFO overflow;
+//    with no transfer error, reset or FIFO overflow, and the phase detector on the live
+//    samples reports the standing start of the cycle;
 //  - hardware with no such bus: the device is "reconnecting" with the open error, and
 //    the daemon serves on;
 //  - a bad IMU configuration exits 2 naming the key, before anything is opened.
@@ -57,6 +58,9 @@ TEST(PhysiodImu, SimulatedIcm20948StreamsAtTheChipsRate) {
   const std::string after = d["detail"];
   for (const char* zero : {" 0 transfer errors", " 0 resets", " 0 FIFO overflows"})
     EXPECT_NE(after.find(zero), std::string::npos) << after;
+  // The simulated athlete stands for the first 2 minutes of the cycle, and the phase
+  // detector running on the live samples says so.
+  EXPECT_NE(after.find("; phase standing (confidence 1.00)"), std::string::npos) << after;
   std::printf("[ measured ] physiod --simulate IMU: %ld samples in the 2 s window, %.1f Hz by the wall clock\n",
               n1 - n0, rate_hz);
   p.signal(SIGTERM);
