@@ -3,6 +3,8 @@
 
 #include <boost/asio/dispatch.hpp>
 
+#include "api/watch_session.h"
+
 namespace physiod::api {
 namespace beast = boost::beast;
 
@@ -39,6 +41,12 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
     return write(error_response(http::status::bad_request, "malformed request: " + ec.message(), 11, false));
   }
   Request req = parser_->release();
+  if (ctx_.watch && is_watch_upgrade(req)) {
+    // The connection becomes a watch client; this session ends when on_read returns.
+    std::make_shared<WatchSession>(beast::tcp_stream(stream_.release_socket()), *ctx_.watch, options_)
+        ->run(std::move(req));
+    return;
+  }
   write(route(req, ctx_));
 }
 

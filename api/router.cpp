@@ -1,6 +1,7 @@
 // The route table of the REST API and the static dashboard files.
 #include "api/router.h"
 
+#include <boost/beast/websocket/rfc6455.hpp>
 #include <fstream>
 #include <sstream>
 
@@ -44,6 +45,11 @@ Response serve_file(const Request& req, const StaticFiles& files, const std::str
 
 }  // namespace
 
+bool is_watch_upgrade(const Request& req) {
+  const auto target = parse_target(req.target());
+  return target && target->path == kWatchPath && boost::beast::websocket::is_upgrade(req);
+}
+
 Response route(const Request& req, const RouteContext& ctx) {
   const auto target = parse_target(req.target());
   if (!target) return error_response(http::status::bad_request, "malformed request target", req.version(), false);
@@ -53,6 +59,16 @@ Response route(const Request& req, const RouteContext& ctx) {
     if (path == "/api/v1/health") {
       if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
       return json_response(http::status::ok, to_json(ctx.backend.health()), req.version(), req.keep_alive());
+    }
+    if (path == kWatchPath) {
+      if (!ctx.watch)
+        return error_response(http::status::service_unavailable, "the watch is not running", req.version(),
+                              req.keep_alive());
+      Response r = error_response(http::status::upgrade_required,
+                                  "a WebSocket endpoint: connect with 'Upgrade: websocket'", req.version(),
+                                  req.keep_alive());
+      r.set(http::field::upgrade, "websocket");
+      return r;
     }
     if (path.starts_with(kApiPrefix))
       return error_response(http::status::not_found, "no such endpoint: " + path, req.version(), req.keep_alive());

@@ -10,6 +10,7 @@
 
 #include "api/listener.h"
 #include "api/static_files.h"
+#include "api/watch_hub.h"
 #include "daemon/config.h"
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
@@ -18,6 +19,7 @@
 #include "daemon/sd_notify.h"
 #include "db/database.h"
 #include "drivers/gpio/gpiod_line.h"
+#include "drivers/imu/imu_stream.h"
 #include "drivers/serial/termios_port.h"
 #include "physiod_version.h"
 
@@ -131,18 +133,26 @@ int run_daemon(const CommandLine& args, Logger& log) {
            "), integrity " + report.integrity);
   if (report.integrity != "ok") log.error("physiod: database integrity check failed: " + report.integrity);
 
+  // The WebSocket watch: before the services that publish to it and the io_context whose
+  // sessions hold it, so it outlives them all.
+  api::WatchHub watch(nlohmann::ordered_json{{"class", "version"}, {"release", kVersion}, {"proto_major", 1},
+                                             {"proto_minor", 0}}.dump());
+  const std::int64_t t0_ns = drivers::imu::monotonic_now_ns();
   std::string gas_error;
   std::unique_ptr<GasService> gas = GasService::create(
-      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, gas_error);
+      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, &watch, gas_error);
   if (!gas) {  // the configuration was checked above: only the simulator's pty can fail here
     log.error("physiod: gas analyser: " + gas_error);
     return 1;
   }
-  auto imu = std::make_unique<ImuService>(imu_options(config), log);
+  ImuServiceOptions imu_service_options = imu_options(config);
+  imu_service_options.t0_ns = t0_ns;
+  imu_service_options.watch = &watch;
+  auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log);
   DaemonBackend backend(*database, [&imu, &gas] { return std::vector<drivers::DeviceStatus>{imu->status(), gas->status()}; });
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
-  const api::RouteContext routes{backend, files};
+  const api::RouteContext routes{backend, files, &watch};
   api::ServerOptions server_options;
   server_options.body_limit_bytes = config.http_body_limit_bytes;
   server_options.log = [&log](int priority, std::string_view m) { log.log(static_cast<LogLevel>(priority), m); };

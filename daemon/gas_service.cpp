@@ -1,6 +1,7 @@
 // The gas analyser's thread in physiod (see gas_service.h).
 #include "daemon/gas_service.h"
 
+#include "daemon/gas_json.h"
 #include "drivers/serial/termios_port.h"
 
 namespace physiod::daemon {
@@ -9,7 +10,7 @@ namespace gas = drivers::gas;
 
 std::unique_ptr<GasService> GasService::create(gas::GasReaderOptions options,
                                                std::optional<SimulatedAnalyserOptions> simulator, Logger& log,
-                                               std::string& error) {
+                                               api::WatchHub* watch, std::string& error) {
   std::optional<SimulatedAnalyser> sim = simulator ? SimulatedAnalyser::open(*simulator, error) : std::nullopt;
   if (simulator && !sim) return nullptr;
   if (sim) options.port.path = sim->path();
@@ -18,11 +19,13 @@ std::unique_ptr<GasService> GasService::create(gas::GasReaderOptions options,
     error = created.message;
     return nullptr;
   }
-  return std::unique_ptr<GasService>(new GasService(std::move(*created.reader), std::move(sim), log));
+  return std::unique_ptr<GasService>(new GasService(std::move(*created.reader), std::move(sim), log, watch));
 }
 
-GasService::GasService(gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log)
+GasService::GasService(gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log,
+                       api::WatchHub* watch)
     : log_(log),
+      watch_(watch),
       reader_(std::move(reader)),
       simulator_(std::move(simulator)),
       simulated_(simulator_.has_value()),
@@ -38,6 +41,8 @@ void GasService::run(std::stop_token stop) {
     if (simulator_) simulator_->step();
     std::vector<gas::GasEvent> events = reader_.poll(std::chrono::milliseconds(20));
     for (const gas::GasEvent& e : events) {
+      if (watch_ && e.kind == gas::GasEvent::Kind::breath) watch_->publish(gas_event_json(e, true).dump());
+      if (watch_ && e.kind == gas::GasEvent::Kind::state) watch_->publish_status("gas", gas_event_json(e, false).dump());
       switch (e.kind) {
         case gas::GasEvent::Kind::state:
           log_.log(e.state == drivers::DeviceState::reconnecting || e.state == drivers::DeviceState::failed

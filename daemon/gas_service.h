@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "api/watch_hub.h"
 #include "daemon/log.h"
 #include "daemon/simulated_analyser.h"
 #include "drivers/device_state.h"
@@ -25,9 +26,11 @@ class GasService {
  public:
   // Refuses a reader that cannot be configured (unknown protocol, bad column map) or a
   // simulator that cannot open its pty; the message names the configuration key.
+  // `watch` (may be null) gets a "breath" frame per breath and a "status" frame per
+  // state change.
   static std::unique_ptr<GasService> create(drivers::gas::GasReaderOptions options,
                                             std::optional<SimulatedAnalyserOptions> simulator, Logger& log,
-                                            std::string& error);
+                                            api::WatchHub* watch, std::string& error);
   ~GasService();
   GasService(const GasService&) = delete;
   GasService& operator=(const GasService&) = delete;
@@ -38,10 +41,12 @@ class GasService {
   static constexpr std::size_t kRecent = 600;  // about 30 min of breaths
 
  private:
-  GasService(drivers::gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log);
+  GasService(drivers::gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log,
+             api::WatchHub* watch);
   void run(std::stop_token stop);
 
   Logger& log_;
+  api::WatchHub* const watch_;
   drivers::gas::GasReader reader_;             // the thread's only
   std::optional<SimulatedAnalyser> simulator_; // the thread's only
   const bool simulated_;

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "daemon/imu_json.h"
 #include "daemon/simulated_ankle.h"
 #include "model/phase/phase_detector.h"
 
@@ -55,6 +56,7 @@ void ImuService::publish(DeviceState state, std::string detail) {
     state_ = state;
     detail_ = std::move(detail);
   }
+  if (changed && options_.watch) options_.watch->publish_status("imu", imu_status_json(state, detail_).dump());
   if (changed) {
     const LogLevel level =
         state == DeviceState::reconnecting || state == DeviceState::failed ? LogLevel::warning : LogLevel::info;
@@ -102,7 +104,7 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
     std::lock_guard lock(mutex_);
     phase_ = "not detected: " + why;
   }
-  std::optional<phase::ExercisePhase> logged_phase;
+  double next_frame_s = 0.0;  // session time of the next "imu" frame
   std::vector<imu::ImuSample> samples;
   while (!stop.stop_requested()) {
     samples.clear();
@@ -110,13 +112,20 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
       publish(DeviceState::reconnecting, "data-ready line " + where + ": " + std::string(stream.error()));
       return;
     }
-    if (detector) {
-      for (const imu::ImuSample& s : samples)
-        detector->feed({static_cast<double>(s.t_ns) / 1e9, s.accel_mps2, s.gyro_rps, s.mag_uT});
-      if (!samples.empty() && detector->phase() != logged_phase) {
-        logged_phase = detector->phase();
-        log_.info("physiod: phase " + std::string(phase::to_string(detector->phase())));
+    for (const imu::ImuSample& s : samples) {
+      const double t_s = static_cast<double>(s.t_ns - options_.t0_ns) / 1e9;
+      if (options_.watch && t_s >= next_frame_s) {
+        options_.watch->publish(imu_sample_json(s, options_.t0_ns).dump());
+        next_frame_s = t_s + 1.0 / kImuFrameHz;
       }
+      if (!detector) continue;
+      const phase::FeedResult r = detector->feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
+      if (!r.change) continue;
+      const phase::PhaseChange& c = *r.change;
+      log_.info("physiod: phase " + std::string(phase::to_string(c.to)) + " (was " +
+                std::string(phase::to_string(c.from)) + ")");
+      if (options_.watch)
+        options_.watch->publish(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence).dump());
     }
     const imu::Icm20948& driver = stream.driver();
     std::string detail = std::string(driver.status_message());

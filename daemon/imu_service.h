@@ -6,9 +6,10 @@
 // kReopenInterval with the reason in the status, so a gateway that boots before its
 // i2c-dev module loads still comes up. The samples go through the stair phase detector
 // (model/phase/phase_detector.h) at the chip's rate; the detected phase, the driver's
-// state and its counters are kept for the API, and phase changes and state changes are
-// logged. (Applying a stored calibration first, and sending the samples on to the
-// session pipeline, are not built yet.) Stops within kStepWait of
+// state and its counters are kept for the API, phase and state changes are logged, and
+// the WebSocket watch gets "status" frames (state changes), "phase" frames (changes) and
+// "imu" frames (the samples, thinned to kImuFrameHz). (Applying a stored calibration
+// first, and storing the samples, are not built yet.) Stops within kStepWait of
 // destruction.
 #pragma once
 
@@ -18,6 +19,7 @@
 #include <string>
 #include <thread>
 
+#include "api/watch_hub.h"
 #include "daemon/log.h"
 #include "drivers/device_state.h"
 #include "drivers/imu/icm20948/icm20948.h"
@@ -28,6 +30,8 @@ namespace physiod::daemon {
 struct ImuServiceOptions {
   drivers::imu::ImuStreamOptions stream;  // `simulate` left empty: filled here when simulated
   bool simulated = false;                 // the device model, fed simulated_ankle_motion()
+  std::int64_t t0_ns = 0;                 // session time 0 (CLOCK_MONOTONIC): the frames' t_s
+  api::WatchHub* watch = nullptr;         // where the frames go; none: nowhere
 };
 
 class ImuService {
@@ -41,6 +45,7 @@ class ImuService {
   drivers::DeviceStatus status() const;
 
   static constexpr std::chrono::milliseconds kStepWait{20};
+  static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone
   static constexpr std::chrono::seconds kReopenInterval{5};
 
  private:

@@ -23,6 +23,7 @@
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/stop_signal.h"
+#include "daemon/imu_json.h"
 #include "drivers/gpio/gpiod_line.h"
 #include "drivers/imu/icm20948/icm20948.h"
 #include "drivers/imu/imu_stream.h"
@@ -53,23 +54,6 @@ int usage(Io& io, const std::string& message) { return usage_failure(io, "imu-re
 
 constexpr OptionSpec kOptions[] = {{"--bus"},  {"--address"}, {"--drdy"},
                                    {"--rate"}, {"--count"},   {"--simulate", false}};
-
-double rounded(double v, double scale) { return std::round(v * scale) / scale; }
-
-json vec(const Eigen::Vector3d& v, double scale) {
-  return json::array({rounded(v.x(), scale), rounded(v.y(), scale), rounded(v.z(), scale)});
-}
-
-json sample_json(const imu::ImuSample& s, std::int64_t t0_ns) {
-  return json{{"class", "imu"},
-              {"t_s", rounded(static_cast<double>(s.t_ns - t0_ns) / 1e9, 1e6)},
-              {"seq", s.sequence},
-              {"accel_mps2", vec(s.accel_mps2, 1e4)},
-              {"gyro_rps", vec(s.gyro_rps, 1e5)},
-              {"mag_uT", vec(s.mag_uT, 1e2)},
-              {"mag_fresh", s.mag_fresh},
-              {"temp_c", rounded(s.temp_c, 1e2)}};
-}
 
 struct Options {
   std::string bus = "/dev/i2c-1";
@@ -173,7 +157,7 @@ int run(const Args& args, Io& io) {
       if (tally.samples == 0) tally.first_t_ns = s.t_ns;
       tally.last_t_ns = s.t_ns;
       ++tally.samples;
-      io.out << sample_json(s, t0_ns).dump() << '\n';
+      io.out << daemon::imu_sample_json(s, t0_ns).dump() << '\n';
     }
     io.out.flush();
   }
@@ -183,8 +167,8 @@ int run(const Args& args, Io& io) {
   json summary{{"class", "summary"},
                {"source", o.simulate ? "simulated" : "hardware"},
                {"samples", tally.samples},
-               {"rate_hz", rounded(rate_hz, 1e3)},
-               {"odr_hz", rounded(driver.odr_hz(), 1e3)},
+               {"rate_hz", daemon::rounded(rate_hz, 1e3)},
+               {"odr_hz", daemon::rounded(driver.odr_hz(), 1e3)},
                {"mode", driver.fifo_mode() ? "fifo" : "direct"},
                {"data_ready", stream.data_ready_name()},
                {"errors", c.transfer_errors},

@@ -1,5 +1,8 @@
-// Routing as a pure function: health, static files, traversal refusals, 404, 405.
+// Routing as a pure function: health, the watch endpoint, static files, traversal
+// refusals, 404, 405.
 #include "api/router.h"
+
+#include "api/watch_hub.h"
 
 #include <gtest/gtest.h>
 
@@ -53,6 +56,27 @@ TEST_F(RouterTest, HealthIsJson) {
   EXPECT_EQ(j["database"]["journal_mode"], "wal");
   EXPECT_EQ(j["devices"][1]["state"], "reconnecting");
   EXPECT_EQ(j["status"], "ok");
+}
+
+TEST_F(RouterTest, TheWatchIsAWebSocketEndpoint) {
+  // A plain GET: 426 and the header that says how to ask; without a hub: 503.
+  WatchHub hub("{}");
+  Request plain{http::verb::get, "/api/v1/watch", 11};
+  Response r = route(plain, RouteContext{backend_, files_, &hub});
+  EXPECT_EQ(r.result(), http::status::upgrade_required);
+  EXPECT_EQ(r[http::field::upgrade], "websocket");
+  EXPECT_EQ(get("/api/v1/watch").result(), http::status::service_unavailable);
+  EXPECT_FALSE(is_watch_upgrade(plain));
+  // The upgrade request a WebSocket client sends (RFC 6455 section 4.1).
+  Request upgrade{http::verb::get, "/api/v1/watch?x=1", 11};
+  upgrade.set(http::field::connection, "Upgrade");
+  upgrade.set(http::field::upgrade, "websocket");
+  upgrade.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+  upgrade.set(http::field::sec_websocket_version, "13");
+  EXPECT_TRUE(is_watch_upgrade(upgrade));
+  Request elsewhere = upgrade;
+  elsewhere.target("/api/v1/health");
+  EXPECT_FALSE(is_watch_upgrade(elsewhere));
 }
 
 TEST_F(RouterTest, StaticFilesHaveTheirContentTypes) {

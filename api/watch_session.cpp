@@ -1,0 +1,77 @@
+// One WebSocket watch client (see watch_session.h), on Boost.Beast 1.74's websocket API.
+#include "api/watch_session.h"
+
+#include <boost/asio/post.hpp>
+
+#include "api/watch_hub.h"
+
+namespace physiod::api {
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+
+WatchSession::WatchSession(beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options)
+    : ws_(std::move(stream)), hub_(hub), options_(options) {}
+
+WatchSession::~WatchSession() {
+  if (joined_) hub_.leave(this);
+}
+
+void WatchSession::run(Request upgrade) {
+  // The HTTP idle timeout does not apply to a watch: websocket pings keep it honest.
+  beast::get_lowest_layer(ws_).expires_never();
+  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.set_option(websocket::stream_base::decorator(
+      [](websocket::response_type& res) { res.set(http::field::server, "physiod"); }));
+  ws_.text(true);
+  ws_.async_accept(upgrade, beast::bind_front_handler(&WatchSession::on_accept, shared_from_this()));
+}
+
+void WatchSession::on_accept(beast::error_code ec) {
+  if (ec) {
+    options_.log(7, "watch: handshake failed: " + ec.message());
+    return;
+  }
+  joined_ = true;
+  for (std::shared_ptr<const std::string>& frame : hub_.join(shared_from_this())) queue(std::move(frame));
+  read();
+}
+
+void WatchSession::read() {
+  ws_.async_read(buffer_, beast::bind_front_handler(&WatchSession::on_read, shared_from_this()));
+}
+
+void WatchSession::on_read(beast::error_code ec, std::size_t) {
+  if (ec) return;  // closed, reset or timed out: the last handler's release ends the session
+  buffer_.consume(buffer_.size());  // the watch is one-way; what a client says is ignored
+  read();
+}
+
+void WatchSession::send(std::shared_ptr<const std::string> frame) {
+  boost::asio::post(ws_.get_executor(),
+                    beast::bind_front_handler(&WatchSession::queue, shared_from_this(), std::move(frame)));
+}
+
+void WatchSession::queue(std::shared_ptr<const std::string> frame) {
+  if (queue_.size() >= kMaxQueued) {
+    hub_.count_dropped();
+    return;
+  }
+  queue_.push_back(std::move(frame));
+  if (queue_.size() == 1) write_next();
+}
+
+void WatchSession::write_next() {
+  ws_.async_write(boost::asio::buffer(*queue_.front()),
+                  beast::bind_front_handler(&WatchSession::on_write, shared_from_this()));
+}
+
+void WatchSession::on_write(beast::error_code ec, std::size_t) {
+  if (ec) {
+    queue_.clear();
+    return;
+  }
+  queue_.pop_front();
+  if (!queue_.empty()) write_next();
+}
+
+}  // namespace physiod::api

@@ -1,0 +1,51 @@
+// One WebSocket watch client (see watch_hub.h): the handshake on the upgraded HTTP
+// connection, then the frames the hub hands it, written one at a time in order. Its
+// queue is bounded (kMaxQueued frames, about 10 s of the daemon's frames): a client that
+// reads too slowly loses the newest frames rather than growing the daemon's memory, and
+// the hub counts them. What the client sends is read and ignored (the watch is
+// one-way); its close ends the session.
+#pragma once
+
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "api/http_types.h"
+#include "api/server_options.h"
+
+namespace physiod::api {
+
+class WatchHub;
+
+class WatchSession : public std::enable_shared_from_this<WatchSession> {
+ public:
+  static constexpr std::size_t kMaxQueued = 1024;
+
+  WatchSession(boost::beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options);
+  ~WatchSession();
+
+  // Completes the handshake for `upgrade` (the HTTP request that asked for it).
+  void run(Request upgrade);
+  // Thread-safe: queues `frame` on the session's executor.
+  void send(std::shared_ptr<const std::string> frame);
+
+ private:
+  void on_accept(boost::beast::error_code ec);
+  void read();
+  void on_read(boost::beast::error_code ec, std::size_t bytes);
+  void queue(std::shared_ptr<const std::string> frame);
+  void write_next();
+  void on_write(boost::beast::error_code ec, std::size_t bytes);
+
+  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  boost::beast::flat_buffer buffer_;
+  WatchHub& hub_;
+  const ServerOptions& options_;
+  std::deque<std::shared_ptr<const std::string>> queue_;  // the executor's only
+  bool joined_ = false;
+};
+
+}  // namespace physiod::api
