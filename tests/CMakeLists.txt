@@ -38,3 +38,13 @@ physiod_test_suite(integration_tests integration physiod_daemon)
 # The gas protocol's libFuzzer target, built with clang and run for 20 s (scripts/fuzz).
 add_test(NAME GasProtocolFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz 20)
 set_tests_properties(GasProtocolFuzz PROPERTIES LABELS fuzz TIMEOUT 300)
+
+# The dashboard in headless Chromium (tests/web; scripts/test installs Chromium and the
+# npm packages). It leaves its screenshot in the build folder.
+find_program(PHYSIOD_NODE node)
+if(NOT PHYSIOD_NODE)
+  set(PHYSIOD_NODE node)  # the test then fails saying so: scripts/deps browser installs it
+endif()
+add_test(NAME DashboardBrowser COMMAND ${PHYSIOD_NODE} --test ${PHYSIOD_ROOT}/tests/web/dashboard.test.mjs)
+set_tests_properties(DashboardBrowser PROPERTIES LABELS web TIMEOUT 120
+  ENVIRONMENT "PHYSIOD_BIN=$<TARGET_FILE:physiod>;SCREENSHOT_DIR=${CMAKE_BINARY_DIR}")
