@@ -3,6 +3,8 @@
 
 #include <condition_variable>
 #include <cstdio>
+#include <future>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -71,7 +73,16 @@ void ImuService::run(std::stop_token stop) {
   stream_options.driver.fail_on_first_probe = false;
   if (options_.simulated) {
     publish(DeviceState::connecting, "simulating the stair-session ankle");
-    SimulatedAnkleMotion ankle = simulated_ankle_motion();
+    // The simulation takes about 0.15 s here, several seconds under the sanitizers: it
+    // runs on a thread of its own, so that a stop request meanwhile is answered within
+    // kStepWait. That thread is pure computation and shares nothing but its result, so it
+    // is detached: should the service go first, the result is dropped with the promise.
+    auto promise = std::make_shared<std::promise<SimulatedAnkleMotion>>();
+    std::future<SimulatedAnkleMotion> simulated = promise->get_future();
+    std::thread([promise] { promise->set_value(simulated_ankle_motion()); }).detach();
+    while (simulated.wait_for(kStepWait) != std::future_status::ready)
+      if (stop.stop_requested()) return;
+    SimulatedAnkleMotion ankle = simulated.get();
     if (!ankle.motion) {
       publish(DeviceState::failed, ankle.message);
       return;

@@ -65,14 +65,17 @@ test('the dashboard follows the simulated session live and notices the daemon le
     assert.ok(vo2 > 150 && vo2 < 1000, `resting VO2 ${vo2} ml/min`);
     assert.match(await page.textContent('#version'), /^physiod \d+\.\d+\.\d+, watch protocol 1\.\d+$/);
     assert.match(await page.textContent('#phase-since'), /^for \d+:\d\d$/);
-    // The ankle trace has been drawn (some pixels are not transparent).
-    const drawn = await page.evaluate(() => {
+    // The ankle trace is drawn: once a couple of seconds of imu frames are in, its line
+    // covers more than 100 pixels.
+    const tracePixels = () => {
       const c = document.getElementById('imu-trace');
       const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
       let n = 0;
       for (let i = 3; i < d.length; i += 4) n += d[i] > 0 ? 1 : 0;
       return n;
-    });
+    };
+    await page.waitForFunction(`(${tracePixels})() > 100`, null, { timeout: 10000 });
+    const drawn = await page.evaluate(tracePixels);
     assert.ok(drawn > 100, `${drawn} pixels drawn in the ankle trace`);
     await page.screenshot({ path: join(screenshotDir, 'dashboard.png'), fullPage: true });
 

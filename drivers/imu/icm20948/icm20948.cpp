@@ -619,6 +619,14 @@ bool Icm20948::reset_fifo() {
          write_reg(Bank::USER_BANK_0, value(Bank0::FIFO_RST), 0);
 }
 
+void Icm20948::restart_fifo(std::int64_t now_ns) {
+  reset_fifo();
+  stream_start_ns_ = now_ns;  // edges before now belong to the frames thrown away
+  pending_frames_ = 0;
+  last_edge_ns_.reset();
+  sequence_resync_ = true;    // the sequence continues from the time gap
+}
+
 void Icm20948::start_streaming(std::int64_t now_ns) {
   if (fifo_mode_ && !reset_fifo()) {
     due_ns_ = now_ns + kConfigureRetry_ns;
@@ -805,11 +813,7 @@ std::size_t Icm20948::read_fifo(std::span<const gpio::Edge> edges, std::uint64_t
     // Full: the chip dropped (or is about to drop) samples. Start clean; the sequence
     // continues from the time gap.
     ++counters_.fifo_overflows;
-    reset_fifo();
-    stream_start_ns_ = now_ns;
-    pending_frames_ = 0;
-    last_edge_ns_.reset();
-    sequence_resync_ = true;
+    restart_fifo(now_ns);
     return 0;
   }
   const std::size_t available = count / frame_bytes_;
@@ -824,11 +828,7 @@ std::size_t Icm20948::read_fifo(std::span<const gpio::Edge> edges, std::uint64_t
   buffer_.resize(k * frame_bytes_);
   if (!read_regs(Bank::USER_BANK_0, value(Bank0::FIFO_R_W), buffer_)) {
     // A burst that failed part-way may have popped bytes: the frames are misaligned.
-    reset_fifo();
-    stream_start_ns_ = now_ns;
-    pending_frames_ = 0;
-    last_edge_ns_.reset();
-    sequence_resync_ = true;
+    restart_fifo(now_ns);
     return 0;
   }
   for (std::size_t i = 0; i < k; ++i) {

@@ -225,6 +225,7 @@ class Icm20948 {
                         std::vector<ImuSample>& out);
   std::uint64_t count_gaps(std::span<const gpio::Edge> edges, std::uint64_t line_missed);
   bool reset_fifo();
+  void restart_fifo(std::int64_t now_ns);  // reset_fifo(), and the stream's bookkeeping with it
   std::int64_t slave4_timeout_ns() const;
   ImuSample decode(const std::uint8_t* frame, std::int64_t t_ns);
   std::uint64_t next_sequence(std::int64_t t_ns);
