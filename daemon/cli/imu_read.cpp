@@ -113,8 +113,7 @@ int run(const Args& args, Io& io) {
   so.consumer = "physio imu-read";
   // A slow rotation (0.5 rad/s about a skew axis) under gravity in a 50 uT field.
   if (o.simulate) so.simulate = imu::slow_tumble(0.5);
-  so.driver.edges_are_samples = o.simulate || !o.drdy.empty();
-  if (const std::string why = imu::check_config(so.driver); !why.empty()) return usage(io, why);
+  if (const std::string why = imu::check_config(imu::stream_driver_config(so)); !why.empty()) return usage(io, why);
 
   const std::int64_t t0_ns = imu::monotonic_now_ns();
   imu::ImuStreamOpened opened = imu::open_imu_stream(so);

@@ -21,11 +21,14 @@ std::int64_t monotonic_now_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-ImuStreamOpened open_imu_stream(ImuStreamOptions options) {
+Icm20948Config stream_driver_config(const ImuStreamOptions& options) {
   Icm20948Config config = options.driver;
-  // The model's INT edges come through the virtual line; on hardware only a named pin
-  // gives one edge per sample.
   config.edges_are_samples = options.simulate.has_value() || !options.drdy.empty();
+  return config;
+}
+
+ImuStreamOpened open_imu_stream(ImuStreamOptions options) {
+  const Icm20948Config config = stream_driver_config(options);
   if (const std::string why = check_config(config); !why.empty()) return {nullptr, "IMU configuration: " + why};
 
   std::unique_ptr<Icm20948Model> model;

@@ -37,10 +37,15 @@ inline constexpr double kSimulationStepHz = 1000.0;
 struct ImuStreamOptions {
   std::string bus = "/dev/i2c-1";  // hardware: the i2c-dev node
   std::string drdy;                // hardware: the INT pin as CHIP:LINE; empty: a timer
-  Icm20948Config driver;           // address, rate, ranges; edges_are_samples is set by open
+  Icm20948Config driver;           // address, rate, ranges (edges_are_samples: see stream_driver_config)
   std::optional<MotionTrajectory> simulate;  // set: the device model, fed this motion
   std::string consumer = "physiod";          // the GPIO line's consumer label
 };
+
+// The driver configuration a stream runs: options.driver with edges_are_samples set (the
+// model's INT edges, or a named pin, are one edge per sample; a timer's ticks are not).
+// Check it with check_config() to refuse a bad one before opening anything.
+Icm20948Config stream_driver_config(const ImuStreamOptions& options);
 
 // CLOCK_MONOTONIC in ns: the clock of the GPIO line events and of every sample's t_ns.
 std::int64_t monotonic_now_ns();
