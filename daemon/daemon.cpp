@@ -98,8 +98,9 @@ int run_daemon(const CommandLine& args, Logger& log) {
               " is not a standard baud rate");
     return 2;
   }
-  if (const ImuServiceOptions imu = imu_options(config); !imu.stream.drdy.empty()) {
-    if (const auto p = drivers::gpio::parse_gpio_line_spec(imu.stream.drdy); !p.error.empty()) {
+  ImuServiceOptions imu_service_options = imu_options(config);
+  if (!imu_service_options.stream.drdy.empty()) {
+    if (const auto p = drivers::gpio::parse_gpio_line_spec(imu_service_options.stream.drdy); !p.error.empty()) {
       log.error("physiod: configuration error: key 'imu.drdy_chip': " + p.error);
       return 2;
     }
@@ -145,7 +146,6 @@ int run_daemon(const CommandLine& args, Logger& log) {
     log.error("physiod: gas analyser: " + gas_error);
     return 1;
   }
-  ImuServiceOptions imu_service_options = imu_options(config);
   imu_service_options.t0_ns = t0_ns;
   imu_service_options.watch = &watch;
   auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log);

@@ -106,16 +106,12 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
   const std::string where = stream.data_ready_name();
   phase::PhaseDetectorOptions detector_options;
   detector_options.rate_hz = stream.driver().odr_hz();
-  // A rate the detector refuses (it needs enough samples per stance window) leaves the
-  // IMU streaming without phase detection, and says so.
-  std::optional<phase::PhaseDetector> detector = phase::PhaseDetector::create(detector_options).detector;
-  if (!detector) {
-    const std::string why = phase::validate(detector_options);
-    log_.warning("physiod: no phase detection at " + std::to_string(detector_options.rate_hz) + " Hz: " + why);
-    std::lock_guard lock(mutex_);
-    phase_ = "not detected: " + why;
-  }
+  // The chip's slowest rate, 1125/256 = 4.4 Hz, is above the detector's least (1 Hz):
+  // create() refuses only options a programmer got wrong, and value() says so by throwing.
+  phase::PhaseDetector detector = phase::PhaseDetector::create(detector_options).detector.value();
   double next_frame_s = 0.0;  // session time of the next "imu" frame
+  std::optional<imu::Icm20948::State> shown_state;  // what the last status line was made from
+  std::string shown_message;
   std::vector<imu::ImuSample> samples;
   while (!stop.stop_requested()) {
     samples.clear();
@@ -129,8 +125,7 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
         options_.watch->publish(imu_sample_json(s, options_.t0_ns).dump());
         next_frame_s = t_s + 1.0 / kImuFrameHz;
       }
-      if (!detector) continue;
-      const phase::FeedResult r = detector->feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
+      const phase::FeedResult r = detector.feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
       if (!r.change) continue;
       const phase::PhaseChange& c = *r.change;
       log_.info("physiod: phase " + std::string(phase::to_string(c.to)) + " (was " +
@@ -139,20 +134,25 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
         options_.watch->publish(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence).dump());
     }
     const imu::Icm20948& driver = stream.driver();
-    std::string detail = std::string(driver.status_message());
-    if (driver.state() == imu::Icm20948::State::streaming) {
-      char rate[32];
-      std::snprintf(rate, sizeof rate, "%.1f Hz", driver.odr_hz());
-      detail = std::string("ICM-20948 at ") + rate + " (" + (driver.fifo_mode() ? "FIFO" : "direct") +
-               "), data-ready " + where;
+    // The status line only when the driver's state or message changed (not every step).
+    if (driver.state() != shown_state || driver.status_message() != shown_message) {
+      shown_state = driver.state();
+      shown_message = std::string(driver.status_message());
+      std::string detail = shown_message;
+      if (shown_state == imu::Icm20948::State::streaming) {
+        char rate[32];
+        std::snprintf(rate, sizeof rate, "%.1f Hz", driver.odr_hz());
+        detail = std::string("ICM-20948 at ") + rate + " (" + (driver.fifo_mode() ? "FIFO" : "direct") +
+                 "), data-ready " + where;
+      }
+      publish(device_state_of(*shown_state), std::move(detail));
     }
-    publish(device_state_of(driver.state()), detail);
     std::lock_guard lock(mutex_);
     counters_ = driver.counters();
-    if (detector && !samples.empty()) {
+    if (!samples.empty()) {
       char confidence[16];
-      std::snprintf(confidence, sizeof confidence, "%.2f", detector->phase_confidence());
-      phase_ = std::string(phase::to_string(detector->phase())) + " (confidence " + confidence + ")";
+      std::snprintf(confidence, sizeof confidence, "%.2f", detector.phase_confidence());
+      phase_ = std::string(phase::to_string(detector.phase())) + " (confidence " + confidence + ")";
     }
   }
 }
