@@ -257,10 +257,7 @@ std::vector<cal::Observation> observations_of(const Samples& s, bool tumble) {
   return obs;
 }
 
-int data_error(Io& io, const std::string& message) {
-  io.err << kName << ": " << message << '\n';
-  return kExitFailure;
-}
+int data_error(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
 bool refused(cal::Status s) { return s != cal::Status::ok && s != cal::Status::fallback; }
 

@@ -2,6 +2,7 @@
 #include "daemon/cli/command.h"
 
 #include <algorithm>
+#include <ostream>
 
 namespace physiod::cli {
 namespace {
@@ -22,6 +23,14 @@ Registration::Registration(Command c) {
 }
 
 std::span<const Command> commands() { return table(); }
+
+int report_failure(Io& io, std::string_view name, std::string_view message) {
+  std::string line(message);
+  for (char& c : line)
+    if (c == '\n' || c == '\r') c = ' ';
+  io.err << name << ": " << line << '\n';
+  return kExitFailure;
+}
 
 const Command* find_command(std::string_view name) {
   for (const Command& c : table())

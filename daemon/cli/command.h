@@ -36,6 +36,11 @@ struct Command {
   int (*run)(const Args& args, Io& io);
 };
 
+// A command's failure on its input (exit 1): "NAME: MESSAGE" as one line on stderr, any
+// line breaks in MESSAGE (a parser's multi-line text) turned into spaces. NAME is the
+// command as users type it ("physio fit"). Returns kExitFailure.
+int report_failure(Io& io, std::string_view name, std::string_view message);
+
 // The registered commands, sorted by name.
 std::span<const Command> commands();
 const Command* find_command(std::string_view name);

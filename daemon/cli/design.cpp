@@ -153,10 +153,7 @@ bool parse_pose_file(const std::string& path, const std::string& text, cal::Pose
   return true;
 }
 
-int failure(Io& io, const std::string& message) {
-  io.err << kName << ": " << message << '\n';
-  return kExitFailure;
-}
+int failure(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
 int run(const Args& args, Io& io) {
   DesignArgs a;

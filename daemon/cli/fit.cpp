@@ -139,10 +139,7 @@ FitArgs parse_args(const Args& args) {
   return a;
 }
 
-int data_error(Io& io, const std::string& message) {
-  io.err << kName << ": " << message << '\n';
-  return kExitFailure;
-}
+int data_error(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
 std::string summary(const id::FirModel& m, const FitArgs& a) {
   std::ostringstream s;

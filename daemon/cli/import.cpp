@@ -149,13 +149,7 @@ std::string summary(const ImportArgs& a, const daemon::AnalyserExport& e, const 
   return s;
 }
 
-int data_error(Io& io, const std::string& message) {
-  std::string line = message;
-  for (char& ch : line)
-    if (ch == '\n' || ch == '\r') ch = ' ';
-  io.err << kName << ": " << line << '\n';
-  return kExitFailure;
-}
+int data_error(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
 int run(const Args& args, Io& io) {
   ImportArgs a;

@@ -254,13 +254,7 @@ json to_json(const kin::KineticsAnalysis& r, const KineticsArgs& a) {
   return j;
 }
 
-int data_error(Io& io, const std::string& message) {
-  std::string line = message;
-  for (char& c : line)
-    if (c == '\n') c = ' ';
-  io.err << kName << ": " << line << '\n';
-  return kExitFailure;
-}
+int data_error(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
 int run(const Args& args, Io& io) {
   KineticsArgs a;

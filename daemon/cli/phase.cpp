@@ -162,10 +162,7 @@ Renamed rename_and_dedup(const std::string& text, const PhaseArgs& a) {
   return r;
 }
 
-int data_error(Io& io, const std::string& message) {
-  io.err << kName << ": " << message << '\n';
-  return kExitFailure;
-}
+int data_error(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
 std::string fixed(double v, int digits) {
   std::ostringstream s;

@@ -60,10 +60,7 @@ PredictArgs parse_args(const Args& args) {
   return a;
 }
 
-int data_error(Io& io, const std::string& message) {
-  io.err << kName << ": " << message << '\n';
-  return kExitFailure;
-}
+int data_error(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
 int run(const Args& args, Io& io) {
   PredictArgs a;
