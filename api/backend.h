@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "api/fault_counters.h"
+
 namespace physiod::api {
 
 struct DatabaseHealth {
@@ -28,6 +30,7 @@ struct HealthReport {
   double uptime_s = 0.0;
   DatabaseHealth database;
   std::vector<DeviceHealth> devices;
+  FaultReport faults;         // what the boundaries caught (fault_counters.h)
 };
 
 class Backend {

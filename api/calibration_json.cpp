@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "api/json_text.h"
+
 namespace physiod::api {
 namespace {
 
@@ -90,14 +92,14 @@ Eigen::Vector3d vector3(const json& v, const std::string& what) {
 cal::Sensor sensor_of(const json& v) {
   if (v == "accel") return cal::Sensor::accel;
   if (v == "mag") return cal::Sensor::mag;
-  throw Invalid{"member 'sensor' must be \"accel\" or \"mag\" (is " + v.dump() + ")"};
+  throw Invalid{"member 'sensor' must be \"accel\" or \"mag\" (is " + json_text(v) + ")"};
 }
 
 cal::Method method_of(const json& v, cal::Sensor s) {
   for (const cal::Method m : {cal::Method::magnitude6, cal::Method::magnitude9, cal::Method::ellipsoid9,
                               cal::Method::ical6, cal::Method::ical9, cal::Method::ical12, cal::Method::combined})
     if (v.is_string() && v.get<std::string>() == cal::method_name(m, s)) return m;
-  throw Invalid{"member 'method' is not a " + std::string(cal::to_string(s)) + " calibration method (is " + v.dump() + ")"};
+  throw Invalid{"member 'method' is not a " + std::string(cal::to_string(s)) + " calibration method (is " + json_text(v) + ")"};
 }
 
 cal::Calibration read(const json& j) {
@@ -106,7 +108,7 @@ cal::Calibration read(const json& j) {
   c.sensor = sensor_of(need(j, "sensor"));
   c.method = method_of(need(j, "method"), c.sensor);
   if (const json& conv = need(j, "convention"); conv != "v_cal = G*v_raw + o")
-    throw Invalid{"member 'convention' must be \"v_cal = G*v_raw + o\" (is " + conv.dump() + ")"};
+    throw Invalid{"member 'convention' must be \"v_cal = G*v_raw + o\" (is " + json_text(conv) + ")"};
   const json& g = need(j, "G");
   if (!g.is_array() || g.size() != 3) throw Invalid{"member 'G' must be 3 rows of 3 numbers"};
   for (int i = 0; i < 3; ++i) c.G.row(i) = vector3(g[i], "G[" + std::to_string(i) + "]").transpose();
@@ -126,7 +128,7 @@ CalibrationJson parse_calibration_json(std::string_view text) {
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    out.message = std::string("not JSON: ") + e.what();
+    out.message = "not JSON: " + json_parse_message(e);
     return out;
   }
   try {

@@ -2,14 +2,26 @@
 #include "api/http_session.h"
 
 #include <boost/asio/dispatch.hpp>
+#include <exception>
 
 #include "api/watch_session.h"
 
 namespace physiod::api {
 namespace beast = boost::beast;
 
+namespace {
+
+std::string peer_of(const boost::asio::ip::tcp::socket& s) {
+  boost::system::error_code ec;
+  const auto ep = s.remote_endpoint(ec);
+  if (ec) return "unknown peer";
+  return ep.address().to_string() + ":" + std::to_string(ep.port());
+}
+
+}  // namespace
+
 HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const RouteContext& ctx, const ServerOptions& options)
-    : stream_(std::move(socket)), ctx_(ctx), options_(options) {}
+    : stream_(std::move(socket)), ctx_(ctx), options_(options), peer_(peer_of(stream_.socket())) {}
 
 void HttpSession::run() {
   boost::asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this()));
@@ -28,26 +40,43 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
       ec == boost::asio::error::connection_reset || ec == boost::asio::error::eof) {
     return close();
   }
+  FaultCounters& faults = *options_.faults;
   if (ec == http::error::body_limit) {
+    faults.count(faults.http_malformed);
     return write(error_response(http::status::payload_too_large,
                                 "request body exceeds " + std::to_string(options_.body_limit_bytes) + " bytes", 11,
                                 false));
   }
   if (ec == http::error::header_limit) {
+    faults.count(faults.http_malformed);
     return write(error_response(http::status::request_header_fields_too_large, "request headers too large", 11, false));
   }
   if (ec) {
-    options_.log(7, "http: malformed request: " + ec.message());
+    faults.count(faults.http_malformed);
+    options_.log(7, "http: " + peer_ + ": malformed request: " + ec.message());
     return write(error_response(http::status::bad_request, "malformed request: " + ec.message(), 11, false));
   }
-  Request req = parser_->release();
-  if (ctx_.watch && is_watch_upgrade(req)) {
-    // The connection becomes a watch client; this session ends when on_read returns.
-    std::make_shared<WatchSession>(beast::tcp_stream(stream_.release_socket()), *ctx_.watch, options_)
-        ->run(std::move(req));
-    return;
+  faults.count(faults.http_requests);
+  answer(parser_->release());
+}
+
+void HttpSession::answer(Request req) {
+  const unsigned version = req.version();
+  try {
+    if (ctx_.watch && is_watch_upgrade(req)) {
+      // The connection becomes a watch client; this session ends when on_read returns.
+      std::make_shared<WatchSession>(beast::tcp_stream(stream_.release_socket()), *ctx_.watch, options_, peer_)
+          ->run(std::move(req));
+      return;
+    }
+    write(route(req, ctx_));
+  } catch (const std::exception& e) {
+    FaultCounters& faults = *options_.faults;
+    faults.count(faults.http_internal_errors);
+    options_.log(3, "http: " + peer_ + ": internal error, connection closed: " + e.what());
+    if (stream_.socket().is_open())
+      write(error_response(http::status::internal_server_error, "internal error", version, false));
   }
-  write(route(req, ctx_));
 }
 
 void HttpSession::write(Response res) {

@@ -1,11 +1,15 @@
 // One HTTP connection: read a request, route it, write the response, repeat.
-// Parse errors are answered (400, 413, 431) before the connection is closed.
+// Parse errors are answered (400, 413, 431) before the connection is closed. This is the
+// boundary of one client's input: no exception leaves its handlers. One thrown while
+// routing is answered 500 and the connection closed; each is logged with the peer and
+// counted (ServerOptions::faults).
 #pragma once
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "api/http_types.h"
 #include "api/router.h"
@@ -21,6 +25,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
  private:
   void read();
   void on_read(boost::beast::error_code ec, std::size_t bytes);
+  void answer(Request req);
   void write(Response res);
   void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
   void close();
@@ -29,6 +34,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   boost::beast::flat_buffer buffer_;
   const RouteContext& ctx_;
   const ServerOptions& options_;
+  std::string peer_;  // "ADDRESS:PORT" of the client, for log lines
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> pending_;
 };

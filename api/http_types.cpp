@@ -1,6 +1,8 @@
 // JSON and error responses.
 #include "api/http_types.h"
 
+#include "api/json_text.h"
+
 namespace physiod::api {
 
 Response json_response(http::status status, const nlohmann::json& body, unsigned version, bool keep_alive) {
@@ -8,7 +10,7 @@ Response json_response(http::status status, const nlohmann::json& body, unsigned
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
   res.keep_alive(keep_alive);
-  res.body() = body.dump();
+  res.body() = json_text(body);
   res.prepare_payload();
   return res;
 }

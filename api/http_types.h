@@ -11,7 +11,7 @@ namespace http = boost::beast::http;
 using Request = http::request<http::string_body>;
 using Response = http::response<http::string_body>;
 
-// A JSON response; body is `body.dump()`.
+// A JSON response; body is `json_text(body)` (json_text.h): valid UTF-8 whatever its strings hold.
 Response json_response(http::status status, const nlohmann::json& body, unsigned version = 11,
                        bool keep_alive = true);
 

@@ -22,6 +22,13 @@ nlohmann::json to_json(const HealthReport& h) {
         {"foreign_keys", h.database.foreign_keys},
         {"integrity", h.database.integrity}}},
       {"devices", devices},
+      {"faults",
+       {{"http_requests", h.faults.http_requests},
+        {"http_malformed", h.faults.http_malformed},
+        {"http_internal_errors", h.faults.http_internal_errors},
+        {"watch_errors", h.faults.watch_errors},
+        {"event_loop_exceptions", h.faults.event_loop_exceptions},
+        {"device_thread_exceptions", h.faults.device_thread_exceptions}}},
   };
 }
 

@@ -2,6 +2,8 @@
 #include "api/listener.h"
 
 #include <boost/asio/strand.hpp>
+#include <exception>
+#include <string>
 
 #include "api/http_session.h"
 
@@ -30,7 +32,13 @@ void Listener::accept() {
                            if (ec) {
                              self->options_.log(4, "http: accept failed: " + ec.message());
                            } else {
-                             std::make_shared<HttpSession>(std::move(s), self->ctx_, self->options_)->run();
+                             // Whatever starting one connection throws, the next accept is armed.
+                             try {
+                               std::make_shared<HttpSession>(std::move(s), self->ctx_, self->options_)->run();
+                             } catch (const std::exception& e) {
+                               self->options_.faults->count(self->options_.faults->http_internal_errors);
+                               self->options_.log(3, std::string("http: cannot start a connection: ") + e.what());
+                             }
                            }
                            if (self->acceptor_.is_open()) self->accept();
                          });

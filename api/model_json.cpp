@@ -6,6 +6,8 @@
 #include <limits>
 #include <utility>
 
+#include "api/json_text.h"
+
 namespace physiod::api {
 
 namespace id = identification;
@@ -174,7 +176,7 @@ struct Invalid {
 }
 
 std::string shown(const json& v) {
-  std::string s = v.dump();
+  std::string s = json_text(v);
   if (s.size() > 40) s = s.substr(0, 37) + "...";
   return s;
 }
@@ -339,7 +341,7 @@ ModelJson parse_model_json(std::string_view text) {
   } catch (const json::parse_error& e) {
     ModelJson r;
     r.status = ModelJsonStatus::syntax_error;
-    r.message = std::string("not valid JSON: ") + e.what();
+    r.message = "not valid JSON: " + json_parse_message(e);
     return r;
   }
   return model_from_json(j);

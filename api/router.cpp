@@ -51,11 +51,12 @@ bool is_watch_upgrade(const Request& req) {
 }
 
 Response route(const Request& req, const RouteContext& ctx) {
-  const auto target = parse_target(req.target());
-  if (!target) return error_response(http::status::bad_request, "malformed request target", req.version(), false);
-  const std::string& path = target->path;
-
   Response res = [&]() -> Response {
+    const auto target = parse_target(req.target());
+    if (!target)
+      return error_response(http::status::bad_request, "malformed request target: " + std::string(kTargetRule),
+                            req.version(), false);
+    const std::string& path = target->path;
     if (path == "/api/v1/health") {
       if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
       return json_response(http::status::ok, to_json(ctx.backend.health()), req.version(), req.keep_alive());
@@ -76,6 +77,7 @@ Response route(const Request& req, const RouteContext& ctx) {
     return serve_file(req, ctx.files, path);
   }();
 
+  // A HEAD response has no body (RFC 9110 section 9.3.2), errors included.
   if (req.method() == http::verb::head) {
     const auto length = res.body().size();
     res.body().clear();

@@ -4,7 +4,10 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string_view>
+
+#include "api/fault_counters.h"
 
 namespace physiod::api {
 
@@ -16,6 +19,8 @@ struct ServerOptions {
   std::uint32_t header_limit_bytes = 16 << 10;   // larger headers get 431
   std::chrono::seconds idle_timeout{30};
   LogSink log = [](int, std::string_view) {};
+  // Where the connections count what they caught (shared with health).
+  std::shared_ptr<FaultCounters> faults = std::make_shared<FaultCounters>();
 };
 
 }  // namespace physiod::api

@@ -1,6 +1,10 @@
 // Request-target parsing.
 #include "api/target.h"
 
+#include <algorithm>
+
+#include "model/text/utf8.h"
+
 namespace physiod::api {
 namespace {
 
@@ -35,9 +39,10 @@ std::optional<std::string> percent_decode(std::string_view s) {
 
 std::optional<Target> parse_target(std::string_view raw) {
   if (raw.empty() || raw.front() != '/') return std::nullopt;
+  if (!std::all_of(raw.begin(), raw.end(), [](char c) { return c > 0x20 && c < 0x7F; })) return std::nullopt;
   const auto q = raw.find('?');
   auto path = percent_decode(raw.substr(0, q));
-  if (!path) return std::nullopt;
+  if (!path || !text::is_valid_utf8(*path)) return std::nullopt;
   Target t;
   t.path = std::move(*path);
   if (q != std::string_view::npos) t.query = std::string(raw.substr(q + 1));

@@ -12,8 +12,12 @@ struct Target {
   std::string query;  // raw, without '?'
 };
 
-// nullopt when the target is not origin-form ("/..."), or its encoding is broken
-// (a '%' not followed by two hex digits, or an encoded NUL).
+// nullopt when the target is not origin-form ("/..."), holds a byte that is not printable
+// ASCII (RFC 3986 section 2: other bytes travel percent-encoded), or its encoding is
+// broken (a '%' not followed by two hex digits, an encoded NUL, or a decoded path that is
+// not UTF-8, RFC 3987 section 3.1).
+inline constexpr std::string_view kTargetRule =
+    "a request target is '/' then printable ASCII, other bytes percent-encoded as UTF-8 (RFC 3986 section 2.1)";
 std::optional<Target> parse_target(std::string_view raw);
 
 std::optional<std::string> percent_decode(std::string_view s);

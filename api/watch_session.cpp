@@ -2,6 +2,7 @@
 #include "api/watch_session.h"
 
 #include <boost/asio/post.hpp>
+#include <exception>
 
 #include "api/watch_hub.h"
 
@@ -9,11 +10,24 @@ namespace physiod::api {
 namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 
-WatchSession::WatchSession(beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options)
-    : ws_(std::move(stream)), hub_(hub), options_(options) {}
+WatchSession::WatchSession(beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options, std::string peer)
+    : ws_(std::move(stream)), hub_(hub), options_(options), peer_(std::move(peer)) {}
 
 WatchSession::~WatchSession() {
   if (joined_) hub_.leave(this);
+}
+
+template <class Step>
+void WatchSession::guarded(const char* what, Step&& step) {
+  try {
+    step();
+  } catch (const std::exception& e) {
+    options_.faults->count(options_.faults->watch_errors);
+    options_.log(3, "watch: " + peer_ + ": " + what + ": " + e.what() + "; connection closed");
+    queue_.clear();
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).socket().close(ignored);
+  }
 }
 
 void WatchSession::run(Request upgrade) {
@@ -22,18 +36,21 @@ void WatchSession::run(Request upgrade) {
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(http::field::server, "physiod"); }));
+  ws_.read_message_max(kMaxClientMessage);
   ws_.text(true);
   ws_.async_accept(upgrade, beast::bind_front_handler(&WatchSession::on_accept, shared_from_this()));
 }
 
 void WatchSession::on_accept(beast::error_code ec) {
   if (ec) {
-    options_.log(7, "watch: handshake failed: " + ec.message());
+    options_.log(7, "watch: " + peer_ + ": handshake failed: " + ec.message());
     return;
   }
-  joined_ = true;
-  for (std::shared_ptr<const std::string>& frame : hub_.join(shared_from_this())) queue(std::move(frame));
-  read();
+  guarded("joining", [&] {
+    joined_ = true;
+    for (std::shared_ptr<const std::string>& frame : hub_.join(shared_from_this())) queue(std::move(frame));
+    read();
+  });
 }
 
 void WatchSession::read() {
@@ -41,9 +58,9 @@ void WatchSession::read() {
 }
 
 void WatchSession::on_read(beast::error_code ec, std::size_t) {
-  if (ec) return;  // closed, reset or timed out: the last handler's release ends the session
+  if (ec) return;  // closed, reset, timed out or too long: the last handler's release ends the session
   buffer_.consume(buffer_.size());  // the watch is one-way; what a client says is ignored
-  read();
+  guarded("reading", [&] { read(); });
 }
 
 void WatchSession::send(std::shared_ptr<const std::string> frame) {
@@ -56,8 +73,10 @@ void WatchSession::queue(std::shared_ptr<const std::string> frame) {
     hub_.count_dropped();
     return;
   }
-  queue_.push_back(std::move(frame));
-  if (queue_.size() == 1) write_next();
+  guarded("queueing a frame", [&] {
+    queue_.push_back(std::move(frame));
+    if (queue_.size() == 1) write_next();
+  });
 }
 
 void WatchSession::write_next() {
@@ -71,7 +90,7 @@ void WatchSession::on_write(beast::error_code ec, std::size_t) {
     return;
   }
   queue_.pop_front();
-  if (!queue_.empty()) write_next();
+  if (!queue_.empty()) guarded("writing", [&] { write_next(); });
 }
 
 }  // namespace physiod::api

@@ -3,7 +3,9 @@
 // queue is bounded (kMaxQueued frames, about 10 s of the daemon's frames): a client that
 // reads too slowly loses the newest frames rather than growing the daemon's memory, and
 // the hub counts them. What the client sends is read and ignored (the watch is
-// one-way); its close ends the session.
+// one-way), at most kMaxClientMessage bytes a message (a "watch" object is far less);
+// its close ends the session. No exception leaves its handlers: one is logged with the
+// peer, counted (ServerOptions::faults) and ends the session.
 #pragma once
 
 #include <boost/beast/core.hpp>
@@ -23,8 +25,10 @@ class WatchHub;
 class WatchSession : public std::enable_shared_from_this<WatchSession> {
  public:
   static constexpr std::size_t kMaxQueued = 1024;
+  static constexpr std::size_t kMaxClientMessage = 64 << 10;  // bytes; Beast's default is 16 MiB
 
-  WatchSession(boost::beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options);
+  // `peer`: "ADDRESS:PORT" of the client, for log lines.
+  WatchSession(boost::beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options, std::string peer);
   ~WatchSession();
 
   // Completes the handshake for `upgrade` (the HTTP request that asked for it).
@@ -39,11 +43,15 @@ class WatchSession : public std::enable_shared_from_this<WatchSession> {
   void queue(std::shared_ptr<const std::string> frame);
   void write_next();
   void on_write(boost::beast::error_code ec, std::size_t bytes);
+  // Runs `step`; an exception from it is logged, counted and ends the session.
+  template <class Step>
+  void guarded(const char* what, Step&& step);
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
   WatchHub& hub_;
   const ServerOptions& options_;
+  const std::string peer_;
   std::deque<std::shared_ptr<const std::string>> queue_;  // the executor's only
   bool joined_ = false;
 };

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string_view>
 
+#include "api/json_text.h"
+
 namespace physiod::daemon {
 namespace {
 
@@ -77,10 +79,10 @@ bool is_section(std::string_view key) {
 }
 
 std::string type_name(const json& v) {
-  if (v.is_number_integer() || v.is_number_unsigned()) return "integer " + v.dump();
-  if (v.is_number_float()) return "number " + v.dump();
-  if (v.is_string()) return "string " + v.dump();
-  return std::string(v.type_name()) + (v.is_boolean() ? " " + v.dump() : "");
+  if (v.is_number_integer() || v.is_number_unsigned()) return "integer " + api::json_text(v);
+  if (v.is_number_float()) return "number " + api::json_text(v);
+  if (v.is_string()) return "string " + api::json_text(v);
+  return std::string(v.type_name()) + (v.is_boolean() ? " " + api::json_text(v) : "");
 }
 
 std::string check(const Field& f, const json& v) {
@@ -96,7 +98,7 @@ std::string check(const Field& f, const json& v) {
       if (x < f.min || x > f.max) {
         std::ostringstream m;
         m.precision(std::numeric_limits<double>::digits10);
-        m << "key '" << key << "': " << v.dump() << " is out of range [" << f.min << ", " << f.max << "]";
+        m << "key '" << key << "': " << api::json_text(v) << " is out of range [" << f.min << ", " << f.max << "]";
         return m.str();
       }
       return {};
@@ -108,7 +110,7 @@ std::string check(const Field& f, const json& v) {
         if (v.get<std::string>() == c) return {};
       std::string list;
       for (std::string_view c : f.choices) list += (list.empty() ? "" : ", ") + std::string(c);
-      return "key '" + key + "': " + v.dump() + " is not one of " + list;
+      return "key '" + key + "': " + api::json_text(v) + " is not one of " + list;
     }
   }
   return {};
@@ -146,7 +148,7 @@ ConfigResult load_config(const std::filesystem::path& path) {
   try {
     j = json::parse(in);
   } catch (const json::parse_error& e) {
-    return {std::nullopt, path.string() + ": not valid JSON: " + e.what()};
+    return {std::nullopt, path.string() + ": not valid JSON: " + api::json_parse_message(e)};
   }
   ConfigResult r = config_from_json(j);
   if (!r.config) r.error = path.string() + ": " + r.error;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 
+#include "api/json_text.h"
 #include "api/listener.h"
 #include "api/static_files.h"
 #include "api/watch_hub.h"
@@ -136,25 +137,30 @@ int run_daemon(const CommandLine& args, Logger& log) {
 
   // The WebSocket watch: before the services that publish to it and the io_context whose
   // sessions hold it, so it outlives them all.
-  api::WatchHub watch(nlohmann::ordered_json{{"class", "version"}, {"release", kVersion}, {"proto_major", 1},
-                                             {"proto_minor", 0}}.dump());
+  api::WatchHub watch(api::json_text(nlohmann::ordered_json{
+      {"class", "version"}, {"release", kVersion}, {"proto_major", 1}, {"proto_minor", 0}}));
+  // What the boundaries catch (connections, the event loop, the device threads), for health.
+  const auto faults = std::make_shared<api::FaultCounters>();
   const std::int64_t t0_ns = drivers::imu::monotonic_now_ns();
   std::string gas_error;
   std::unique_ptr<GasService> gas = GasService::create(
-      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, &watch, gas_error);
+      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, *faults, &watch,
+      gas_error);
   if (!gas) {  // the configuration was checked above: only the simulator's pty can fail here
     log.error("physiod: gas analyser: " + gas_error);
     return 1;
   }
   imu_service_options.t0_ns = t0_ns;
   imu_service_options.watch = &watch;
-  auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log);
-  DaemonBackend backend(*database, [&imu, &gas] { return std::vector<drivers::DeviceStatus>{imu->status(), gas->status()}; });
+  auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log, *faults);
+  DaemonBackend backend(
+      *database, [&imu, &gas] { return std::vector<drivers::DeviceStatus>{imu->status(), gas->status()}; }, *faults);
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files, &watch};
   api::ServerOptions server_options;
   server_options.body_limit_bytes = config.http_body_limit_bytes;
+  server_options.faults = faults;
   server_options.log = [&log](int priority, std::string_view m) { log.log(static_cast<LogLevel>(priority), m); };
 
   boost::asio::io_context ioc;
@@ -194,7 +200,18 @@ int run_daemon(const CommandLine& args, Logger& log) {
     ioc.stop();
   });
 
-  ioc.run();
+  // The last guard: a handler's exception leaves run() (Asio's contract), is logged and
+  // counted, and the loop goes on (run() may be called again after one). The connections
+  // catch their own first (http_session.h), so this is for what they do not foresee.
+  for (;;) {
+    try {
+      ioc.run();
+      break;
+    } catch (const std::exception& e) {
+      faults->count(faults->event_loop_exceptions);
+      log.error(std::string("physiod: event loop: internal error: ") + e.what() + "; serving on");
+    }
+  }
   listener.reset();
   imu.reset();
   gas.reset();

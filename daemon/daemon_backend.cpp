@@ -5,8 +5,8 @@
 
 namespace physiod::daemon {
 
-DaemonBackend::DaemonBackend(const db::Database& database, DeviceStates devices)
-    : database_(database), devices_(std::move(devices)) {}
+DaemonBackend::DaemonBackend(const db::Database& database, DeviceStates devices, const api::FaultCounters& faults)
+    : database_(database), devices_(std::move(devices)), faults_(faults) {}
 
 api::HealthReport DaemonBackend::health() const {
   api::HealthReport h;
@@ -17,6 +17,7 @@ api::HealthReport DaemonBackend::health() const {
   for (const drivers::DeviceStatus& d : devices_()) {
     h.devices.push_back({d.name, std::string(to_string(d.source)), std::string(to_string(d.state)), d.detail});
   }
+  h.faults = api::snapshot(faults_);
   return h;
 }
 

@@ -16,12 +16,13 @@ class DaemonBackend final : public api::Backend {
   // `devices` is asked for the device states on every health request (from the server's
   // thread; it must be thread-safe).
   using DeviceStates = std::function<std::vector<drivers::DeviceStatus>()>;
-  DaemonBackend(const db::Database& database, DeviceStates devices);
+  DaemonBackend(const db::Database& database, DeviceStates devices, const api::FaultCounters& faults);
   api::HealthReport health() const override;
 
  private:
   const db::Database& database_;
   DeviceStates devices_;
+  const api::FaultCounters& faults_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 

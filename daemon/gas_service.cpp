@@ -1,6 +1,8 @@
 // The gas analyser's thread in physiod (see gas_service.h).
 #include "daemon/gas_service.h"
 
+#include "api/json_text.h"
+#include "daemon/device_thread.h"
 #include "daemon/gas_json.h"
 #include "drivers/serial/termios_port.h"
 
@@ -10,7 +12,8 @@ namespace gas = drivers::gas;
 
 std::unique_ptr<GasService> GasService::create(gas::GasReaderOptions options,
                                                std::optional<SimulatedAnalyserOptions> simulator, Logger& log,
-                                               api::WatchHub* watch, std::string& error) {
+                                               api::FaultCounters& faults, api::WatchHub* watch,
+                                               std::string& error) {
   std::optional<SimulatedAnalyser> sim = simulator ? SimulatedAnalyser::open(*simulator, error) : std::nullopt;
   if (simulator && !sim) return nullptr;
   if (sim) options.port.path = sim->path();
@@ -19,12 +22,13 @@ std::unique_ptr<GasService> GasService::create(gas::GasReaderOptions options,
     error = created.message;
     return nullptr;
   }
-  return std::unique_ptr<GasService>(new GasService(std::move(*created.reader), std::move(sim), log, watch));
+  return std::unique_ptr<GasService>(new GasService(std::move(*created.reader), std::move(sim), log, faults, watch));
 }
 
 GasService::GasService(gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log,
-                       api::WatchHub* watch)
+                       api::FaultCounters& faults, api::WatchHub* watch)
     : log_(log),
+      faults_(faults),
       watch_(watch),
       reader_(std::move(reader)),
       simulator_(std::move(simulator)),
@@ -37,34 +41,38 @@ GasService::~GasService() {
 }
 
 void GasService::run(std::stop_token stop) {
-  while (!stop.stop_requested()) {
-    if (simulator_) simulator_->step();
-    std::vector<gas::GasEvent> events = reader_.poll(std::chrono::milliseconds(20));
-    for (const gas::GasEvent& e : events) {
-      if (watch_ && e.kind == gas::GasEvent::Kind::breath) watch_->publish(gas_event_json(e, true).dump());
-      if (watch_ && e.kind == gas::GasEvent::Kind::state) watch_->publish_status("gas", gas_event_json(e, false).dump());
-      switch (e.kind) {
-        case gas::GasEvent::Kind::state:
-          log_.log(e.state == drivers::DeviceState::reconnecting || e.state == drivers::DeviceState::failed
-                       ? LogLevel::warning
-                       : LogLevel::info,
-                   "physiod: gas analyser " + std::string(drivers::to_string(e.state)) + ": " + e.message);
-          break;
-        case gas::GasEvent::Kind::warning: log_.warning("physiod: gas analyser: " + e.message); break;
-        case gas::GasEvent::Kind::header: log_.info("physiod: gas analyser " + e.message); break;
-        case gas::GasEvent::Kind::dropped: log_.debug("physiod: gas analyser dropped a line: " + e.message); break;
-        case gas::GasEvent::Kind::breath: break;
-      }
+  run_device_thread(stop, "gas", log_, faults_, [this](std::stop_token s) {
+    while (!s.stop_requested()) poll_once();
+  });
+}
+
+void GasService::poll_once() {
+  if (simulator_) simulator_->step();
+  std::vector<gas::GasEvent> events = reader_.poll(std::chrono::milliseconds(20));
+  for (const gas::GasEvent& e : events) {
+    if (watch_ && e.kind == gas::GasEvent::Kind::breath) watch_->publish(api::json_text(gas_event_json(e, true)));
+    if (watch_ && e.kind == gas::GasEvent::Kind::state) watch_->publish_status("gas", api::json_text(gas_event_json(e, false)));
+    switch (e.kind) {
+      case gas::GasEvent::Kind::state:
+        log_.log(e.state == drivers::DeviceState::reconnecting || e.state == drivers::DeviceState::failed
+                     ? LogLevel::warning
+                     : LogLevel::info,
+                 "physiod: gas analyser " + std::string(drivers::to_string(e.state)) + ": " + e.message);
+        break;
+      case gas::GasEvent::Kind::warning: log_.warning("physiod: gas analyser: " + e.message); break;
+      case gas::GasEvent::Kind::header: log_.info("physiod: gas analyser " + e.message); break;
+      case gas::GasEvent::Kind::dropped: log_.debug("physiod: gas analyser dropped a line: " + e.message); break;
+      case gas::GasEvent::Kind::breath: break;
     }
-    std::lock_guard lock(mutex_);
-    state_ = reader_.state();
-    detail_ = reader_.detail();
-    counters_ = reader_.counters();
-    for (gas::GasEvent& e : events) {
-      if (e.kind != gas::GasEvent::Kind::breath) continue;
-      recent_.push_back(std::move(e.breath));
-      if (recent_.size() > kRecent) recent_.pop_front();
-    }
+  }
+  std::lock_guard lock(mutex_);
+  state_ = reader_.state();
+  detail_ = reader_.detail();
+  counters_ = reader_.counters();
+  for (gas::GasEvent& e : events) {
+    if (e.kind != gas::GasEvent::Kind::breath) continue;
+    recent_.push_back(std::move(e.breath));
+    if (recent_.size() > kRecent) recent_.pop_front();
   }
 }
 

@@ -2,7 +2,9 @@
 // thread, and in --simulate mode the simulated analyser (simulated_analyser.h) on a pty
 // next to it, so that simulated breaths travel through the real termios driver. Logs
 // state changes and warnings, and keeps the device status and the recent breaths for the
-// API. Stops within one poll interval (20 ms) of destruction.
+// API. An exception in the thread is caught at its boundary (device_thread.h): logged,
+// counted, and the loop started again. Stops within one poll interval (20 ms) of
+// destruction.
 #pragma once
 
 #include <deque>
@@ -12,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "api/fault_counters.h"
 #include "api/watch_hub.h"
 #include "daemon/log.h"
 #include "daemon/simulated_analyser.h"
@@ -30,7 +33,8 @@ class GasService {
   // state change.
   static std::unique_ptr<GasService> create(drivers::gas::GasReaderOptions options,
                                             std::optional<SimulatedAnalyserOptions> simulator, Logger& log,
-                                            api::WatchHub* watch, std::string& error);
+                                            api::FaultCounters& faults, api::WatchHub* watch,
+                                            std::string& error);
   ~GasService();
   GasService(const GasService&) = delete;
   GasService& operator=(const GasService&) = delete;
@@ -42,10 +46,12 @@ class GasService {
 
  private:
   GasService(drivers::gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log,
-             api::WatchHub* watch);
+             api::FaultCounters& faults, api::WatchHub* watch);
   void run(std::stop_token stop);
+  void poll_once();
 
   Logger& log_;
+  api::FaultCounters& faults_;
   api::WatchHub* const watch_;
   drivers::gas::GasReader reader_;             // the thread's only
   std::optional<SimulatedAnalyser> simulator_; // the thread's only

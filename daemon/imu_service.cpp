@@ -1,7 +1,6 @@
 // The IMU's thread in physiod (see imu_service.h).
 #include "daemon/imu_service.h"
 
-#include <condition_variable>
 #include <cstdio>
 #include <future>
 #include <memory>
@@ -9,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "api/json_text.h"
+#include "daemon/device_thread.h"
 #include "daemon/imu_json.h"
 #include "daemon/simulated_ankle.h"
 #include "model/phase/phase_detector.h"
@@ -32,18 +33,10 @@ DeviceState device_state_of(imu::Icm20948::State s) {
   return DeviceState::failed;
 }
 
-// Sleeps up to `d`, or less when a stop is requested.
-void sleep_unless_stopped(std::stop_token stop, std::chrono::nanoseconds d) {
-  std::mutex m;
-  std::condition_variable_any cv;
-  std::unique_lock lock(m);
-  cv.wait_for(lock, stop, d, [] { return false; });
-}
-
 }  // namespace
 
-ImuService::ImuService(ImuServiceOptions options, Logger& log)
-    : options_(std::move(options)), log_(log), thread_([this](std::stop_token stop) { run(stop); }) {}
+ImuService::ImuService(ImuServiceOptions options, Logger& log, api::FaultCounters& faults)
+    : options_(std::move(options)), log_(log), faults_(faults), thread_([this](std::stop_token stop) { run(stop); }) {}
 
 ImuService::~ImuService() {
   thread_.request_stop();
@@ -58,7 +51,7 @@ void ImuService::publish(DeviceState state, std::string detail) {
     state_ = state;
     detail_ = std::move(detail);
   }
-  if (changed && options_.watch) options_.watch->publish_status("imu", imu_status_json(state, detail_).dump());
+  if (changed && options_.watch) options_.watch->publish_status("imu", api::json_text(imu_status_json(state, detail_)));
   if (changed) {
     const LogLevel level =
         state == DeviceState::reconnecting || state == DeviceState::failed ? LogLevel::warning : LogLevel::info;
@@ -67,6 +60,10 @@ void ImuService::publish(DeviceState state, std::string detail) {
 }
 
 void ImuService::run(std::stop_token stop) {
+  run_device_thread(stop, "imu", log_, faults_, [this](std::stop_token s) { run_once(s); });
+}
+
+void ImuService::run_once(std::stop_token stop) {
   imu::ImuStreamOptions stream_options = options_.stream;
   // The driver keeps probing a device that is absent or not (yet) an ICM-20948: a
   // daemon waits for its sensor, unlike `physio imu-read`, which says so and exits.
@@ -79,7 +76,13 @@ void ImuService::run(std::stop_token stop) {
     // is detached: should the service go first, the result is dropped with the promise.
     auto promise = std::make_shared<std::promise<SimulatedAnkleMotion>>();
     std::future<SimulatedAnkleMotion> simulated = promise->get_future();
-    std::thread([promise] { promise->set_value(simulated_ankle_motion()); }).detach();
+    std::thread([promise] {
+      try {
+        promise->set_value(simulated_ankle_motion());
+      } catch (...) {  // handed to the IMU thread, whose boundary reports it
+        promise->set_exception(std::current_exception());
+      }
+    }).detach();
     while (simulated.wait_for(kStepWait) != std::future_status::ready)
       if (stop.stop_requested()) return;
     SimulatedAnkleMotion ankle = simulated.get();
@@ -122,7 +125,7 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
     for (const imu::ImuSample& s : samples) {
       const double t_s = static_cast<double>(s.t_ns - options_.t0_ns) / 1e9;
       if (options_.watch && t_s >= next_frame_s) {
-        options_.watch->publish(imu_sample_json(s, options_.t0_ns).dump());
+        options_.watch->publish(api::json_text(imu_sample_json(s, options_.t0_ns)));
         next_frame_s = t_s + 1.0 / kImuFrameHz;
       }
       const phase::FeedResult r = detector.feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
@@ -131,7 +134,7 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
       log_.info("physiod: phase " + std::string(phase::to_string(c.to)) + " (was " +
                 std::string(phase::to_string(c.from)) + ")");
       if (options_.watch)
-        options_.watch->publish(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence).dump());
+        options_.watch->publish(api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
     }
     const imu::Icm20948& driver = stream.driver();
     // The status line only when the driver's state or message changed (not every step).

@@ -9,8 +9,9 @@
 // state and its counters are kept for the API, phase and state changes are logged, and
 // the WebSocket watch gets "status" frames (state changes), "phase" frames (changes) and
 // "imu" frames (the samples, thinned to kImuFrameHz). (Applying a stored calibration
-// first, and storing the samples, are not built yet.) Stops within kStepWait of
-// destruction.
+// first, and storing the samples, are not built yet.) An exception in the thread is
+// caught at its boundary (device_thread.h): logged, counted, and the stream reopened.
+// Stops within kStepWait of destruction.
 #pragma once
 
 #include <chrono>
@@ -19,6 +20,7 @@
 #include <string>
 #include <thread>
 
+#include "api/fault_counters.h"
 #include "api/watch_hub.h"
 #include "daemon/log.h"
 #include "drivers/device_state.h"
@@ -36,7 +38,7 @@ struct ImuServiceOptions {
 
 class ImuService {
  public:
-  ImuService(ImuServiceOptions options, Logger& log);
+  ImuService(ImuServiceOptions options, Logger& log, api::FaultCounters& faults);
   ~ImuService();
   ImuService(const ImuService&) = delete;
   ImuService& operator=(const ImuService&) = delete;
@@ -50,11 +52,13 @@ class ImuService {
 
  private:
   void run(std::stop_token stop);
+  void run_once(std::stop_token stop);
   void publish(drivers::DeviceState state, std::string detail);
   void run_stream(std::stop_token stop, drivers::imu::ImuStream& stream);
 
   const ImuServiceOptions options_;
   Logger& log_;
+  api::FaultCounters& faults_;
   mutable std::mutex mutex_;  // guards what follows
   drivers::DeviceState state_ = drivers::DeviceState::not_started;
   std::string detail_;

@@ -1,5 +1,7 @@
 // Logging to stderr with syslog priority prefixes ("<3>" error ... "<7>" debug), which
 // journald turns into levels (sd-daemon(3)). One Logger is made in main and passed down.
+// A message is written as one line of valid UTF-8 whatever it holds (control bytes and
+// invalid bytes as \xNN: model/text/utf8.h).
 #pragma once
 
 #include <mutex>

@@ -1,6 +1,8 @@
 // physiod: the stair-session physiology daemon.
 #include <csignal>
+#include <exception>
 #include <iostream>
+#include <string>
 
 #include "daemon/command_line.h"
 #include "daemon/daemon.h"
@@ -22,5 +24,12 @@ int main(int argc, char** argv) {
     std::cout << physiod::kSoftware << '\n';
     return 0;
   }
-  return physiod::daemon::run_daemon(*parsed.args, log);
+  // The connections and device threads catch their own (api/fault_counters.h); what is
+  // left (start-up, shutdown) ends physiod with one line and exit 1, never std::terminate.
+  try {
+    return physiod::daemon::run_daemon(*parsed.args, log);
+  } catch (const std::exception& e) {
+    log.error(std::string("physiod: internal error: ") + e.what());
+    return 1;
+  }
 }

@@ -35,9 +35,12 @@ physiod_test_suite(api_tests api physiod_api)
 physiod_test_suite(daemon_tests daemon physiod_daemon)
 physiod_test_suite(integration_tests integration physiod_daemon)
 
-# The gas protocol's libFuzzer target, built with clang and run for 20 s (scripts/fuzz).
-add_test(NAME GasProtocolFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz 20)
+# The libFuzzer targets, built with clang and run for 20 s each (scripts/fuzz): the gas
+# protocol, and the HTTP request path (parser, router, static files, JSON bodies, watch frames).
+add_test(NAME GasProtocolFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz gas 20)
 set_tests_properties(GasProtocolFuzz PROPERTIES LABELS fuzz TIMEOUT 300)
+add_test(NAME HttpRequestFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz http 20)
+set_tests_properties(HttpRequestFuzz PROPERTIES LABELS fuzz TIMEOUT 600)
 
 # The dashboard in headless Chromium (tests/web; scripts/test installs Chromium and the
 # npm packages). It leaves its screenshot in the build folder.

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "api/calibration_json.h"
+#include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/text_file.h"
@@ -323,7 +324,7 @@ int run(const Args& args, Io& io) {
 
   nlohmann::ordered_json j = api::calibration_to_json(r, *ref.reference, obs.size(), kSoftware);
   if (!accel_json.is_null()) j["accel_calibration"] = std::move(accel_json);
-  if (!write_file_atomically(a.json_out, j.dump(2) + "\n", io.out, error)) return data_error(io, error);
+  if (!write_file_atomically(a.json_out, api::json_text(j, 2) + "\n", io.out, error)) return data_error(io, error);
 
   summary << "; " << cal::method_name(r.calibration.method, r.calibration.sensor) << ": normalised magnitude SD "
           << percent(r.quality.before.sd) << " -> " << percent(r.quality.after.sd);

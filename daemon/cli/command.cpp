@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <ostream>
 
+#include "model/text/utf8.h"
+
 namespace physiod::cli {
 namespace {
 
@@ -28,7 +30,8 @@ int report_failure(Io& io, std::string_view name, std::string_view message) {
   std::string line(message);
   for (char& c : line)
     if (c == '\n' || c == '\r') c = ' ';
-  io.err << name << ": " << line << '\n';
+  // The rest of what is not one line of UTF-8 (bytes quoted from a file) as \xNN.
+  io.err << name << ": " << text::escape_for_line(line) << '\n';
   return kExitFailure;
 }
 

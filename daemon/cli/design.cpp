@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
@@ -188,7 +189,7 @@ int run(const Args& args, Io& io) {
   j["max_leverage"] = e.max_leverage;
   j["det_information"] = e.det_information;
   if (cal::needs_heading(a.model)) j["inclination_deg"] = a.inclination_deg;
-  io.out << j.dump(2) << '\n';
+  io.out << api::json_text(j, 2) << '\n';
   if (e.status == cal::DesignStatus::not_converged) io.err << kName << ": warning: " << e.message << '\n';
   return kExitOk;
 }

@@ -16,6 +16,7 @@
 #include <optional>
 #include <sstream>
 
+#include "api/json_text.h"
 #include "api/model_json.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/text_file.h"
@@ -282,7 +283,7 @@ int run(const Args& args, Io& io) {
   std::vector<std::string> compare_lines;
   if (a.compare || a.validate_from_s)
     model["comparison"] = comparison(m, u_all, y_all, n_est, g.grid, a.compare, compare_lines);
-  const std::string json = model.dump(2) + "\n";
+  const std::string json = api::json_text(model, 2) + "\n";
   if (!write_file_atomically(a.json_out, json, io.out, error)) return data_error(io, error);
   io.err << summary(m, a) << '\n';
   for (const std::string& line : compare_lines) io.err << line << '\n';

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
@@ -78,12 +79,12 @@ int run(const Args& args, Io& io) {
     if (seconds > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= seconds)
       break;
     for (const gas::GasEvent& e : reader.poll(std::chrono::milliseconds(100))) {
-      io.out << daemon::gas_event_json(e, receive_time).dump() << '\n';
+      io.out << api::json_text(daemon::gas_event_json(e, receive_time)) << '\n';
       if (e.kind == gas::GasEvent::Kind::breath) ++breaths;
     }
     io.out.flush();
   }
-  io.out << daemon::gas_counters_json(reader.counters(), reader.state()).dump() << '\n';
+  io.out << api::json_text(daemon::gas_counters_json(reader.counters(), reader.state())) << '\n';
   io.out.flush();
   return kExitOk;
 }

@@ -2,6 +2,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/http_client.h"
 #include "daemon/cli/options.h"
@@ -25,7 +26,7 @@ int run(const Args& args, Io& io) {
     io.err << "physio health: " << url << " answered " << reply.status << ": " << reply.body << '\n';
     return kExitFailure;
   }
-  io.out << body.dump(2) << '\n';
+  io.out << api::json_text(body, 2) << '\n';
   return body.value("status", "") == "ok" ? kExitOk : kExitFailure;
 }
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/options.h"
@@ -156,7 +157,7 @@ int run(const Args& args, Io& io) {
       if (tally.samples == 0) tally.first_t_ns = s.t_ns;
       tally.last_t_ns = s.t_ns;
       ++tally.samples;
-      io.out << daemon::imu_sample_json(s, t0_ns).dump() << '\n';
+      io.out << api::json_text(daemon::imu_sample_json(s, t0_ns)) << '\n';
     }
     io.out.flush();
   }
@@ -179,7 +180,7 @@ int run(const Args& args, Io& io) {
                {"mag_samples", c.mag_samples},
                {"mag_overflows", c.mag_overflows},
                {"state", std::string(to_string(driver.state()))}};
-  io.out << summary.dump() << '\n';
+  io.out << api::json_text(summary) << '\n';
   io.out.flush();
   return kExitOk;
 }

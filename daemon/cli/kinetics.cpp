@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
@@ -279,7 +280,7 @@ int run(const Args& args, Io& io) {
 
   const std::string summary = report(r, a);
   if (!a.json_out.empty()) {
-    if (!write_file_atomically(a.json_out, to_json(r, a).dump(2) + "\n", io.out, error)) return data_error(io, error);
+    if (!write_file_atomically(a.json_out, api::json_text(to_json(r, a), 2) + "\n", io.out, error)) return data_error(io, error);
   }
   (a.json_out == "-" ? io.err : io.out) << summary << std::flush;
   return kExitOk;

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "daemon/cli/command.h"
+#include "model/text/utf8.h"
 #include "physiod_version.h"
 
 namespace {
@@ -43,14 +44,14 @@ int main(int argc, char** argv) {
   }
   const Command* c = find_command(name);
   if (!c) {
-    std::cerr << "physio: unknown command '" << name << "' (physio help lists them)\n";
+    std::cerr << "physio: unknown command " << physiod::text::quoted(name) << " (physio help lists them)\n";
     return kExitUsage;
   }
   Io io{std::cin, std::cout, std::cerr};
   try {
     return c->run(Args(all.begin() + 1, all.end()), io);
   } catch (const std::exception& e) {
-    std::cerr << "physio " << name << ": " << e.what() << '\n';
+    std::cerr << "physio " << name << ": " << physiod::text::escape_for_line(e.what()) << '\n';
     return kExitFailure;
   }
 }

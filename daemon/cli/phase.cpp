@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/numbers.h"
@@ -242,7 +243,7 @@ int run(const Args& args, Io& io) {
   j["phases"] = nlohmann::json::array();
   for (const ph::PhaseSegment& s : track.segments)
     j["phases"].push_back({{"start", s.t_start_s}, {"end", s.t_end_s}, {"phase", std::string(ph::to_string(s.phase))}});
-  if (!write_file_atomically(a.json_out, j.dump(2) + "\n", io.out, error)) return data_error(io, error);
+  if (!write_file_atomically(a.json_out, api::json_text(j, 2) + "\n", io.out, error)) return data_error(io, error);
 
   int counts[3] = {0, 0, 0};
   double dz_min = 0.0, dz_max = 0.0;

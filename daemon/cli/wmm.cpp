@@ -3,6 +3,7 @@
 // (model/geomag/gravity.h), as one JSON object on stdout.
 // Exit codes: 0 done, 1 the model refuses the place or date (outside WMM2025's validity),
 // 2 bad usage; every failure is one line on stderr.
+#include "api/json_text.h"
 #include "model/geomag/wmm.h"
 
 #include <chrono>
@@ -103,7 +104,7 @@ int run(const Args& args, Io& io) {
   j["inclination_deg"] = f.inclination_deg;
   j["declination_deg"] = f.declination_deg;
   j["g_mps2"] = geomag::normal_gravity_mps2(*a.lat_deg, a.alt_m);
-  io.out << j.dump(2) << '\n';
+  io.out << api::json_text(j, 2) << '\n';
   return kExitOk;
 }
 

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <system_error>
 
+#include "model/text/utf8.h"
+
 namespace physiod::signal {
 namespace {
 
@@ -34,7 +36,7 @@ bool equal_nocase(std::string_view a, std::string_view b) {
   return true;
 }
 
-std::string quote(std::string_view s) { return "'" + std::string(s) + "'"; }
+std::string quote(std::string_view s) { return text::quoted(s); }
 
 std::string format_number(double v) {
   char buf[64];

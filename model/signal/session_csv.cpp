@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "model/signal/delimited_text.h"
+#include "model/text/utf8.h"
 
 namespace physiod::signal {
 namespace {
@@ -42,7 +43,7 @@ NumberStatus parse_number(std::string_view s, double& v) {
   return NumberStatus::ok;
 }
 
-std::string quote(std::string_view s) { return "'" + std::string(s) + "'"; }
+std::string quote(std::string_view s) { return text::quoted(s); }
 
 std::string format_number(double v) {
   char buf[64];
@@ -144,6 +145,11 @@ SessionCsv parse_session_csv(std::string_view text) {
     if (name.empty())
       return fail(out, CsvStatus::bad_header, header_line, {},
                   "line " + std::to_string(header_line) + ": column " + std::to_string(k + 1) + " has no name");
+    if (const std::size_t bad = text::first_invalid_utf8(name); bad != std::string::npos)
+      return fail(out, CsvStatus::bad_header, header_line, text::escape_for_line(name),
+                  "line " + std::to_string(header_line) + ": the name of column " + std::to_string(k + 1) + ", " +
+                      quote(name) + ", is not UTF-8 (byte " + std::to_string(bad + 1) +
+                      "): a session CSV is UTF-8 text; re-save it as UTF-8");
     for (std::size_t m = 0; m < k; ++m)
       if (header.fields[m] == name)
         return fail(out, CsvStatus::duplicate_column, header_line, name,

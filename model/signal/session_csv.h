@@ -29,7 +29,7 @@ namespace physiod::signal {
 enum class CsvStatus {
   ok,
   empty,              // no header (empty file, or only blank lines / a BOM)
-  bad_header,         // a column without a name, or a name the format cannot carry
+  bad_header,         // a column without a name, a name that is not UTF-8, or one the format cannot carry
   no_time_column,     // no `t` column
   duplicate_column,   // two columns with one name
   no_rows,            // a header and no data rows

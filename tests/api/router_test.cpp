@@ -132,6 +132,45 @@ TEST_F(RouterTest, WrongMethodIs405WithAllow) {
   EXPECT_EQ(r[http::field::allow], "GET, HEAD");
 }
 
+// Issue 13: a target that is not printable ASCII, or that decodes to bytes that are not
+// UTF-8, is a bad request with a JSON body that is valid UTF-8; it never reaches a
+// serialiser as raw bytes.
+TEST_F(RouterTest, TargetsThatAreNotAsciiAreBadRequestsWithValidJson) {
+  for (const std::string& t : {std::string("/api/v1/nothing\xff"), std::string("/index.html\x80"),
+                              std::string("/\xc3\xa9"), std::string("/a b"), std::string("/a\tb"),
+                              std::string("/api/v1/%ff"), std::string("/%c0%af"), std::string("/x%ed%a0%80")}) {
+    const Response r = get(t);
+    EXPECT_EQ(r.result(), http::status::bad_request) << t;
+    EXPECT_FALSE(r.keep_alive()) << t;
+    const auto j = nlohmann::json::parse(r.body());  // throws on invalid UTF-8
+    EXPECT_EQ(j["error"]["status"], 400);
+    EXPECT_NE(j["error"]["message"].get<std::string>().find("percent-encoded"), std::string::npos) << t;
+  }
+  // Percent-encoded UTF-8 is a fine target: a file named with it is simply not there.
+  const Response r = get("/caf%C3%A9.html");
+  EXPECT_EQ(r.result(), http::status::not_found);
+  EXPECT_NE(nlohmann::json::parse(r.body())["error"]["message"].get<std::string>().find("caf\xC3\xA9"),
+            std::string::npos);
+}
+
+TEST_F(RouterTest, HeadOfAnErrorHasNoBody) {
+  for (const std::string& t : {std::string("/api/v1/nothing"), std::string("\xcb"), std::string("/%zz")}) {
+    const Response r = get(t, http::verb::head);
+    EXPECT_GE(r.result_int(), 400u) << t;
+    EXPECT_TRUE(r.body().empty()) << t << " (RFC 9110 section 9.3.2)";
+  }
+}
+
+// Outside text in a JSON response (a device's message, a path) that is not UTF-8 is
+// written with U+FFFD in its place: the one serialiser never throws on it.
+TEST(JsonResponse, InvalidUtf8InAStringBecomesTheReplacementCharacter) {
+  const Response r = json_response(http::status::ok, nlohmann::json{{"detail", "EIO on /dev/ttyUSB0\xff\xfe"}});
+  const auto j = nlohmann::json::parse(r.body());
+  EXPECT_EQ(j["detail"], "EIO on /dev/ttyUSB0\xEF\xBF\xBD\xEF\xBF\xBD");
+  const Response e = error_response(http::status::not_found, "no such endpoint: /x\xff");
+  EXPECT_EQ(nlohmann::json::parse(e.body())["error"]["message"], "no such endpoint: /x\xEF\xBF\xBD");
+}
+
 TEST(StaticFilesMissingRoot, EverythingIsNotFound) {
   const StaticFiles f("/nonexistent-physiod-root");
   EXPECT_EQ(f.lookup("/index.html").status, FileLookup::not_found);

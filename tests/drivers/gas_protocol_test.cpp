@@ -125,6 +125,9 @@ const std::vector<Case>& cases() {
       {"invalid UTF-8 is garbage", "t,VO2\n1,10\xc3\x28\n\xe0\x80\x80,5\n2,1100\n",
        {"header", "breath t=2 vo2=1100"}, 2},
       {"UTF-8 column names are kept", "t,VO2,Temp \xc2\xb0" "C\n1,1000,21\n", {"header", "breath t=1 vo2=1000"}},
+      // A header that is not UTF-8 never becomes column names (which reach the log and
+      // health): the framer drops it as garbage, and the rows wait for a header (issue 13).
+      {"a header line that is not UTF-8 is garbage", "t,VO2\xff\n1,1000\n", {"dropped: no header yet"}, 1},
       {"named column map", "Zeit;V'O2;HF\n3;1200;99\n", {"header", "breath t=3 vo2=1200 hr=99"}, 0, 0,
        "t_s=Zeit,vo2_ml_min=V'O2,hr_bpm=HF"},
       {"positional column map needs no header", "4,1300\nTime,Oxygen\n5,1400\n",

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
+
+#include "model/text/utf8.h"
 
 namespace physiod::signal {
 namespace {
@@ -116,7 +119,14 @@ TEST(SessionCsv, RefusesBadFilesNamingLineAndColumn) {
        "line 5"},
       {"binary garbage", std::string("t,a\n\x01\x02\xff,\x7f\n", 10), CsvStatus::not_numeric, 2, "t", "not a number"},
       {"NUL in a cell", std::string("t,a\n1,2\0\n", 9), CsvStatus::not_numeric, 2, "a", "not a number"},
-      {"no header newline garbage", "\x89PNG\r\n\x1a\n", CsvStatus::no_time_column, 1, "t", "no 't' column"},
+      // A column name that is not UTF-8 (a PNG, a Latin-1 export) is named, escaped, on one
+      // line of UTF-8, instead of reaching the JSON writers (issue 13).
+      {"no header newline garbage", "\x89PNG\r\n\x1a\n", CsvStatus::bad_header, 1, "\\x89PNG",
+       "the name of column 1, '\\x89PNG', is not UTF-8 (byte 1)"},
+      {"column name not UTF-8", "t,vo2_ml_min\xff\n1,2\n", CsvStatus::bad_header, 1, "vo2_ml_min\\xff",
+       "line 1: the name of column 2, 'vo2_ml_min\\xff', is not UTF-8 (byte 11)"},
+      {"column name with a lone continuation byte", "t,a\x80" "b\n1,2\n", CsvStatus::bad_header, 1, "a\\x80b",
+       "column 2, 'a\\x80b', is not UTF-8 (byte 2)"},
   };
   for (const BadCase& b : cases) {
     SCOPED_TRACE(b.name);
@@ -127,6 +137,7 @@ TEST(SessionCsv, RefusesBadFilesNamingLineAndColumn) {
     EXPECT_NE(c.message.find(b.message), std::string::npos) << c.message;
     EXPECT_TRUE(c.channels.empty());
     EXPECT_EQ(c.message.find('\n'), std::string::npos) << "one-line messages";
+    EXPECT_TRUE(text::is_valid_utf8(c.message)) << c.message;
   }
 }
 

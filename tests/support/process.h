@@ -28,6 +28,7 @@ class Process {
   std::optional<int> wait(std::chrono::milliseconds timeout);
   // Everything read from stderr so far.
   const std::string& output() const { return output_; }
+  pid_t pid() const { return pid_; }
 
  private:
   bool read_some(std::chrono::milliseconds timeout);

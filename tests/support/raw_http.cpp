@@ -12,7 +12,7 @@
 
 namespace physiod::test {
 
-RawReply raw_exchange(int port, const std::string& request_bytes, std::chrono::milliseconds timeout) {
+RawReply raw_exchange(int port, const std::string& request_bytes, std::chrono::milliseconds timeout, AfterSend after) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
@@ -28,6 +28,7 @@ RawReply raw_exchange(int port, const std::string& request_bytes, std::chrono::m
     if (n <= 0) break;  // the server may refuse early (413) and close
     off += static_cast<std::size_t>(n);
   }
+  if (after == AfterSend::half_close) ::shutdown(fd, SHUT_WR);
   std::string reply;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {

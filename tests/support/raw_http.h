@@ -13,8 +13,13 @@ struct RawReply {
   std::string body;
 };
 
+// After the bytes are sent: keep the sending side open, or shut it (the server then
+// reads the end of the stream, as from a client that sent all it had).
+enum class AfterSend { keep_open, half_close };
+
 RawReply raw_exchange(int port, const std::string& request_bytes,
-                      std::chrono::milliseconds timeout = std::chrono::milliseconds(3000));
+                      std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
+                      AfterSend after = AfterSend::keep_open);
 
 // GET path with Connection: close.
 RawReply raw_get(int port, const std::string& target);

@@ -1,0 +1,120 @@
+// The server's boundary (issue 13): a real Listener on a loopback port, on its own
+// io_context thread. An exception thrown while routing is answered 500, logged with the
+// peer and counted, and the server keeps serving; malformed requests are answered 400
+// and counted; garbage after a watch upgrade closes that connection only.
+#include <gtest/gtest.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "api/listener.h"
+#include "api/static_files.h"
+#include "api/watch_hub.h"
+#include "tests/support/raw_http.h"
+#include "tests/support/temp_dir.h"
+
+namespace physiod::api {
+namespace {
+
+// Health throws, as a bug met by an odd input would.
+class ThrowingBackend final : public Backend {
+ public:
+  HealthReport health() const override { throw std::runtime_error("backend bug"); }
+};
+
+class Server {
+ public:
+  explicit Server(const std::filesystem::path& web) : files_(web) {
+    options_.log = [this](int priority, std::string_view m) {
+      std::lock_guard lock(mutex_);
+      lines_.push_back("<" + std::to_string(priority) + ">" + std::string(m));
+    };
+    listener_ = std::make_shared<Listener>(ioc_, boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0),
+                                           ctx_, options_);
+    listener_->start();
+    thread_ = std::thread([this] { ioc_.run(); });
+  }
+  ~Server() {
+    ioc_.stop();
+    thread_.join();
+  }
+  int port() const { return listener_->local_endpoint().port(); }
+  FaultReport faults() const { return snapshot(*options_.faults); }
+  std::vector<std::string> lines() {
+    std::lock_guard lock(mutex_);
+    return lines_;
+  }
+
+ private:
+  ThrowingBackend backend_;
+  StaticFiles files_;
+  WatchHub hub_{"{\"class\":\"version\"}"};
+  RouteContext ctx_{backend_, files_, &hub_};
+  ServerOptions options_;
+  boost::asio::io_context ioc_;
+  std::shared_ptr<Listener> listener_;
+  std::thread thread_;
+  std::mutex mutex_;
+  std::vector<std::string> lines_;
+};
+
+TEST(HttpServer, AnExceptionWhileRoutingIs500AndTheServerServesOn) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir / "web");
+  test::write_file(dir / "web" / "index.html", "<h1>home</h1>");
+  Server s(dir / "web");
+
+  const test::RawReply bad = test::raw_get(s.port(), "/api/v1/health");
+  EXPECT_EQ(bad.status, 500) << bad.headers;
+  EXPECT_EQ(nlohmann::json::parse(bad.body)["error"]["message"], "internal error") << "no internals to the client";
+  EXPECT_NE(bad.headers.find("Connection: close"), std::string::npos) << bad.headers;
+
+  const test::RawReply good = test::raw_get(s.port(), "/index.html");
+  EXPECT_EQ(good.status, 200);
+  EXPECT_EQ(good.body, "<h1>home</h1>");
+
+  const FaultReport f = s.faults();
+  EXPECT_EQ(f.http_requests, 2u);
+  EXPECT_EQ(f.http_internal_errors, 1u);
+  bool logged = false;
+  for (const std::string& l : s.lines())
+    logged |= l.starts_with("<3>http: 127.0.0.1:") && l.find("internal error") != std::string::npos &&
+              l.find("backend bug") != std::string::npos;
+  EXPECT_TRUE(logged) << "one error line naming the peer and the exception";
+}
+
+TEST(HttpServer, MalformedRequestsAre400AndCounted) {
+  test::TempDir dir;
+  Server s(dir / "web");
+  for (const std::string& req : {std::string("GARBAGE\r\n\r\n"), std::string("GET / HTTP/1.1\r\nHost x\r\n\r\n"),
+                                std::string("GET / HTTP/1.1\r\nContent-Length: -1\r\n\r\n"),
+                                std::string("POST / HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n")}) {
+    const test::RawReply r = test::raw_exchange(s.port(), req);
+    EXPECT_EQ(r.status, 400) << req;
+    EXPECT_TRUE(nlohmann::json::parse(r.body).contains("error")) << req;
+  }
+  EXPECT_EQ(s.faults().http_malformed, 4u);
+}
+
+TEST(HttpServer, GarbageAfterAWatchUpgradeClosesThatConnectionOnly) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir / "web");
+  test::write_file(dir / "web" / "index.html", "ok");
+  Server s(dir / "web");
+  const std::string upgrade =
+      "GET /api/v1/watch HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n";
+  // An unmasked frame (clients must mask, RFC 6455 section 5.1), then bytes of no frame.
+  const test::RawReply r = test::raw_exchange(s.port(), upgrade + "\x81\x05hello\xff\xff\xff\xff", std::chrono::milliseconds(2000));
+  EXPECT_EQ(r.status, 101) << r.headers;
+  EXPECT_EQ(test::raw_get(s.port(), "/index.html").status, 200);
+  EXPECT_EQ(s.faults().watch_errors, 0u) << "a protocol error is the client's, not an exception";
+}
+
+}  // namespace
+}  // namespace physiod::api

@@ -1,0 +1,195 @@
+// libFuzzer target for physiod's HTTP request path, as a client's bytes meet it: Beast's
+// request parser with the server's limits (api/server_options.h), the router
+// (api/router.h: targets, methods, the health JSON, the static-file resolver and its
+// traversal defence), the JSON body parsers of api/ (model and calibration JSON, as a
+// body arrives), and, after a WebSocket upgrade, the frames a client sends to the watch
+// (Beast's server-side websocket stream with the watch's message limit). Built with clang
+// by scripts/fuzz, which ctest runs for 20 s on the corpus in tests/fuzz/corpus/http/.
+//
+// Input: byte 0 sets the split of the bytes into reads (1 + b % 64 bytes; 0: one read);
+// the rest is what the client sends. Besides the sanitizers' checks, it traps when:
+//   routing throws; a status is outside 100..599; a JSON response (every error, health)
+//   is not valid JSON or not UTF-8, or an error lacks {"error":{"status","reason",
+//   "message"}} with the response's status; a HEAD response has a body; a file outside
+//   the web root is served (its text, kSecret, in a response that is not JSON); a body
+//   parser throws instead of returning its status.
+#include <boost/beast/_experimental/test/stream.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <unistd.h>
+
+#include "api/calibration_json.h"
+#include "api/model_json.h"
+#include "api/router.h"
+#include "api/server_options.h"
+#include "api/static_files.h"
+#include "api/watch_session.h"
+#include "model/text/utf8.h"
+
+// Beast's assertions stay on (scripts/fuzz builds with BOOST_ENABLE_ASSERT_HANDLER), save
+// one that upstream found false and removed (boostorg/beast pull request 2861, Boost
+// 1.86): parse_chunk_header's `n >= 5` fires when a final chunk "0\r\n" arrives split
+// before its CRLF; the code after it returns need_more, as it should. Debian 12's Boost
+// 1.74 still has it; physiod's builds define NDEBUG, which leaves it out.
+namespace boost {
+void assertion_failed(char const* expr, char const*, char const* file, long) {
+  if (std::string_view(expr) == "n >= 5" && std::string_view(file).ends_with("http/impl/basic_parser.ipp")) return;
+  __builtin_trap();
+}
+void assertion_failed_msg(char const*, char const*, char const*, char const*, long) { __builtin_trap(); }
+}  // namespace boost
+
+namespace {
+
+namespace api = physiod::api;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace fs = std::filesystem;
+
+constexpr std::string_view kSecret = "OUTSIDE-THE-WEB-ROOT";
+
+void check(bool ok) {
+  if (!ok) __builtin_trap();
+}
+
+// Health carries text from the request (its target, a header), as a device's message or
+// the database path would carry outside text in physiod.
+class EchoBackend final : public api::Backend {
+ public:
+  api::HealthReport health() const override {
+    api::HealthReport h;
+    h.version = "fuzz";
+    h.database = {echo, "open", 1, "wal", true, "ok"};
+    h.devices.push_back({"gas", "simulated", "streaming", echo});
+    return h;
+  }
+  std::string echo;
+};
+
+// A web root with a page, a JSON file, a folder, and links out of it (to a file holding
+// kSecret and to /etc), made once per process.
+const fs::path& web_root() {
+  static const fs::path root = [] {
+    const fs::path base = fs::temp_directory_path() / ("physiod-http-fuzz-" + std::to_string(::getpid()));
+    fs::create_directories(base / "web" / "sub");
+    std::ofstream(base / "web" / "index.html") << "<!doctype html><title>t</title>";
+    std::ofstream(base / "web" / "data.json") << "{\"a\": 1}";
+    std::ofstream(base / "web" / "sub" / "x.js") << "export const x = 1;";
+    std::ofstream(base / "outside.txt") << kSecret;
+    std::error_code ec;
+    fs::create_symlink(base / "outside.txt", base / "web" / "link.txt", ec);
+    fs::create_directory_symlink("/etc", base / "web" / "etc", ec);
+    return base / "web";
+  }();
+  return root;
+}
+
+void check_response(const api::Request& req, const api::Response& res) {
+  const unsigned status = res.result_int();
+  check(status >= 100 && status <= 599);
+  if (req.method() == http::verb::head) check(res.body().empty());
+  // A file's bytes (health and errors may echo the request, which may hold kSecret).
+  if (res[http::field::content_type] != "application/json") check(res.body().find(kSecret) == std::string::npos);
+  if (res[http::field::content_type] != "application/json" || res.body().empty()) return;
+  check(physiod::text::is_valid_utf8(res.body()));
+  const nlohmann::json j = nlohmann::json::parse(res.body(), nullptr, false);
+  check(!j.is_discarded());
+  if (status >= 400) {
+    check(j.contains("error") && j["error"].is_object());
+    const nlohmann::json& e = j["error"];
+    check(e.contains("status") && e["status"] == status);
+    check(e.contains("reason") && e["reason"].is_string());
+    check(e.contains("message") && e["message"].is_string());
+  }
+}
+
+// The body parsers return a status and a message; they must not throw.
+void parse_bodies(const std::string& body) {
+  const api::ModelJson m = api::parse_model_json(body);
+  check(m.status == api::ModelJsonStatus::ok || !m.message.empty());
+  (void)api::parse_calibration_json(body);
+}
+
+// After an upgrade: the watch's server-side stream reads what the client sends, with
+// the watch's limit, until an error or the end of the bytes.
+void run_websocket(const api::Request& upgrade, std::string_view client_bytes) {
+  boost::asio::io_context ioc;
+  beast::websocket::stream<beast::test::stream> ws(ioc);
+  beast::test::stream client(ioc);
+  ws.next_layer().connect(client);
+  ws.read_message_max(api::WatchSession::kMaxClientMessage);
+  beast::error_code ec;
+  ws.accept(upgrade, ec);
+  if (ec) return;
+  client.write_some(boost::asio::buffer(client_bytes.data(), client_bytes.size()), ec);
+  client.close();
+  beast::flat_buffer buffer;
+  for (int frames = 0; frames < 64 && !ec; ++frames) {
+    ws.read(buffer, ec);
+    check(buffer.size() <= api::WatchSession::kMaxClientMessage);
+    buffer.consume(buffer.size());
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1) return 0;
+  const std::size_t chunk = data[0] == 0 ? size : 1 + data[0] % 64;
+  const std::string_view bytes(reinterpret_cast<const char*>(data + 1), size - 1);
+
+  static const api::StaticFiles files(web_root());
+  static EchoBackend backend;
+  const api::RouteContext ctx{backend, files, nullptr};
+  const api::ServerOptions options;
+
+  // Requests one after another on one connection (keep-alive), fed in reads of `chunk`
+  // bytes, as http::async_read would hand them to the parser.
+  std::size_t at = 0;  // bytes of `bytes` given to the parser so far
+  std::string pending;
+  for (int request = 0; request < 8; ++request) {
+    http::request_parser<http::string_body> parser;
+    parser.body_limit(options.body_limit_bytes);
+    parser.header_limit(options.header_limit_bytes);
+    parser.eager(true);
+    beast::error_code ec;
+    bool need_more = false;  // the parser used what it has and waits for more bytes
+    while (!parser.is_done()) {
+      if (pending.empty() || need_more) {
+        if (at >= bytes.size()) {
+          // As http::read does: no byte of a new request is the end of the stream;
+          // otherwise the parser is told the stream ended (a body to EOF completes).
+          if (parser.got_some()) parser.put_eof(ec);
+          break;
+        }
+        const std::size_t n = std::min(chunk, bytes.size() - at);
+        pending.append(bytes.substr(at, n));
+        at += n;
+      }
+      ec = {};
+      const std::size_t used = parser.put(boost::asio::buffer(pending), ec);
+      pending.erase(0, used);
+      need_more = ec == http::error::need_more || (!ec && used == 0);
+      if (ec && !need_more) break;
+    }
+    if (!parser.is_done()) return 0;  // a parse error: the server answers 400/413/431 and closes
+    api::Request req = parser.release();
+    backend.echo = std::string(req.target()) + " " + std::string(req[http::field::user_agent]);
+    if (!req.body().empty()) parse_bodies(req.body());
+    if (api::is_watch_upgrade(req)) {
+      run_websocket(req, pending + std::string(bytes.substr(at)));
+      return 0;
+    }
+    api::Response res = api::route(req, ctx);
+    check_response(req, res);
+    if (!res.keep_alive()) return 0;
+  }
+  return 0;
+}
