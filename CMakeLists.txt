@@ -49,7 +49,6 @@ pkg_check_modules(PUGIXML REQUIRED IMPORTED_TARGET pugixml)
 
 # Everything includes from the repository root: #include "model/signal/resample.h".
 set(PHYSIOD_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
-set(PHYSIOD_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH "Shared reference data (tests only)")
 
 include(GNUInstallDirs)
 add_subdirectory(model)

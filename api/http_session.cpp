@@ -71,12 +71,18 @@ void HttpSession::answer(Request req) {
     }
     write(route(req, ctx_));
   } catch (const std::exception& e) {
-    FaultCounters& faults = *options_.faults;
-    faults.count(faults.http_internal_errors);
-    options_.log(3, "http: " + peer_ + ": internal error, connection closed: " + e.what());
-    if (stream_.socket().is_open())
-      write(error_response(http::status::internal_server_error, "internal error", version, false));
+    internal_error(version, e.what());
+  } catch (...) {
+    internal_error(version, "an exception that is not a std::exception");
   }
+}
+
+void HttpSession::internal_error(unsigned version, std::string_view what) {
+  FaultCounters& faults = *options_.faults;
+  faults.count(faults.http_internal_errors);
+  options_.log(3, "http: " + peer_ + ": internal error, connection closed: " + std::string(what));
+  if (stream_.socket().is_open())
+    write(error_response(http::status::internal_server_error, "internal error", version, false));
 }
 
 void HttpSession::write(Response res) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "api/http_types.h"
 #include "api/router.h"
@@ -26,6 +27,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void read();
   void on_read(boost::beast::error_code ec, std::size_t bytes);
   void answer(Request req);
+  // Counts and logs an exception met while answering, and answers 500 if it still can.
+  void internal_error(unsigned version, std::string_view what);
   void write(Response res);
   void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
   void close();

@@ -210,6 +210,9 @@ int run_daemon(const CommandLine& args, Logger& log) {
     } catch (const std::exception& e) {
       faults->count(faults->event_loop_exceptions);
       log.error(std::string("physiod: event loop: internal error: ") + e.what() + "; serving on");
+    } catch (...) {
+      faults->count(faults->event_loop_exceptions);
+      log.error("physiod: event loop: internal error: an exception that is not a std::exception; serving on");
     }
   }
   listener.reset();

@@ -1,13 +1,16 @@
 # tests/: one GoogleTest executable per folder of the tree; each *_test.cpp of a
-# folder belongs to it. Tests read reference data from ../shared (PHYSIOD_SHARED_DIR).
+# folder belongs to it. Tests read reference data from tests/data/ (support/test_data.h),
+# each folder with its source and licence in a README: a plain clone has all they need.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(physiod_test_support STATIC support/process.cpp support/pty.cpp support/raw_http.cpp support/temp_dir.cpp support/daemon.cpp)
+add_library(physiod_test_support STATIC support/process.cpp support/pty.cpp support/raw_http.cpp support/temp_dir.cpp support/daemon.cpp
+  support/test_data.cpp)
 target_include_directories(physiod_test_support PUBLIC ${PHYSIOD_ROOT})
 target_link_libraries(physiod_test_support PUBLIC GTest::gtest nlohmann_json::nlohmann_json PRIVATE physiod_warnings)
 # support/daemon.cpp asks the daemon with the real `physio health`.
-target_compile_definitions(physiod_test_support PRIVATE PHYSIO_BIN="$<TARGET_FILE:physio>")
+target_compile_definitions(physiod_test_support PRIVATE PHYSIO_BIN="$<TARGET_FILE:physio>"
+  PHYSIOD_TEST_DATA_DIR="${PHYSIOD_ROOT}/tests/data")
 # Zip archives and xlsx packages written for the import tests.
 target_sources(physiod_test_support PRIVATE support/zip_writer.cpp)
 target_link_libraries(physiod_test_support PRIVATE PkgConfig::LIBZIP)
@@ -20,7 +23,6 @@ function(physiod_test_suite name dir)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} physiod_test_support GTest::gtest_main GTest::gmock physiod_warnings)
   target_compile_definitions(${name} PRIVATE
-    PHYSIOD_SHARED_DIR="${PHYSIOD_SHARED_DIR}"
     PHYSIOD_SOURCE_DIR="${PHYSIOD_ROOT}"
     PHYSIOD_BIN="$<TARGET_FILE:physiod>"
     PHYSIO_BIN="$<TARGET_FILE:physio>")

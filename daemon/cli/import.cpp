@@ -7,21 +7,17 @@
 // folder and renamed into place, so a failed import leaves no file (and an existing one
 // untouched). Exit codes: 0 imported, 1 bad data or an unwritable output, 2 bad usage;
 // every failure is one line on stderr, a success one summary line.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cmath>
 #include <charconv>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 
 #include "daemon/cli/command.h"
 #include "daemon/cli/options.h"
+#include "daemon/cli/text_file.h"
 #include "daemon/import/analyser_export.h"
 #include "model/signal/analyser_table.h"
 #include "model/signal/session_csv.h"
@@ -73,45 +69,6 @@ ImportArgs parse_args(const Args& args) {
   a.input = parsed.positional.front();
   if (a.output.empty()) throw UsageError{"-o OUT.csv is required"};
   return a;
-}
-
-// Writes `text` to `path` through a temporary file in the same folder and a rename, so
-// that readers never see a partial file. The error, or nullopt.
-std::optional<std::string> write_atomically(const std::string& path, const std::string& text) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) return "cannot write '" + path + "': is a directory";
-  const fs::path target(path);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmp = (folder / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) return "cannot write '" + path + "': " + std::strerror(errno);
-  // mkstemp creates the file 0600; give it the mode a plain creation would have.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  ::fchmod(fd, 0666 & ~mask);
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return "cannot write '" + path + "': " + err;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return "cannot write '" + path + "': " + err;
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return "cannot write '" + path + "': " + err;
-  }
-  return std::nullopt;
 }
 
 // h:mm:ss, with milliseconds when the time has them.
@@ -170,11 +127,8 @@ int run(const Args& args, Io& io) {
   if (csv.status != signal::CsvStatus::ok)
     return data_error(io, a.input + ": cannot format the session CSV: " + csv.message);
 
-  if (a.output == "-") {
-    io.out << csv.text << std::flush;
-  } else if (const auto error = write_atomically(a.output, csv.text)) {
-    return data_error(io, *error);
-  }
+  std::string error;
+  if (!write_file_atomically(a.output, csv.text, io.out, error)) return data_error(io, error);
   io.err << summary(a, e, table, channels) << '\n';
   return kExitOk;
 }

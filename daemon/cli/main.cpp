@@ -28,11 +28,15 @@ int main(int argc, char** argv) {
     std::cout << "physio (" << physiod::kSoftware << ")\n";
     return kExitOk;
   }
-  if (name == "help" || name == "--help" || name == "-h") {
-    if (all.size() > 1) {
-      const Command* c = find_command(all[1]);
+  const auto is_help = [](const std::string& a) { return a == "help" || a == "--help" || a == "-h"; };
+  // `physio help COMMAND` and `physio COMMAND --help` (or -h) say the same.
+  if (is_help(name) || (all.size() == 2 && all[1] != "help" && is_help(all[1]))) {
+    const bool asked_first = is_help(name);
+    if (!asked_first || all.size() > 1) {
+      const std::string& wanted = asked_first ? all[1] : name;
+      const Command* c = find_command(wanted);
       if (!c) {
-        std::cerr << "physio: no command '" << all[1] << "'\n";
+        std::cerr << "physio: no command " << physiod::text::quoted(wanted) << " (physio help lists them)\n";
         return kExitUsage;
       }
       std::cout << "physio " << c->name << ": " << c->summary << "\nusage: physio " << c->name << ' ' << c->usage

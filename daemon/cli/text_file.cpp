@@ -1,6 +1,7 @@
 // Reading an input file whole, and writing an output file atomically (temp file + rename).
 #include "daemon/cli/text_file.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -40,6 +41,22 @@ std::optional<std::string> read_input_file(const std::string& path, std::istream
   return s.str();
 }
 
+namespace {
+
+// Writes all of `text` to `fd`; 0 or the errno of the failure.
+int write_all(int fd, std::string_view text) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return errno;
+    done += static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
+}  // namespace
+
 bool write_file_atomically(const std::string& path, std::string_view text, std::ostream& out, std::string& error) {
   if (path == "-") {
     out << text << std::flush;
@@ -50,34 +67,47 @@ bool write_file_atomically(const std::string& path, std::string_view text, std::
     error = "cannot write '" + path + "': " + what + (err != 0 ? std::string(": ") + std::strerror(err) : "");
     return false;
   };
-  std::string pattern = path + ".tmp.XXXXXX";
+  struct stat st {};
+  const bool exists = ::stat(path.c_str(), &st) == 0;  // follows a symbolic link
+  if (exists && S_ISDIR(st.st_mode)) return fail("is a directory", 0);
+  if (exists && !S_ISREG(st.st_mode)) {
+    // A device, FIFO or socket: written in place, never replaced.
+    const int fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) return fail("cannot open it", errno);
+    const int err = write_all(fd, text);
+    if (::close(fd) != 0 && err == 0) return fail("close failed", errno);
+    return err == 0 || fail("write failed", err);
+  }
+  // The link's target, so that the rename replaces the file and keeps the link.
+  std::error_code ec;
+  const std::filesystem::path target = exists ? std::filesystem::canonical(path, ec) : std::filesystem::path(path);
+  if (ec) return fail("cannot resolve it", ec.value());
+  std::string pattern = target.string() + ".tmp.XXXXXX";
   std::vector<char> name(pattern.begin(), pattern.end());
   name.push_back('\0');
   const int fd = ::mkstemp(name.data());
   if (fd < 0) return fail("cannot create a temporary file beside it", errno);
   const std::string tmp(name.data());
-  // mkstemp creates 0600; an output file gets the usual mode (0666 less the umask).
+  // mkstemp creates 0600; an output file gets the usual mode (0666 less the umask), or
+  // keeps the mode of the file it replaces.
   const mode_t mask = ::umask(0);
   ::umask(mask);
-  ::fchmod(fd, 0666 & ~mask);
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return fail("write failed", err);
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  ::fchmod(fd, exists ? (st.st_mode & 07777) : (0666 & ~mask));
+  const auto abandon = [&](const char* what, int err) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return fail(what, err);
+  };
+  if (const int err = write_all(fd, text); err != 0) return abandon("write failed", err);
+  // The data reaches the disk before the rename makes it the file: a power cut then
+  // leaves the old file or the whole new one, not an empty one.
+  if (::fsync(fd) != 0) return abandon("fsync failed", errno);
   if (::close(fd) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
     return fail("close failed", err);
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (::rename(tmp.c_str(), target.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
     return fail("rename failed", err);

@@ -7,6 +7,7 @@
 
 #include "tests/support/temp_dir.h"
 #include "tests/support/zip_writer.h"
+#include "tests/support/test_data.h"
 
 namespace physiod::daemon {
 namespace {
@@ -14,7 +15,7 @@ namespace {
 using signal::CellKind;
 using test::TempDir;
 
-std::string whippr(const std::string& name) { return test::read_file(PHYSIOD_SHARED_DIR "/data/whippr/" + name); }
+std::string whippr(const std::string& name) { return test::read_test_data("whippr/" + name); }
 
 std::string sheet(const std::string& rows, const std::string& prefix = "") {
   const std::string p = prefix.empty() ? "" : prefix + ":";

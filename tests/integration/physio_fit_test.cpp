@@ -17,6 +17,7 @@
 #include "tests/support/process.h"
 #include "tests/support/rng.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/test_data.h"
 
 namespace physiod::test {
 namespace {
@@ -376,8 +377,7 @@ TEST(PhysioPredict, BadInputFailsWithOneClearLine) {
 // channel (0 before 360 s, 1 for 360-720 s, 0, 1 from 1080 s, 0 from 1440 s, 1 from 1800 s),
 // written as a session CSV into `dir`.
 std::filesystem::path write_whippr_session(const TempDir& dir) {
-  const std::string bxb = read_file(PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed_bxb.csv");
-  EXPECT_FALSE(bxb.empty()) << "missing " PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed_bxb.csv";
+  const std::string bxb = read_test_data("whippr/example_cosmed_bxb.csv");
   // Its columns are t_s,Rf_bpm,VT_l,VE_lmin,VO2_mlmin,VCO2_mlmin: name the time `t` and
   // it reads as a session CSV.
   EXPECT_TRUE(bxb.starts_with("t_s,")) << bxb.substr(0, 80);

@@ -17,13 +17,14 @@
 #include "tests/support/process.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/zip_writer.h"
+#include "tests/support/test_data.h"
 
 namespace physiod::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kWhippr = PHYSIOD_SHARED_DIR "/data/whippr/";
+std::string whippr(const std::string& name) { return test_data_path("whippr/" + name).string(); }
 
 RunResult physio(const std::vector<std::string>& args, const std::string& stdin_text = {}) {
   std::vector<std::string> argv{PHYSIO_BIN, "import"};
@@ -126,7 +127,7 @@ TEST(PhysioImport, WhipprWorkbooks) {
   for (const Workbook& w : kWorkbooks) {
     SCOPED_TRACE(w.file);
     const fs::path out = dir / (std::string(w.file) + ".csv");
-    const RunResult r = physio({kWhippr + w.file, "-o", out.string()});
+    const RunResult r = physio({whippr(w.file), "-o", out.string()});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(lines(r.err), 1) << "a one-line summary: " << r.err;
     std::cout << r.err;
@@ -146,13 +147,13 @@ TEST(PhysioImport, WhipprWorkbooks) {
 
 TEST(PhysioImport, SummaryNotesHeartRateAndMergedBreaths) {
   TempDir dir;
-  const RunResult c = physio({kWhippr + "example_cosmed.xlsx", "-o", (dir / "c.csv").string()});
+  const RunResult c = physio({whippr("example_cosmed.xlsx"), "-o", (dir / "c.csv").string()});
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_NE(c.err.find("t 2 s to 2160 s (0:00:02 to 0:36:00)"), std::string::npos) << c.err;
   EXPECT_NE(c.err.find("note: HR column 'HR' is all zeros (no heart-rate signal): hr_bpm omitted"), std::string::npos)
       << c.err;
 
-  const RunResult r = physio({kWhippr + "ramp_cosmed.xlsx", "-o", (dir / "r.csv").string()});
+  const RunResult r = physio({whippr("ramp_cosmed.xlsx"), "-o", (dir / "r.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("390 breaths"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("389 rows"), std::string::npos) << r.err;
@@ -168,7 +169,7 @@ TEST(PhysioImport, SummaryNotesHeartRateAndMergedBreaths) {
             (3416.2225580653062 + 3548.2203484767429) / 2);
   EXPECT_EQ(*(at + 1), 906.0);
 
-  const RunResult x = physio({kWhippr + "step_cortex.xlsx", "-o", (dir / "x.csv").string()});
+  const RunResult x = physio({whippr("step_cortex.xlsx"), "-o", (dir / "x.csv").string()});
   ASSERT_EQ(x.exit_code, 0) << x.err;
   EXPECT_NE(x.err.find("header row 53"), std::string::npos) << x.err;
   EXPECT_NE(x.err.find("t 4.8 s to 1756 s (0:00:04.800 to 0:29:16)"), std::string::npos) << x.err;
@@ -184,7 +185,7 @@ struct Bxb {
 
 Bxb read_bxb() {
   Bxb b;
-  std::istringstream in(read_file(kWhippr + "example_cosmed_bxb.csv"));
+  std::istringstream in(read_test_data("whippr/example_cosmed_bxb.csv"));
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line, "t_s,Rf_bpm,VT_l,VE_lmin,VO2_mlmin,VCO2_mlmin");
@@ -201,7 +202,7 @@ Bxb read_bxb() {
 
 TEST(PhysioImport, ExampleCosmedEqualsItsBreathByBreathCsv) {
   TempDir dir;
-  const RunResult r = physio({kWhippr + "example_cosmed.xlsx", "-o", (dir / "c.csv").string()});
+  const RunResult r = physio({whippr("example_cosmed.xlsx"), "-o", (dir / "c.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const signal::SessionCsv csv = parse_output(read_file(dir / "c.csv"));
   const Bxb bxb = read_bxb();
@@ -272,7 +273,7 @@ std::string cosmed_text(const Bxb& bxb, char d, bool decimal_comma, const std::s
 
 TEST(PhysioImport, TextVariantsGiveTheSameSessionCsv) {
   TempDir dir;
-  ASSERT_EQ(physio({kWhippr + "example_cosmed.xlsx", "-o", (dir / "ref.csv").string()}).exit_code, 0);
+  ASSERT_EQ(physio({whippr("example_cosmed.xlsx"), "-o", (dir / "ref.csv").string()}).exit_code, 0);
   const std::string reference = read_file(dir / "ref.csv");
   const Bxb bxb = read_bxb();
   const struct {
@@ -373,7 +374,7 @@ std::string crafted_sheet(const Bxb& bxb, bool day_fractions) {
 
 TEST(PhysioImport, CraftedWorkbooksGiveTheSameSessionCsv) {
   TempDir dir;
-  ASSERT_EQ(physio({kWhippr + "example_cosmed.xlsx", "-o", (dir / "ref.csv").string()}).exit_code, 0);
+  ASSERT_EQ(physio({whippr("example_cosmed.xlsx"), "-o", (dir / "ref.csv").string()}).exit_code, 0);
   const std::string reference = read_file(dir / "ref.csv");
   const Bxb bxb = read_bxb();
   const std::string strings =
@@ -409,20 +410,20 @@ TEST(PhysioImport, CortexLayoutAsTextAndFormatOptions) {
   expect_breath(csv, 1, kWorkbooks[2].last);
 
   // The wrong --format names the layout found.
-  const RunResult wrong = physio({kWhippr + "step_cortex.xlsx", "--format=cosmed", "-o", (dir / "w.csv").string()});
+  const RunResult wrong = physio({whippr("step_cortex.xlsx"), "--format=cosmed", "-o", (dir / "w.csv").string()});
   EXPECT_EQ(wrong.exit_code, 1);
   EXPECT_NE(wrong.err.find("row 53 holds a CORTEX breath table (column 'V'O2'), not COSMED"), std::string::npos)
       << wrong.err;
   EXPECT_FALSE(fs::exists(dir / "w.csv"));
   const RunResult named =
-      physio({kWhippr + "example_cosmed.xlsx", "--format", "cosmed", "-o", (dir / "n.csv").string()});
+      physio({whippr("example_cosmed.xlsx"), "--format", "cosmed", "-o", (dir / "n.csv").string()});
   ASSERT_EQ(named.exit_code, 0) << named.err;
   EXPECT_NE(named.err.find(": COSMED, xlsx sheet 'Sheet1'"), std::string::npos) << named.err;
 }
 
 TEST(PhysioImport, MassAddsPerKilogramChannels) {
   TempDir dir;
-  const RunResult r = physio({kWhippr + "ramp_cosmed.xlsx", "--mass-kg", "76.5", "-o", (dir / "m.csv").string()});
+  const RunResult r = physio({whippr("ramp_cosmed.xlsx"), "--mass-kg", "76.5", "-o", (dir / "m.csv").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const signal::SessionCsv csv = parse_output(read_file(dir / "m.csv"));
   std::vector<std::string> columns = kAll;
@@ -447,7 +448,7 @@ struct BadCase {
 
 TEST(PhysioImport, BadInputFailsWithOneLineAndNoOutputFile) {
   TempDir in_dir;
-  const std::string real = read_file(kWhippr + "example_cosmed.xlsx");
+  const std::string real = read_test_data("whippr/example_cosmed.xlsx");
   auto put = [&](const std::string& name, const std::string& bytes) {
     write_file(in_dir / name, bytes);
     return (in_dir / name).string();
@@ -515,40 +516,40 @@ TEST(PhysioImport, BadInputFailsWithOneLineAndNoOutputFile) {
        1,
        "unit 'ml/kg/min' is not one physio import converts"},
       {"an unwritable output",
-       {kWhippr + "example_cosmed.xlsx", "-o", (in_dir / "no/such/dir/out.csv").string()},
+       {whippr("example_cosmed.xlsx"), "-o", (in_dir / "no/such/dir/out.csv").string()},
        1,
        "cannot write"},
       {"no FILE", {"-o", "@out"}, 2, "FILE is required"},
-      {"no -o", {kWhippr + "example_cosmed.xlsx"}, 2, "-o OUT.csv is required"},
+      {"no -o", {whippr("example_cosmed.xlsx")}, 2, "-o OUT.csv is required"},
       {"two files",
-       {kWhippr + "example_cosmed.xlsx", kWhippr + "ramp_cosmed.xlsx", "-o", "@out"},
+       {whippr("example_cosmed.xlsx"), whippr("ramp_cosmed.xlsx"), "-o", "@out"},
        2,
        "unexpected argument"},
       {"unknown option",
-       {kWhippr + "example_cosmed.xlsx", "-o", "@out", "--sheet", "2"},
+       {whippr("example_cosmed.xlsx"), "-o", "@out", "--sheet", "2"},
        2,
        "unknown option '--sheet'"},
       {"bad format",
-       {kWhippr + "example_cosmed.xlsx", "--format", "xlsx", "-o", "@out"},
+       {whippr("example_cosmed.xlsx"), "--format", "xlsx", "-o", "@out"},
        2,
        "bad value 'xlsx' for --format (want cosmed|cortex|auto)"},
       {"zero mass",
-       {kWhippr + "example_cosmed.xlsx", "--mass-kg", "0", "-o", "@out"},
+       {whippr("example_cosmed.xlsx"), "--mass-kg", "0", "-o", "@out"},
        2,
        "bad value '0' for --mass-kg"},
       {"negative mass",
-       {kWhippr + "example_cosmed.xlsx", "--mass-kg=-70", "-o", "@out"},
+       {whippr("example_cosmed.xlsx"), "--mass-kg=-70", "-o", "@out"},
        2,
        "bad value '-70' for --mass-kg"},
       {"mass not a number",
-       {kWhippr + "example_cosmed.xlsx", "--mass-kg", "70kg", "-o", "@out"},
+       {whippr("example_cosmed.xlsx"), "--mass-kg", "70kg", "-o", "@out"},
        2,
        "bad value '70kg' for --mass-kg"},
       {"mass NaN",
-       {kWhippr + "example_cosmed.xlsx", "--mass-kg", "nan", "-o", "@out"},
+       {whippr("example_cosmed.xlsx"), "--mass-kg", "nan", "-o", "@out"},
        2,
        "bad value 'nan' for --mass-kg"},
-      {"option without value", {kWhippr + "example_cosmed.xlsx", "-o"}, 2, "option -o needs a value"},
+      {"option without value", {whippr("example_cosmed.xlsx"), "-o"}, 2, "option -o needs a value"},
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.label);
@@ -575,7 +576,7 @@ TEST(PhysioImport, AFailedImportLeavesAnExistingOutputUntouched) {
   EXPECT_EQ(read_file(dir / "session.csv"), "t,vo2_ml_min\n1,300\n");
   EXPECT_EQ(files_in(dir.path()), (std::vector<std::string>{"bad.csv", "session.csv"}));
   // A good import replaces it, leaving no temporary file.
-  const RunResult ok = physio({kWhippr + "example_cosmed.xlsx", "-o", (dir / "session.csv").string()});
+  const RunResult ok = physio({whippr("example_cosmed.xlsx"), "-o", (dir / "session.csv").string()});
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_TRUE(read_file(dir / "session.csv").starts_with("t,vo2_ml_min,vco2_ml_min,rf_bpm,vt_l,ve_l_min\n2,"));
   EXPECT_EQ(files_in(dir.path()), (std::vector<std::string>{"bad.csv", "session.csv"}));

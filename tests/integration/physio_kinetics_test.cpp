@@ -14,6 +14,7 @@
 
 #include "tests/support/process.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/test_data.h"
 
 namespace physiod::test {
 namespace {
@@ -45,8 +46,8 @@ int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), 
 
 // The record as a session CSV: its header's first cell `t_s` renamed `t`.
 std::string whippr_session() {
-  const std::string bxb = read_file(PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed_bxb.csv");
-  EXPECT_TRUE(bxb.starts_with("t_s,")) << "missing or changed " PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed_bxb.csv";
+  const std::string bxb = read_test_data("whippr/example_cosmed_bxb.csv");
+  EXPECT_TRUE(bxb.starts_with("t_s,")) << "changed: tests/data/whippr/example_cosmed_bxb.csv";
   return bxb.size() < 3 ? std::string() : "t" + bxb.substr(3);
 }
 
@@ -88,7 +89,7 @@ void print_beside_whippr(const char* title, const json& k) {
 // kinetics with whippr's published settings on what it wrote (issue: "on example_cosmed.xlsx").
 TEST(PhysioKinetics, FromTheCosmedXlsxThroughImport) {
   TempDir dir;
-  const RunResult imp = physio({"import", PHYSIOD_SHARED_DIR "/data/whippr/example_cosmed.xlsx", "-o",
+  const RunResult imp = physio({"import", test_data_path("whippr/example_cosmed.xlsx").string(), "-o",
                                 (dir / "session.csv").string()});
   ASSERT_EQ(imp.exit_code, 0) << imp.err;
   std::vector<std::string> args{"kinetics", "--csv", (dir / "session.csv").string(), "--json", (dir / "k.json").string()};

@@ -15,6 +15,7 @@
 #include "model/phase/ankle_simulator.h"
 #include "tests/support/process.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/test_data.h"
 
 namespace physiod::test {
 namespace {
@@ -22,7 +23,7 @@ namespace {
 using nlohmann::json;
 
 std::string data_file(const std::string& name) {
-  return std::string(PHYSIOD_SHARED_DIR) + "/data/xio-level-walk/" + name;
+  return test_data_path("xio-level-walk/" + name).string();
 }
 
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }

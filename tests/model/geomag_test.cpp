@@ -25,18 +25,22 @@
 #include "model/geomag/gravity.h"
 #include "model/geomag/wmm.h"
 #include "model/geomag/wmm_coefficients.h"
+#include "tests/support/test_data.h"
 
 namespace physiod::geomag {
 namespace {
 
-const std::string kWmmDir = std::string(PHYSIOD_SHARED_DIR) + "/data/wmm/";
 
 // ---------------------------------------------------------------------------------------
 // Coefficients.
 
+// The published file is the one the product ships (model/geomag/, NOAA's text unchanged:
+// tests/data/wmm/README.md gives its SHA-256), from which CMake generates the table.
+const std::string kCofPath = std::string(PHYSIOD_SOURCE_DIR) + "/model/geomag/WMM2025.COF";
+
 TEST(WmmCoefficients, TableIsThePublishedFile) {
-  std::ifstream f(kWmmDir + "WMM2025.COF");
-  ASSERT_TRUE(f) << kWmmDir << "WMM2025.COF";
+  std::ifstream f(kCofPath);
+  ASSERT_TRUE(f) << "missing " << kCofPath;
   double epoch = 0.0;
   std::string name, date;
   f >> epoch >> name >> date;
@@ -75,7 +79,7 @@ struct TestValue {
 };
 
 std::vector<TestValue> read_test_values() {
-  std::ifstream f(kWmmDir + "test_values.csv");
+  std::ifstream f(test::test_data_path("wmm/test_values.csv"));
   std::vector<TestValue> v;
   std::string line;
   std::getline(f, line);  // header
@@ -93,7 +97,7 @@ std::vector<TestValue> read_test_values() {
 
 TEST(Wmm, OfficialTestValues) {
   const std::vector<TestValue> values = read_test_values();
-  ASSERT_EQ(values.size(), 12u) << kWmmDir << "test_values.csv";
+  ASSERT_EQ(values.size(), 12u) << "tests/data/wmm/test_values.csv";
   double worst_xyz = 0.0, worst_d = 0.0, worst_hf = 0.0, worst_i = 0.0;
   for (const TestValue& t : values) {
     SCOPED_TRACE(testing::Message() << t.year << " " << t.height_km << " km " << t.lat_deg << " " << t.lon_deg);
