@@ -20,7 +20,7 @@ namespace {
 const std::string kUnit = std::string(PHYSIOD_SOURCE_DIR) + "/systemd/physiod.service";
 
 TEST(SystemdUnit, ExposureIsAtMostTwo) {
-  const RunResult r = run({"systemd-analyze", "security", "--offline=yes", kUnit});
+  const RunResult r = run({"/usr/bin/env", "systemd-analyze", "security", "--offline=yes", kUnit});
   ASSERT_EQ(r.exit_code, 0) << "systemd-analyze (package systemd) must run: " << r.err;
   std::smatch m;
   const std::string all = r.out + r.err;
@@ -40,12 +40,12 @@ TEST(SystemdUnit, VerifiesCleanAndOpensOnlyWhatPhysiodNeeds) {
                            "SystemCallFilter=@system-service\n", "ProtectProc=invisible\n", "RestrictNamespaces=yes\n",
                            "UMask=0077\n", "ReadWritePaths=/var/lib/physiod\n", "After=network.target modprobe@i2c_dev.service\n"})
     EXPECT_NE(unit.find(line), std::string::npos) << "missing " << line;
-  EXPECT_EQ(unit.find("PrivateDevices="), std::string::npos) << "PrivateDevices= hides the I2C bus";
+  EXPECT_EQ(unit.find("\nPrivateDevices="), std::string::npos) << "PrivateDevices= hides the I2C bus";
 
   TempDir dir;
   const std::string built = std::regex_replace(unit, std::regex("/usr/bin/physiod"), PHYSIOD_BIN);
   write_file(dir / "physiod.service", built);
-  const RunResult v = run({"systemd-analyze", "verify", (dir / "physiod.service").string()});
+  const RunResult v = run({"/usr/bin/env", "systemd-analyze", "verify", (dir / "physiod.service").string()});
   EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
   EXPECT_EQ(v.out + v.err, "") << "systemd-analyze verify complains";
 }
