@@ -68,8 +68,8 @@ drivers::gas::GasReaderOptions gas_options(const Config& c) {
 // rest 1 min) by a 30-year-old, 70-kg virtual athlete.
 SimulatedAnalyserOptions simulated_gas() {
   SimulatedAnalyserOptions o;
-  o.schedule = {{0, kinetics::Phase::rest}, {120, kinetics::Phase::ascending}, {300, kinetics::Phase::descending},
-                {420, kinetics::Phase::rest}};
+  o.schedule = {{0, ExercisePhase::rest}, {120, ExercisePhase::ascending}, {300, ExercisePhase::descending},
+                {420, ExercisePhase::rest}};
   o.repeat_s = 480;
   return o;
 }

@@ -33,12 +33,12 @@ json imu_status_json(drivers::DeviceState state, const std::string& message) {
               {"message", message}};
 }
 
-json phase_change_json(double t_s, double since_s, phase::ExercisePhase from, phase::ExercisePhase to,
+json phase_change_json(double t_s, double since_s, ExercisePhase from, ExercisePhase to,
                        double confidence) {
   return json{{"class", "phase"},
               {"t_s", rounded(t_s, 1e3)},
-              {"phase", phase::to_string(to)},
-              {"from", phase::to_string(from)},
+              {"phase", physiod::to_string(to)},
+              {"from", physiod::to_string(from)},
               {"since_s", rounded(since_s, 1e3)},
               {"confidence", rounded(confidence, 1e3)}};
 }

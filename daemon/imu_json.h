@@ -23,7 +23,7 @@ nlohmann::ordered_json imu_status_json(drivers::DeviceState state, const std::st
 
 // {"class":"phase","t_s":..,"phase":..,"from":..,"since_s":..,"confidence":..}: a change
 // decided at t_s (from t0), the new phase having begun at since_s.
-nlohmann::ordered_json phase_change_json(double t_s, double since_s, phase::ExercisePhase from, phase::ExercisePhase to,
+nlohmann::ordered_json phase_change_json(double t_s, double since_s, ExercisePhase from, ExercisePhase to,
                                          double confidence);
 
 // v rounded to 1/scale.

@@ -131,8 +131,8 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
       const phase::FeedResult r = detector.feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
       if (!r.change) continue;
       const phase::PhaseChange& c = *r.change;
-      log_.info("physiod: phase " + std::string(phase::to_string(c.to)) + " (was " +
-                std::string(phase::to_string(c.from)) + ")");
+      log_.info("physiod: phase " + std::string(physiod::to_string(c.to)) + " (was " +
+                std::string(physiod::to_string(c.from)) + ")");
       if (options_.watch)
         options_.watch->publish(api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
     }
@@ -155,7 +155,7 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
     if (!samples.empty()) {
       char confidence[16];
       std::snprintf(confidence, sizeof confidence, "%.2f", detector.phase_confidence());
-      phase_ = std::string(phase::to_string(detector.phase())) + " (confidence " + confidence + ")";
+      phase_ = std::string(physiod::to_string(detector.phase())) + " (confidence " + confidence + ")";
     }
   }
 }

@@ -134,7 +134,7 @@ void SimulatedAnalyser::step() {
     breaths_since_header_ = 0;
   }
   const double in_cycle = options_.repeat_s > 0 ? std::fmod(t_s, options_.repeat_s) : t_s;
-  kinetics::Phase phase = options_.schedule.front().phase;
+  ExercisePhase phase = options_.schedule.front().phase;
   for (const PhaseStep& s : options_.schedule)
     if (in_cycle >= s.t_s) phase = s.phase;
   if (live_phase_) phase = *live_phase_;
@@ -148,7 +148,7 @@ void SimulatedAnalyser::step() {
   }
 }
 
-void SimulatedAnalyser::set_phase(std::optional<kinetics::Phase> phase) { live_phase_ = phase; }
+void SimulatedAnalyser::set_phase(std::optional<ExercisePhase> phase) { live_phase_ = phase; }
 
 void SimulatedAnalyser::send_garbage(std::size_t bytes) {
   std::uniform_int_distribution<int> byte(0, 255);

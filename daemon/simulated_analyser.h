@@ -17,12 +17,12 @@ namespace physiod::daemon {
 
 struct PhaseStep {
   double t_s;  // session time from which the phase holds
-  kinetics::Phase phase;
+  ExercisePhase phase;
 };
 
 struct SimulatedAnalyserOptions {
   kinetics::AthleteOptions athlete;
-  std::vector<PhaseStep> schedule{{0, kinetics::Phase::rest}};
+  std::vector<PhaseStep> schedule{{0, ExercisePhase::rest}};
   double repeat_s = 0.0;   // > 0: the schedule repeats with this period (daemon's endless session)
   double rate = 1.0;       // simulated seconds per wall-clock second
   std::string link;        // if set: a symlink kept pointing at the current pty
@@ -45,7 +45,7 @@ class SimulatedAnalyser {
   void step();
 
   // Live control and faults.
-  void set_phase(std::optional<kinetics::Phase> phase);  // nullopt: back to the schedule
+  void set_phase(std::optional<ExercisePhase> phase);  // nullopt: back to the schedule
   void send_garbage(std::size_t bytes);
   void garble_for(std::chrono::milliseconds d);           // as a wrong baud rate would
   void resend_header();
@@ -62,7 +62,7 @@ class SimulatedAnalyser {
   std::string path_;
   kinetics::VirtualAthlete athlete_;
   std::mt19937 noise_;
-  std::optional<kinetics::Phase> live_phase_;
+  std::optional<ExercisePhase> live_phase_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point reader_since_{}, garble_until_{};
   bool had_reader_ = false, header_due_ = true;

@@ -52,7 +52,7 @@ function onImu(f) {
   state.lastImuT = f.t_s;
   while (state.imu.length && state.imu[0].t_s < f.t_s - kImuWindowS) state.imu.shift();
   // Until the detector reports a change, the phase is the one it starts in.
-  if (!state.phase) onPhase({ phase: 'standing', since_s: 0 });
+  if (!state.phase) onPhase({ phase: 'rest', since_s: 0 });
   $('phase-since').textContent = `for ${clock(Math.max(0, f.t_s - state.phase.since_s))}`;
 }
 

@@ -242,7 +242,7 @@ int run(const Args& args, Io& io) {
                             {"class", std::string(ph::to_string(e.stride_class))}});
   j["phases"] = nlohmann::json::array();
   for (const ph::PhaseSegment& s : track.segments)
-    j["phases"].push_back({{"start", s.t_start_s}, {"end", s.t_end_s}, {"phase", std::string(ph::to_string(s.phase))}});
+    j["phases"].push_back({{"start", s.t_start_s}, {"end", s.t_end_s}, {"phase", std::string(physiod::to_string(s.phase))}});
   if (!write_file_atomically(a.json_out, api::json_text(j, 2) + "\n", io.out, error)) return data_error(io, error);
 
   int counts[3] = {0, 0, 0};
@@ -265,7 +265,7 @@ int run(const Args& args, Io& io) {
   return kExitOk;
 }
 
-const Registration kReg{{"phase", "stair phase (ascending, descending, level, standing) from an ankle IMU CSV", kUsage,
+const Registration kReg{{"phase", "stair phase (ascending, descending, level, rest) from an ankle IMU CSV", kUsage,
                          run}};
 
 }  // namespace

@@ -25,8 +25,6 @@
 namespace physiod::cli {
 namespace {
 
-using kinetics::Phase;
-
 constexpr std::string_view kUsage =
     "gas [--link PATH] [--schedule T:PHASE,...] [--rate X] [--seconds S] [--age Y] [--mass-kg M]\n"
     "       [--seed N] [--no-artefacts]\n"
@@ -35,14 +33,6 @@ constexpr std::string_view kUsage =
     "  ascending from 120 s, descending from 300 s, rest from 420 s). --rate X runs X times\n"
     "  faster than real time. --link PATH keeps a symlink to the current pty.\n"
     "  stdin: phase NAME|schedule | garbage [N] | baud [S] | disconnect [S] | header | quit";
-
-std::optional<Phase> parse_phase(std::string_view s) {
-  if (s == "rest") return Phase::rest;
-  if (s == "descending") return Phase::descending;
-  if (s == "ascending") return Phase::ascending;
-  if (s == "level") return Phase::level;
-  return std::nullopt;
-}
 
 int usage(Io& io, const std::string& m) { return usage_failure(io, "simulate", m); }
 
@@ -58,7 +48,7 @@ bool command(const std::string& line, daemon::SimulatedAnalyser& sim, Io& io) {
   if (verb == "quit") return false;
   if (verb == "phase") {
     if (arg == "schedule") sim.set_phase(std::nullopt);
-    else if (const auto p = parse_phase(arg)) sim.set_phase(p);
+    else if (const auto p = parse_exercise_phase(arg)) sim.set_phase(p);
     else io.err << "physio simulate: unknown phase '" << arg << "'\n";
   } else if (verb == "garbage") {
     sim.send_garbage(static_cast<std::size_t>(std::clamp(to_int(arg).value_or(200), 1, 65536)));
@@ -80,7 +70,7 @@ bool command(const std::string& line, daemon::SimulatedAnalyser& sim, Io& io) {
 
 int run_gas(const Args& args, Io& io) {
   daemon::SimulatedAnalyserOptions o;
-  o.schedule = {{0, Phase::rest}, {120, Phase::ascending}, {300, Phase::descending}, {420, Phase::rest}};
+  o.schedule = {{0, ExercisePhase::rest}, {120, ExercisePhase::ascending}, {300, ExercisePhase::descending}, {420, ExercisePhase::rest}};
   double seconds = -1.0;
   try {
     for (const ParsedOption& opt : parse_options(Args(args.begin() + 1, args.end()), kGasOptions).options) {
@@ -112,7 +102,7 @@ int run_gas(const Args& args, Io& io) {
         while (std::getline(ss, item, ',')) {
           const std::size_t colon = item.find(':');
           const auto t = colon == std::string::npos ? std::nullopt : to_double(item.substr(0, colon));
-          const auto p = colon == std::string::npos ? std::nullopt : parse_phase(item.substr(colon + 1));
+          const auto p = colon == std::string::npos ? std::nullopt : parse_exercise_phase(item.substr(colon + 1));
           if (!t || !p || (!o.schedule.empty() && *t < o.schedule.back().t_s))
             throw UsageError{"bad schedule entry '" + item + "' (want T:PHASE, T increasing)"};
           o.schedule.push_back({*t, *p});

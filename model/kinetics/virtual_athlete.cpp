@@ -38,12 +38,12 @@ VirtualAthlete::VirtualAthlete(const AthleteOptions& options)
   next_breath_s_ = std::uniform_real_distribution<double>(2.0, 4.0)(rng_);
 }
 
-double VirtualAthlete::met(Phase p) const {
+double VirtualAthlete::met(ExercisePhase p) const {
   switch (p) {
-    case Phase::rest: return 1.3;
-    case Phase::descending: return 3.5;
-    case Phase::level: return 3.5;
-    case Phase::ascending: return 8.8;
+    case ExercisePhase::rest: return 1.3;
+    case ExercisePhase::descending: return 3.5;
+    case ExercisePhase::level: return 3.5;
+    case ExercisePhase::ascending: return 8.8;
   }
   return 1.3;
 }
@@ -87,7 +87,7 @@ signal::BreathRecord VirtualAthlete::breathe() {
   return b;
 }
 
-std::vector<signal::BreathRecord> VirtualAthlete::advance_to(double t_s, Phase phase) {
+std::vector<signal::BreathRecord> VirtualAthlete::advance_to(double t_s, ExercisePhase phase) {
   phase_ = phase;
   std::vector<signal::BreathRecord> out;
   const double target = std::clamp((met(phase_) * kMlPerKgMinPerMet * options_.mass_kg - vo2_rest_) /

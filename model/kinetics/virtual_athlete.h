@@ -23,13 +23,10 @@
 #include <random>
 #include <vector>
 
+#include "model/common/exercise_phase.h"
 #include "model/signal/breath_record.h"
 
 namespace physiod::kinetics {
-
-// Exercise phase of the stair session (DESIGN.md identification codes 0..2; level is the
-// detector's fourth class).
-enum class Phase { rest = 0, descending = 1, ascending = 2, level = 3 };
 
 struct AthleteOptions {
   double age_years = 30.0;
@@ -44,7 +41,7 @@ class VirtualAthlete {
 
   // Advances the athlete to session time t_s (s, >= the current time) in the given phase
   // (applied from now on) and returns the breaths that ended meanwhile, in order.
-  std::vector<signal::BreathRecord> advance_to(double t_s, Phase phase);
+  std::vector<signal::BreathRecord> advance_to(double t_s, ExercisePhase phase);
 
   double time_s() const { return t_s_; }
   double hr_max_bpm() const { return hr_max_; }
@@ -60,7 +57,7 @@ class VirtualAthlete {
     std::size_t head = 0;
     void step(double target, double dt_s);
   };
-  double met(Phase p) const;
+  double met(ExercisePhase p) const;
   signal::BreathRecord breathe();
 
   AthleteOptions options_;
@@ -68,7 +65,7 @@ class VirtualAthlete {
   long steps_ = 0;  // integration steps of 0.1 s so far
   double t_s_ = 0.0, next_breath_s_ = 0.0, last_breath_s_ = 0.0;
   double hr_max_, vo2_rest_, vo2_max_;
-  Phase phase_ = Phase::rest;
+  ExercisePhase phase_ = ExercisePhase::rest;
   Lag vo2_, vco2_, hr_;
 };
 

@@ -159,7 +159,7 @@ class Choreographer {
       const TrueStride& s = strides_[i];
       const ExercisePhase p = phase_of(s.stride_class);
       if (i == 0 || after_stand_[i]) {
-        add(t, s.t_start_s, ExercisePhase::standing);
+        add(t, s.t_start_s, ExercisePhase::rest);
         t = s.t_start_s;
       }
       const bool last_of_run = i + 1 == strides_.size() || after_stand_[i + 1] ||
@@ -170,7 +170,7 @@ class Choreographer {
       add(t, t_end, p);
       t = t_end;
     }
-    add(t, t_, ExercisePhase::standing);
+    add(t, t_, ExercisePhase::rest);
     return out;
   }
 

@@ -113,7 +113,7 @@ struct TrueStride {
 struct TruePhase {
   double t_start_s = 0.0;
   double t_end_s = 0.0;
-  ExercisePhase phase = ExercisePhase::standing;
+  ExercisePhase phase = ExercisePhase::rest;
 };
 
 struct SimulatedSession {

@@ -87,7 +87,7 @@ PhaseDetector::PhaseDetector(const PhaseDetectorOptions& o) : options_(o) {
 }
 
 double PhaseDetector::phase_confidence() const {
-  if (phase_ == ExercisePhase::standing) return 1.0;
+  if (phase_ == ExercisePhase::rest) return 1.0;
   if (recent_.empty()) return 0.0;
   const auto agree = std::count_if(recent_.begin(), recent_.end(), [&](StrideClass c) { return phase_of(c) == phase_; });
   return static_cast<double>(agree) / static_cast<double>(recent_.size());
@@ -179,10 +179,10 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
       break;
   }
 
-  if (!r.change && phase_ != ExercisePhase::standing && last_stride_end_s_ &&
+  if (!r.change && phase_ != ExercisePhase::rest && last_stride_end_s_ &&
       s.t_s - *last_stride_end_s_ >= options_.standing_after_s) {
     run_length_ = 0;
-    r.change = change_to(ExercisePhase::standing, s.t_s, *last_stride_end_s_);
+    r.change = change_to(ExercisePhase::rest, s.t_s, *last_stride_end_s_);
   }
   previous_ = s;
   have_previous_ = true;
@@ -307,7 +307,7 @@ PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetec
   }
   track.counters = d.counters();
   const double t_first = samples.front().t_s, t_last = samples.back().t_s;
-  std::vector<PhaseSegment> raw{{t_first, t_last, ExercisePhase::standing}};
+  std::vector<PhaseSegment> raw{{t_first, t_last, ExercisePhase::rest}};
   for (const PhaseChange& c : track.changes) {
     const double cut = std::clamp(c.t_start_s, raw.back().t_start_s, t_last);
     raw.back().t_end_s = cut;

@@ -110,8 +110,8 @@ struct StrideEvent {
 struct PhaseChange {
   double t_s = 0.0;         // the time of the sample that decided it
   double t_start_s = 0.0;   // when the new phase began (see 6. above)
-  ExercisePhase from = ExercisePhase::standing;
-  ExercisePhase to = ExercisePhase::standing;
+  ExercisePhase from = ExercisePhase::rest;
+  ExercisePhase to = ExercisePhase::rest;
   double confidence = 0.0;  // 0..1
 };
 
@@ -190,7 +190,7 @@ class PhaseDetector {
   double candidate_flag_t_s_ = 0.0;  // when p and v were captured
   Eigen::Vector3d candidate_p_ = Eigen::Vector3d::Zero(), candidate_v_ = Eigen::Vector3d::Zero();
 
-  ExercisePhase phase_ = ExercisePhase::standing;
+  ExercisePhase phase_ = ExercisePhase::rest;
   std::optional<double> last_stride_end_s_;
   std::deque<StrideClass> recent_;
   StrideClass run_class_ = StrideClass::level;
@@ -209,7 +209,7 @@ struct PhaseDetectorCreated {
 struct PhaseSegment {
   double t_start_s = 0.0;
   double t_end_s = 0.0;
-  ExercisePhase phase = ExercisePhase::standing;
+  ExercisePhase phase = ExercisePhase::rest;
 };
 
 struct PhaseTrack {

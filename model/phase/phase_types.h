@@ -1,11 +1,13 @@
 // Value types shared by the ankle-IMU simulator and the stair phase detector: one IMU
-// sample, the class of one stride and the exercise phase (METHOD.md section 3).
+// sample and the class of one stride (METHOD.md section 3); the exercise phase itself is
+// model/common/exercise_phase.h.
 // Pure: Eigen and the standard library only.
 #pragma once
 
 #include <Eigen/Dense>
-#include <optional>
 #include <string_view>
+
+#include "model/common/exercise_phase.h"
 
 namespace physiod::phase {
 
@@ -21,13 +23,6 @@ struct ImuSample {
 // descent, near zero = level).
 enum class StrideClass { level, ascent, descent };
 std::string_view to_string(StrideClass c);
-
-// Exercise phase. The numeric values of standing, descending and ascending are the
-// identification codes of DESIGN.md (rest = 0, descending = 1, ascending = 2); level
-// walking is the detector's fourth class, reported as itself (3), like kinetics::Phase.
-enum class ExercisePhase { standing = 0, descending = 1, ascending = 2, level = 3 };
-std::string_view to_string(ExercisePhase p);
-std::optional<ExercisePhase> parse_exercise_phase(std::string_view name);
 
 // The phase that a run of strides of class c means.
 ExercisePhase phase_of(StrideClass c);

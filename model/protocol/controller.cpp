@@ -9,26 +9,6 @@
 
 namespace physiod::protocol {
 
-std::string_view to_string(Phase p) {
-  switch (p) {
-    case Phase::rest: return "rest";
-    case Phase::descending: return "descending";
-    case Phase::ascending: return "ascending";
-    case Phase::level: return "level";
-  }
-  return "?";
-}
-
-std::optional<Phase> phase_from_code(int code) {
-  switch (code) {
-    case 0: return Phase::rest;
-    case 1: return Phase::descending;
-    case 2: return Phase::ascending;
-    case 3: return Phase::level;
-    default: return std::nullopt;
-  }
-}
-
 std::string_view to_string(Cue c) {
   switch (c) {
     case Cue::none: return "none";
@@ -109,14 +89,14 @@ std::string percent(double fraction) { return fixed(100.0 * fraction, 0) + " %";
 bool finite_in(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
 // The phase that follows each cue.
-Phase cued_phase(Cue c) {
+ExercisePhase cued_phase(Cue c) {
   switch (c) {
-    case Cue::go_up: return Phase::ascending;
-    case Cue::go_down: return Phase::descending;
+    case Cue::go_up: return ExercisePhase::ascending;
+    case Cue::go_down: return ExercisePhase::descending;
     case Cue::stop:
     case Cue::none: break;
   }
-  return Phase::rest;
+  return ExercisePhase::rest;
 }
 
 double median(std::vector<double> v) {
@@ -306,7 +286,7 @@ void ProtocolController::advance(double t_s, FeedResult& r) {
 
   if (t_s >= end_s) {
     if (period_state_ == PeriodState::descent)
-      complete_period(end_s, phase_ == Phase::descending ? end_s : last_down_end_s_, r);
+      complete_period(end_s, phase_ == ExercisePhase::descending ? end_s : last_down_end_s_, r);
     state_ = ProtocolState::ended;
     ProtocolEvent e = event(EventKind::session_ended, end_s);
     e.ref_t_s = start_s_;
@@ -319,8 +299,8 @@ void ProtocolController::advance(double t_s, FeedResult& r) {
 
 void ProtocolController::update_periods(double t_s, FeedResult& r) {
   const double open_s = t_s - phase_since_s_;
-  const double up_s = up_s_ + (phase_ == Phase::ascending ? open_s : 0.0);
-  const double down_s = down_s_ + (phase_ == Phase::descending ? open_s : 0.0);
+  const double up_s = up_s_ + (phase_ == ExercisePhase::ascending ? open_s : 0.0);
+  const double down_s = down_s_ + (phase_ == ExercisePhase::descending ? open_s : 0.0);
   switch (period_state_) {
     case PeriodState::no_ascent:
       if (up_s >= options_.min_bout_s) {
@@ -358,35 +338,35 @@ void ProtocolController::complete_period(double t_s, double end_s, FeedResult& r
 
 void ProtocolController::close_segment(double t_s) {
   const double d = t_s - phase_since_s_;
-  if (phase_ == Phase::ascending) up_s_ += d;
-  if (phase_ == Phase::descending) {
+  if (phase_ == ExercisePhase::ascending) up_s_ += d;
+  if (phase_ == ExercisePhase::descending) {
     down_s_ += d;
     last_down_end_s_ = t_s;
   }
 }
 
-void ProtocolController::open_segment(Phase p, double t_s) {
+void ProtocolController::open_segment(ExercisePhase p, double t_s) {
   phase_ = p;
   phase_since_s_ = t_s;
-  if (p == Phase::ascending) {
+  if (p == ExercisePhase::ascending) {
     // Waiting for a descent: a descending run that ended before min_bout_s was a flicker.
     if (period_state_ == PeriodState::ascent) down_s_ = 0.0;
     if (up_s_ == 0.0) up_onset_s_ = t_s;
-  } else if (p == Phase::descending) {
+  } else if (p == ExercisePhase::descending) {
     // Waiting for an ascent: likewise an ascending run shorter than min_bout_s.
     if (period_state_ != PeriodState::ascent) up_s_ = 0.0;
   }
 }
 
 void ProtocolController::update_go_holds(double t_s) {
-  go_down_hold_.set(high_ && phase_ == Phase::ascending, t_s);
-  go_up_hold_.set(low_ && phase_ == Phase::descending, t_s);
+  go_down_hold_.set(high_ && phase_ == ExercisePhase::ascending, t_s);
+  go_up_hold_.set(low_ && phase_ == ExercisePhase::descending, t_s);
 }
 
 FeedResult ProtocolController::feed(const PhaseChange& c) {
   FeedResult r;
   ++counters_.phase_changes;
-  const std::optional<Phase> p = phase_from_code(static_cast<int>(c.phase));
+  const std::optional<ExercisePhase> p = exercise_phase_from_code(static_cast<int>(c.phase));
   if (!p) {
     r.status = InputStatus::refused;
     ++counters_.refused;

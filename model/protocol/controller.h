@@ -71,16 +71,12 @@
 #include <string_view>
 #include <vector>
 
+#include "model/common/exercise_phase.h"
+
 namespace physiod::protocol {
 
 // "No value" in event fields and accessors.
 inline constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
-
-// Exercise phase, with the phase detector's codes (DESIGN.md: rest 0, descending 1,
-// ascending 2; level, the detector's fourth class, 3). The same codes as kinetics::Phase.
-enum class Phase { rest = 0, descending = 1, ascending = 2, level = 3 };
-std::string_view to_string(Phase p);
-std::optional<Phase> phase_from_code(int code);
 
 // HRmax from age (seed eq. 5.1): 205.8 - 0.685 * age_years, bpm.
 double hr_max_bpm_for_age(double age_years);
@@ -114,7 +110,7 @@ struct HrSample {
 
 struct PhaseChange {
   double t_s = 0.0;
-  Phase phase = Phase::rest;
+  ExercisePhase phase = ExercisePhase::rest;
 };
 
 enum class Cue { none, go_up, go_down, stop };
@@ -142,7 +138,7 @@ struct ProtocolEvent {
   Cue cue = Cue::none;       // cue: the cue; cue_followed / cue_not_followed / stop_cleared: the cue concerned
   double t_s = 0.0;
   std::string reason;
-  Phase phase = Phase::rest; // the phase at t_s
+  ExercisePhase phase = ExercisePhase::rest; // the phase at t_s
   double hr_bpm = kNoValue;             // the smoothed HR at t_s (cue, stop_cleared: the triggering value)
   double threshold_bpm = kNoValue;      // cue: the threshold crossed; stop_cleared: the clearing level (stop - h)
   // ref_t_s and duration_s, by kind:
@@ -213,7 +209,7 @@ class ProtocolController {
   ProtocolState state() const { return state_; }
   HrStatus hr_status() const { return hr_status_; }
   PeriodState period_state() const { return period_state_; }
-  Phase phase() const { return phase_; }
+  ExercisePhase phase() const { return phase_; }
   Cue outstanding_cue() const { return outstanding_; }
   Cue last_cue() const { return last_cue_; }
   bool stop_standing() const { return stop_standing_; }
@@ -247,7 +243,7 @@ class ProtocolController {
   void update_periods(double t_s, FeedResult& r);
   void complete_period(double t_s, double end_s, FeedResult& r);
   void close_segment(double t_s);
-  void open_segment(Phase p, double t_s);
+  void open_segment(ExercisePhase p, double t_s);
   void update_go_holds(double t_s);
   void breath(double t_s, double hr_bpm, FeedResult& r);
   void issue(Cue cue, double t_s, double threshold_bpm, const Hold& hold, std::string reason, FeedResult& r);
@@ -276,8 +272,8 @@ class ProtocolController {
   bool not_followed_flagged_ = false;
   bool stop_standing_ = false;
 
-  // Phase and periods.
-  Phase phase_ = Phase::rest;
+  // ExercisePhase and periods.
+  ExercisePhase phase_ = ExercisePhase::rest;
   double phase_since_s_ = 0.0;
   PeriodState period_state_ = PeriodState::no_ascent;
   double up_s_ = 0.0, down_s_ = 0.0;  // ascending / descending time of the bout being established

@@ -24,13 +24,13 @@ namespace {
 namespace imu = drivers::imu;
 constexpr std::int64_t kMs = 1'000'000;
 
-phase::ExercisePhase at(const std::vector<phase::TruePhase>& truth, double t_s) {
+ExercisePhase at(const std::vector<phase::TruePhase>& truth, double t_s) {
   for (const phase::TruePhase& p : truth)
     if (t_s >= p.t_start_s && t_s < p.t_end_s) return p.phase;
   return truth.back().phase;
 }
 
-phase::ExercisePhase at(const std::vector<phase::PhaseSegment>& track, double t_s) {
+ExercisePhase at(const std::vector<phase::PhaseSegment>& track, double t_s) {
   for (const phase::PhaseSegment& p : track)
     if (t_s >= p.t_start_s && t_s < p.t_end_s) return p.phase;
   return track.back().phase;
@@ -77,7 +77,7 @@ TEST(ImuPhaseChain, DriverSamplesOfTheSimulatedAnkleGiveTheTruePhases) {
   for (double t = 0.0; t < cycle.period_s; t += 0.1) {
     bool near_change = false;
     for (const phase::TruePhase& p : ankle.truth) near_change |= p.t_start_s > 0 && t >= p.t_start_s && t < p.t_start_s + 4.0;
-    const phase::ExercisePhase detected = at(track.segments, t);
+    const ExercisePhase detected = at(track.segments, t);
     seen[static_cast<int>(detected)] = true;
     if (near_change) continue;
     ++total;
@@ -88,9 +88,9 @@ TEST(ImuPhaseChain, DriverSamplesOfTheSimulatedAnkleGiveTheTruePhases) {
               "%ld strides, %zu phase changes, time agreement %.1f %% (%d of %d points)\n",
               samples.size(), track.counters.strides, track.changes.size(), 100.0 * agreement, agree, total);
   EXPECT_GE(agreement, 0.90);
-  EXPECT_TRUE(seen[static_cast<int>(phase::ExercisePhase::standing)]);
-  EXPECT_TRUE(seen[static_cast<int>(phase::ExercisePhase::ascending)]);
-  EXPECT_TRUE(seen[static_cast<int>(phase::ExercisePhase::descending)]);
+  EXPECT_TRUE(seen[static_cast<int>(ExercisePhase::rest)]);
+  EXPECT_TRUE(seen[static_cast<int>(ExercisePhase::ascending)]);
+  EXPECT_TRUE(seen[static_cast<int>(ExercisePhase::descending)]);
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 //    by the real driver through the virtual INT line: the device streams at the chip's
 //    1125/11 = 102.27 Hz (the sample count over wall time, loose: the machine is busy),
 //    with no transfer error, reset or FIFO overflow, and the phase detector on the live
-//    samples reports the standing start of the cycle;
+//    samples reports the rest start of the cycle;
 //  - hardware with no such bus: the device is "reconnecting" with the open error, and
 //    the daemon serves on;
 //  - a bad IMU configuration exits 2 naming the key, before anything is opened.
@@ -60,7 +60,7 @@ TEST(PhysiodImu, SimulatedIcm20948StreamsAtTheChipsRate) {
     EXPECT_NE(after.find(zero), std::string::npos) << after;
   // The simulated athlete stands for the first 2 minutes of the cycle, and the phase
   // detector running on the live samples says so.
-  EXPECT_NE(after.find("; phase standing (confidence 1.00)"), std::string::npos) << after;
+  EXPECT_NE(after.find("; phase rest (confidence 1.00)"), std::string::npos) << after;
   std::printf("[ measured ] physiod --simulate IMU: %ld samples in the 2 s window, %.1f Hz by the wall clock\n",
               n1 - n0, rate_hz);
   p.signal(SIGTERM);

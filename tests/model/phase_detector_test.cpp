@@ -184,7 +184,7 @@ TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
   for (std::size_t k = 1; k < sim.phases.size(); ++k) {
     const TruePhase& p = sim.phases[k];
     double deadline_s = 0.0;
-    if (p.phase == ExercisePhase::standing) {
+    if (p.phase == ExercisePhase::rest) {
       deadline_s = p.t_start_s + o.standing_after_s + 0.2;
       ++standing;
     } else {
@@ -215,7 +215,7 @@ TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
   EXPECT_GE(standing, 2);
   // The segments are contiguous and end standing.
   ASSERT_FALSE(track.segments.empty());
-  EXPECT_EQ(track.segments.back().phase, ExercisePhase::standing);
+  EXPECT_EQ(track.segments.back().phase, ExercisePhase::rest);
   for (std::size_t i = 1; i < track.segments.size(); ++i)
     EXPECT_EQ(track.segments[i].t_start_s, track.segments[i - 1].t_end_s);
 }
@@ -272,7 +272,7 @@ TEST(PhaseDetector, RefusesBadOptionsAndSamples) {
   EXPECT_EQ(d.detector->feed(s).status, FeedStatus::refused);
   EXPECT_EQ(d.detector->counters().samples_refused, 3);
   EXPECT_EQ(d.detector->counters().samples_fed, 4);
-  EXPECT_EQ(d.detector->phase(), ExercisePhase::standing);
+  EXPECT_EQ(d.detector->phase(), ExercisePhase::rest);
 }
 
 }  // namespace

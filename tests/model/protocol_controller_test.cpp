@@ -176,7 +176,7 @@ TEST(ProtocolController, GoDownAtTheCrossingPlusDebounce) {
     SCOPED_TRACE(interval_s);
     ProtocolController c = make(options_hr_max_200());
     Script s;
-    s.phases = {{0.0, Phase::ascending}};
+    s.phases = {{0.0, ExercisePhase::ascending}};
     s.hr = breaths(1.0, interval_s, 150.0, ramp_to_170);
     s.end_s = 150.0;
     const std::vector<ProtocolEvent> ev = run(c, s);
@@ -192,14 +192,14 @@ TEST(ProtocolController, GoDownAtTheCrossingPlusDebounce) {
     EXPECT_DOUBLE_EQ(e.ref_t_s, t_x);
     EXPECT_DOUBLE_EQ(e.threshold_bpm, 160.0);
     EXPECT_GT(e.hr_bpm, 160.0);
-    EXPECT_EQ(e.phase, Phase::ascending);
+    EXPECT_EQ(e.phase, ExercisePhase::ascending);
     EXPECT_NE(e.reason.find("upper threshold"), std::string::npos) << e.reason;
     EXPECT_EQ(c.last_cue(), Cue::go_down);
   }
   // The 3-s case exactly: smoothed crossing at the breath of 85 s, cue at 91 s.
   ProtocolController c = make(options_hr_max_200());
   Script s;
-  s.phases = {{0.0, Phase::ascending}};
+  s.phases = {{0.0, ExercisePhase::ascending}};
   s.hr = breaths(1.0, 3.0, 150.0, ramp_to_170);
   s.end_s = 150.0;
   const std::vector<ProtocolEvent> down = cues(run(c, s), Cue::go_down);
@@ -214,7 +214,7 @@ TEST(ProtocolController, GoUpAtTheCrossingPlusDebounce) {
     SCOPED_TRACE(interval_s);
     ProtocolController c = make(options_hr_max_200());
     Script s;
-    s.phases = {{0.0, Phase::descending}};
+    s.phases = {{0.0, ExercisePhase::descending}};
     s.hr = breaths(0.5, interval_s, 120.0, [](double t) { return 150.0 - 0.5 * t; });
     s.end_s = 120.0;
     const std::vector<ProtocolEvent> ev = run(c, s);
@@ -227,13 +227,13 @@ TEST(ProtocolController, GoUpAtTheCrossingPlusDebounce) {
     EXPECT_GE(up[0].t_s, 60.0 + 5.0);
     EXPECT_DOUBLE_EQ(up[0].threshold_bpm, 120.0);
     EXPECT_LT(up[0].hr_bpm, 120.0);
-    EXPECT_EQ(up[0].phase, Phase::descending);
+    EXPECT_EQ(up[0].phase, ExercisePhase::descending);
   }
 }
 
 // Level walking and rest count as neither direction: the same HR ramps give no cue.
 TEST(ProtocolController, NoGoCueOnLevelOrAtRest) {
-  for (const Phase p : {Phase::level, Phase::rest}) {
+  for (const ExercisePhase p : {ExercisePhase::level, ExercisePhase::rest}) {
     ProtocolController c = make(options_hr_max_200());
     Script s;
     s.phases = {{0.0, p}};
@@ -250,7 +250,7 @@ TEST(ProtocolController, WildBreathsDoNotCue) {
   for (const std::vector<double>& wild : {std::vector<double>{61.0}, std::vector<double>{61.0, 64.0}}) {
     auto hr = [&wild](double t) { return std::find(wild.begin(), wild.end(), t) != wild.end() ? 170.0 : 150.0; };
     Script s;
-    s.phases = {{0.0, Phase::ascending}};
+    s.phases = {{0.0, ExercisePhase::ascending}};
     s.hr = breaths(1.0, 3.0, 120.0, hr);
     s.end_s = 120.0;
     ProtocolController c = make(options_hr_max_200());
@@ -272,7 +272,7 @@ TEST(ProtocolController, WildBreathsDoNotCue) {
 TEST(ProtocolController, NoFlappingOnNoisyHrAtTheCeiling) {
   Rng rng(7);
   Script s;
-  s.phases = {{0.0, Phase::level}};
+  s.phases = {{0.0, ExercisePhase::level}};
   for (double t = 1.0; t < 600.0; t += 2.0 + 2.0 * rng.uniform()) s.hr.push_back({t, 180.0 + 1.5 * rng.normal()});
   s.end_s = 600.0;
 
@@ -300,10 +300,10 @@ TEST(ProtocolController, OneGoDownPerAscentOnNoisyHrAtTheThreshold) {
   Script s;
   for (int k = 0; k < 5; ++k) {
     const double t0 = 70.0 * k;
-    s.phases.push_back({t0, Phase::ascending});
-    s.phases.push_back({t0 + 20.0, Phase::level});
-    s.phases.push_back({t0 + 23.0, Phase::ascending});
-    s.phases.push_back({t0 + 40.0, Phase::descending});
+    s.phases.push_back({t0, ExercisePhase::ascending});
+    s.phases.push_back({t0 + 20.0, ExercisePhase::level});
+    s.phases.push_back({t0 + 23.0, ExercisePhase::ascending});
+    s.phases.push_back({t0 + 40.0, ExercisePhase::descending});
   }
   for (double t = 1.0; t < 350.0; t += 2.0 + 2.0 * rng.uniform()) s.hr.push_back({t, 160.0 + 1.5 * rng.normal()});
   s.end_s = 350.0;
@@ -325,7 +325,7 @@ TEST(ProtocolController, OneGoDownPerAscentOnNoisyHrAtTheThreshold) {
 TEST(ProtocolController, SafetyStopHasPriorityAndClears) {
   ProtocolController c = make(options_hr_max_200());
   Script s;
-  s.phases = {{0.0, Phase::ascending}, {45.0, Phase::rest}};
+  s.phases = {{0.0, ExercisePhase::ascending}, {45.0, ExercisePhase::rest}};
   s.hr = breaths(1.0, 3.0, 120.0, [](double t) { return t >= 31.0 && t < 61.0 ? 185.0 : 150.0; });
   s.end_s = 120.0;
   const std::vector<ProtocolEvent> ev = run(c, s);
@@ -337,7 +337,7 @@ TEST(ProtocolController, SafetyStopHasPriorityAndClears) {
   EXPECT_DOUBLE_EQ(stop.ref_t_s, 34.0);
   EXPECT_DOUBLE_EQ(stop.threshold_bpm, 180.0);
   EXPECT_DOUBLE_EQ(stop.hr_bpm, 185.0);
-  EXPECT_EQ(stop.phase, Phase::ascending);
+  EXPECT_EQ(stop.phase, ExercisePhase::ascending);
   EXPECT_NE(stop.reason.find("safety ceiling"), std::string::npos) << stop.reason;
   const std::vector<ProtocolEvent> followed = of_kind(ev, EventKind::cue_followed);
   ASSERT_EQ(followed.size(), 1u);
@@ -359,7 +359,7 @@ TEST(ProtocolController, SafetyStopInAnyPhase) {
   {
     ProtocolController c = make(options_hr_max_200());
     Script s;
-    s.phases = {{0.0, Phase::rest}};
+    s.phases = {{0.0, ExercisePhase::rest}};
     s.hr = breaths(1.0, 3.0, 90.0, [](double) { return 185.0; });
     s.end_s = 90.0;
     const std::vector<ProtocolEvent> ev = run(c, s);
@@ -371,7 +371,7 @@ TEST(ProtocolController, SafetyStopInAnyPhase) {
   {
     ProtocolController c = make(options_hr_max_200());
     Script s;
-    s.phases = {{0.0, Phase::level}};
+    s.phases = {{0.0, ExercisePhase::level}};
     s.hr = breaths(1.0, 3.0, 90.0, [](double) { return 185.0; });
     s.end_s = 90.0;
     const std::vector<ProtocolEvent> ev = run(c, s);
@@ -387,7 +387,7 @@ TEST(ProtocolController, SafetyStopInAnyPhase) {
     // takes over before the go_down's 20 s are up.
     ProtocolController c = make(options_hr_max_200());
     Script s;
-    s.phases = {{0.0, Phase::ascending}};
+    s.phases = {{0.0, ExercisePhase::ascending}};
     s.hr = breaths(1.0, 3.0, 90.0, [](double t) { return t < 10.0 ? 165.0 : 185.0; });
     s.end_s = 90.0;
     const std::vector<ProtocolEvent> ev = run(c, s);
@@ -410,7 +410,7 @@ TEST(ProtocolController, SafetyStopInAnyPhase) {
 TEST(ProtocolController, HrLostWarningAndRecovery) {
   ProtocolController c = make(options_hr_max_200());
   Script s;
-  s.phases = {{0.0, Phase::ascending}};
+  s.phases = {{0.0, ExercisePhase::ascending}};
   s.hr = breaths(0.0, 3.0, 60.0, [](double) { return 140.0; });
   s.hr.push_back({64.0, std::nan("")});
   s.hr.push_back({68.0, 0.0});
@@ -450,7 +450,7 @@ TEST(ProtocolController, HrLostWarningAndRecovery) {
 TEST(ProtocolController, SmoothingRestartsAfterALoss) {
   ProtocolController c = make(options_hr_max_200());
   Script s;
-  s.phases = {{0.0, Phase::ascending}};
+  s.phases = {{0.0, ExercisePhase::ascending}};
   s.hr = {{0.0, 150.0}, {3.0, 150.0}, {6.0, 150.0}};
   s.end_s = 25.0;  // ticks to 25 s: lost at 17 s
   const std::vector<ProtocolEvent> before = run(c, s);
@@ -477,20 +477,20 @@ TEST(ProtocolController, SmoothingRestartsAfterALoss) {
 TEST(ProtocolController, CountsPeriodsIgnoringLandingsAndFlickers) {
   ProtocolController c = make(options_hr_max_200());
   Script s;
-  s.phases.push_back({0.0, Phase::rest});
+  s.phases.push_back({0.0, ExercisePhase::rest});
   for (int k = 0; k < 5; ++k) {
     const double t0 = 20.0 + 100.0 * k;
-    s.phases.push_back({t0, Phase::ascending});
-    s.phases.push_back({t0 + 15.0, Phase::level});
-    s.phases.push_back({t0 + 18.0, Phase::ascending});
-    s.phases.push_back({t0 + 30.0, Phase::descending});
-    s.phases.push_back({t0 + 32.0, Phase::ascending});
-    s.phases.push_back({t0 + 50.0, Phase::descending});
-    s.phases.push_back({t0 + 70.0, Phase::ascending});
-    s.phases.push_back({t0 + 72.0, Phase::descending});
+    s.phases.push_back({t0, ExercisePhase::ascending});
+    s.phases.push_back({t0 + 15.0, ExercisePhase::level});
+    s.phases.push_back({t0 + 18.0, ExercisePhase::ascending});
+    s.phases.push_back({t0 + 30.0, ExercisePhase::descending});
+    s.phases.push_back({t0 + 32.0, ExercisePhase::ascending});
+    s.phases.push_back({t0 + 50.0, ExercisePhase::descending});
+    s.phases.push_back({t0 + 70.0, ExercisePhase::ascending});
+    s.phases.push_back({t0 + 72.0, ExercisePhase::descending});
   }
-  s.phases.push_back({520.0, Phase::ascending});
-  s.phases.push_back({580.0, Phase::descending});
+  s.phases.push_back({520.0, ExercisePhase::ascending});
+  s.phases.push_back({580.0, ExercisePhase::descending});
   s.hr = breaths(0.0, 3.0, 800.0, [](double) { return 140.0; });
   s.end_s = 800.0;
   const std::vector<ProtocolEvent> ev = run(c, s);
@@ -512,10 +512,10 @@ TEST(ProtocolController, CountsPeriodsIgnoringLandingsAndFlickers) {
   EXPECT_EQ(c.periods(), 6);
 
   // An ascent alone, or level walking alone, is no period.
-  for (const Phase p : {Phase::ascending, Phase::level}) {
+  for (const ExercisePhase p : {ExercisePhase::ascending, ExercisePhase::level}) {
     ProtocolController one = make(options_hr_max_200());
     Script s1;
-    s1.phases = {{0.0, p}, {100.0, Phase::rest}};
+    s1.phases = {{0.0, p}, {100.0, ExercisePhase::rest}};
     s1.hr = breaths(0.0, 3.0, 800.0, [](double) { return 140.0; });
     s1.end_s = 800.0;
     run(one, s1);
@@ -525,11 +525,11 @@ TEST(ProtocolController, CountsPeriodsIgnoringLandingsAndFlickers) {
   ProtocolController flickers = make(options_hr_max_200());
   Script s2;
   for (const double t0 : {0.0, 20.0, 40.0}) {
-    s2.phases.push_back({t0, Phase::ascending});
-    s2.phases.push_back({t0 + 10.0, Phase::descending});
-    s2.phases.push_back({t0 + 12.0, Phase::ascending});
+    s2.phases.push_back({t0, ExercisePhase::ascending});
+    s2.phases.push_back({t0 + 10.0, ExercisePhase::descending});
+    s2.phases.push_back({t0 + 12.0, ExercisePhase::ascending});
   }
-  s2.phases.push_back({60.0, Phase::rest});
+  s2.phases.push_back({60.0, ExercisePhase::rest});
   s2.hr = breaths(0.0, 3.0, 800.0, [](double) { return 140.0; });
   s2.end_s = 800.0;
   run(flickers, s2);
@@ -587,7 +587,7 @@ TEST(ProtocolController, CueNotFollowedAfterTwentySecondsAndNotWhenFollowed) {
   {
     ProtocolController c = make(options_hr_max_200());
     const std::vector<ProtocolEvent> ev =
-        run(c, script({{0.0, Phase::ascending}, {100.0, Phase::level}, {103.0, Phase::ascending}}));
+        run(c, script({{0.0, ExercisePhase::ascending}, {100.0, ExercisePhase::level}, {103.0, ExercisePhase::ascending}}));
     const std::vector<ProtocolEvent> nf = of_kind(ev, EventKind::cue_not_followed);
     ASSERT_EQ(nf.size(), 1u);
     EXPECT_EQ(nf[0].cue, Cue::go_down);
@@ -600,7 +600,7 @@ TEST(ProtocolController, CueNotFollowedAfterTwentySecondsAndNotWhenFollowed) {
   }
   {
     ProtocolController c = make(options_hr_max_200());
-    const std::vector<ProtocolEvent> ev = run(c, script({{0.0, Phase::ascending}, {101.0, Phase::descending}}));
+    const std::vector<ProtocolEvent> ev = run(c, script({{0.0, ExercisePhase::ascending}, {101.0, ExercisePhase::descending}}));
     EXPECT_TRUE(of_kind(ev, EventKind::cue_not_followed).empty());
     const std::vector<ProtocolEvent> f = of_kind(ev, EventKind::cue_followed);
     ASSERT_EQ(f.size(), 1u);
@@ -609,7 +609,7 @@ TEST(ProtocolController, CueNotFollowedAfterTwentySecondsAndNotWhenFollowed) {
   }
   {
     ProtocolController c = make(options_hr_max_200());
-    const std::vector<ProtocolEvent> ev = run(c, script({{0.0, Phase::ascending}, {116.0, Phase::descending}}));
+    const std::vector<ProtocolEvent> ev = run(c, script({{0.0, ExercisePhase::ascending}, {116.0, ExercisePhase::descending}}));
     const std::vector<ProtocolEvent> nf = of_kind(ev, EventKind::cue_not_followed);
     const std::vector<ProtocolEvent> f = of_kind(ev, EventKind::cue_followed);
     ASSERT_EQ(nf.size(), 1u);
@@ -631,15 +631,15 @@ TEST(ProtocolController, ClosedLoopSessionAlternatesCuesAndCountsPeriods) {
   auto take = [&ev](FeedResult r) {
     for (ProtocolEvent& e : r.events) ev.push_back(std::move(e));
   };
-  Phase athlete = Phase::ascending;
+  ExercisePhase athlete = ExercisePhase::ascending;
   double hr = 110.0, next_breath_s = 1.0, turn_at_s = kNoValue;
-  Phase turn_to = athlete;
-  std::vector<std::pair<double, Phase>> log{{0.0, athlete}};
+  ExercisePhase turn_to = athlete;
+  std::vector<std::pair<double, ExercisePhase>> log{{0.0, athlete}};
   take(c.feed(PhaseChange{0.0, athlete}));
   const double dt = 0.1;
   for (int step = 1; step <= 7500; ++step) {
     const double t = step * dt;
-    const double target = athlete == Phase::ascending ? 176.0 : athlete == Phase::descending ? 100.0 : 140.0;
+    const double target = athlete == ExercisePhase::ascending ? 176.0 : athlete == ExercisePhase::descending ? 100.0 : 140.0;
     hr += (target - hr) * (1.0 - std::exp(-dt / 25.0));
     if (std::isfinite(turn_at_s) && t >= turn_at_s - 1e-9) {
       athlete = turn_to;
@@ -653,7 +653,7 @@ TEST(ProtocolController, ClosedLoopSessionAlternatesCuesAndCountsPeriods) {
         take(c.feed(HrSample{t, hr + 1.5 * rng.normal()}));
         for (std::size_t i = before; i < ev.size(); ++i) {
           if (ev[i].kind != EventKind::cue) continue;
-          turn_to = ev[i].cue == Cue::go_down ? Phase::descending : Phase::ascending;
+          turn_to = ev[i].cue == Cue::go_down ? ExercisePhase::descending : ExercisePhase::ascending;
           turn_at_s = t + 4.0;
         }
       }
@@ -678,7 +678,7 @@ TEST(ProtocolController, ClosedLoopSessionAlternatesCuesAndCountsPeriods) {
   // the end (each then completes, by the next ascent or by the end).
   int truth = 0;
   for (std::size_t i = 1; i < log.size(); ++i)
-    if (log[i].second == Phase::descending && log[i - 1].second == Phase::ascending && log[i].first <= 715.0) ++truth;
+    if (log[i].second == ExercisePhase::descending && log[i - 1].second == ExercisePhase::ascending && log[i].first <= 715.0) ++truth;
   EXPECT_EQ(c.periods(), truth);
   EXPECT_GE(truth, 4);
 }
@@ -688,12 +688,12 @@ TEST(ProtocolController, RefusesOutOfOrderInputAndUnknownPhases) {
   EXPECT_EQ(c.feed(HrSample{10.0, 120.0}).status, InputStatus::used);
   EXPECT_EQ(c.feed(HrSample{9.0, 120.0}).status, InputStatus::refused);
   EXPECT_EQ(c.tick(8.0).status, InputStatus::refused);
-  EXPECT_EQ(c.feed(PhaseChange{11.0, static_cast<Phase>(7)}).status, InputStatus::refused);
-  EXPECT_EQ(c.feed(PhaseChange{11.0, Phase::rest}).status, InputStatus::phase_repeated);
-  EXPECT_EQ(c.feed(PhaseChange{12.0, Phase::ascending}).status, InputStatus::used);
+  EXPECT_EQ(c.feed(PhaseChange{11.0, static_cast<ExercisePhase>(7)}).status, InputStatus::refused);
+  EXPECT_EQ(c.feed(PhaseChange{11.0, ExercisePhase::rest}).status, InputStatus::phase_repeated);
+  EXPECT_EQ(c.feed(PhaseChange{12.0, ExercisePhase::ascending}).status, InputStatus::used);
   EXPECT_EQ(c.counters().refused, 3);
-  EXPECT_EQ(phase_from_code(3), Phase::level);
-  EXPECT_FALSE(phase_from_code(4).has_value());
+  EXPECT_EQ(exercise_phase_from_code(3), ExercisePhase::level);
+  EXPECT_FALSE(exercise_phase_from_code(4).has_value());
 }
 
 }  // namespace

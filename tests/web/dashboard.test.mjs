@@ -1,7 +1,7 @@
 // The dashboard (web/) in a real browser: Debian's Chromium, headless, driven by
 // playwright-core, against the real physiod binary in --simulate mode. The page must go
 // live on the WebSocket watch, show both devices streaming, the phase the detector starts
-// in (standing: the simulated athlete stands for the first 2 minutes), the first breath's
+// in (rest: the simulated athlete stands for the first 2 minutes), the first breath's
 // heart rate and VO2 as numbers, a drawn ankle trace, and say so when the daemon goes
 // away. A screenshot is left in the folder given as the 2nd argument.
 // Run: node --test tests/web/dashboard.test.mjs  (PHYSIOD_BIN, SCREENSHOT_DIR from ctest)
@@ -53,7 +53,7 @@ test('the dashboard follows the simulated session live and notices the daemon le
     const liveMs = Date.now() - started;
     await page.waitForSelector('#dev-imu[data-state="streaming"]', { timeout: 20000 });
     await page.waitForSelector('#dev-gas[data-state="streaming"]', { timeout: 20000 });
-    await page.waitForFunction(() => document.getElementById('phase').textContent === 'standing', null,
+    await page.waitForFunction(() => document.getElementById('phase').textContent === 'rest', null,
       { timeout: 20000 });
     await page.waitForFunction(() => /^\d+$/.test(document.getElementById('hr').textContent), null,
       { timeout: 30000 });
