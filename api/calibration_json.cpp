@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "api/json_text.h"
+#include "model/common/units.h"
 
 namespace physiod::api {
 namespace {
@@ -12,8 +13,6 @@ namespace {
 namespace cal = calibration;
 using nlohmann::json;
 using nlohmann::ordered_json;
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 ordered_json figure(double x) { return std::isfinite(x) ? ordered_json(x) : ordered_json(nullptr); }
 

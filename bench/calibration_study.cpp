@@ -22,7 +22,7 @@
 // Reported per tolerance angle: the median and 90th percentile over the runs of the range
 // and SD of the normalised magnitude |m_cal| / F (seed Fig. 3.5) and of the heading RMS
 // error of a tilt-compensated compass (model/calibration/quality.h) in the calibrated
-// accelerometer's frame (see in_accel_frame), plus the runs whose status was not ok. Random numbers: SimulationRng (std::mt19937) seeded with 2019, the
+// accelerometer's frame (see in_accel_frame), plus the runs whose status was not ok. Random numbers: physiod::Rng (model/common/rng.h) seeded with 2019, the
 // run's errors drawn in the order accelerometer, magnetometer, noise weight.
 //
 // Run: build/release/bench/physiod_calibration_study [runs_per_angle] > report.md
@@ -39,12 +39,12 @@
 #include "model/calibration/pose_set.h"
 #include "model/calibration/pose_simulator.h"
 #include "model/calibration/quality.h"
+#include "model/common/units.h"
 
 namespace {
 
 namespace cal = physiod::calibration;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::uint32_t kSeed = 2019;
 
 struct Series {
@@ -105,9 +105,9 @@ int main(int argc, char** argv) {
   };
   const cal::PoseSet design = cal::icosahedron_pose_set();
   std::vector<Eigen::Matrix3d> poses;
-  for (const cal::Pose& p : design.poses) poses.push_back(cal::sensor_to_level(p.up, p.heading_deg.value_or(0.0) * kDeg));
+  for (const cal::Pose& p : design.poses) poses.push_back(cal::sensor_to_level(p.up, p.heading_deg.value_or(0.0) * physiod::kRadPerDeg));
 
-  cal::SimulationRng rng(kSeed);
+  physiod::Rng rng(kSeed);
   std::printf("# Magnetometer calibration: the seed's simulation study (seed 3.3.2, 3.4.1)\n\n");
   std::printf("%d runs per tolerance angle, %zu poses (12-pose icosahedron with the guided headings), seed %u; "
               "F = 50 uT, I = 60 deg; errors U(-10 %%, 10 %%) scale/misalignment, offsets U(-0.1, 0.1) of the "
@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
       setup.mag = cal::random_sensor_model(rng, 0.10, 0.1 * setup.reference.field_uT);
       const double weight = 1.0 + rng.uniform(-0.1, 0.1);
       setup.accel_noise_fraction = setup.mag_noise_fraction = 0.005 * weight;
-      setup.mag_frame = cal::rotation_xyz(angle * kDeg, angle * kDeg, angle * kDeg);
+      setup.mag_frame = cal::rotation_xyz(angle * physiod::kRadPerDeg, angle * physiod::kRadPerDeg, angle * physiod::kRadPerDeg);
       setup.seed = kSeed + static_cast<std::uint32_t>(run) + 100000u * static_cast<std::uint32_t>(angle);
       const cal::SimulatedPoses sim = cal::simulate_poses(setup, poses);
 

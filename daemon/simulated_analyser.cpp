@@ -115,8 +115,7 @@ bool SimulatedAnalyser::reader_present() const {
 void SimulatedAnalyser::write(const std::string& bytes) {
   std::string out = bytes;
   if (Clock::now() < garble_until_) {
-    std::uniform_int_distribution<int> byte(0, 255);
-    for (char& c : out) c = static_cast<char>(byte(noise_));
+    for (char& c : out) c = static_cast<char>(noise_.below(256));
   }
   // What the pty does not take now is lost, as on a line with nobody listening.
   if (::write(master_, out.data(), out.size()) < 0) return;
@@ -151,9 +150,8 @@ void SimulatedAnalyser::step() {
 void SimulatedAnalyser::set_phase(std::optional<ExercisePhase> phase) { live_phase_ = phase; }
 
 void SimulatedAnalyser::send_garbage(std::size_t bytes) {
-  std::uniform_int_distribution<int> byte(0, 255);
   std::string g(bytes, '\0');
-  for (char& c : g) c = static_cast<char>(byte(noise_));
+  for (char& c : g) c = static_cast<char>(noise_.below(256));
   if (::write(master_, g.data(), g.size()) < 0) return;
 }
 

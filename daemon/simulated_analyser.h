@@ -7,10 +7,10 @@
 
 #include <chrono>
 #include <optional>
-#include <random>
 #include <string>
 #include <vector>
 
+#include "model/common/rng.h"
 #include "model/kinetics/virtual_athlete.h"
 
 namespace physiod::daemon {
@@ -61,7 +61,7 @@ class SimulatedAnalyser {
   int master_ = -1;
   std::string path_;
   kinetics::VirtualAthlete athlete_;
-  std::mt19937 noise_;
+  Rng noise_;
   std::optional<ExercisePhase> live_phase_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point reader_since_{}, garble_until_{};

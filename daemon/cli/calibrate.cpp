@@ -48,6 +48,7 @@
 #include "model/geomag/wmm.h"
 #include "model/signal/session_csv.h"
 #include "physiod_version.h"
+#include "model/common/units.h"
 
 namespace physiod::cli {
 namespace {
@@ -70,8 +71,6 @@ constexpr std::string_view kUsage =
     "  '-': stdout).";
 
 constexpr std::size_t kMaxPoseRows = 50;
-constexpr double kStandardGravity = 9.80665;  // m/s^2, when no location is given
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 enum class InputKind { automatic, poses, tumble };
 
@@ -197,12 +196,12 @@ ReferenceOrError reference_of(const CalibrateArgs& a) {
     r.source = "WMM-2025 at " + fixed(*a.lat_deg, 4) + " deg, " + fixed(*a.lon_deg, 4) + " deg, " + fixed(alt_m, 0) +
                " m on " + date + "; WGS-84 normal gravity";
   } else if (a.field_uT) {
-    r.values.g_mps2 = a.g_mps2.value_or(kStandardGravity);
+    r.values.g_mps2 = a.g_mps2.value_or(kStandardGravity_mps2);
     r.values.field_uT = *a.field_uT;
     r.values.inclination_rad = *a.inclination_deg * kRadPerDeg;
     r.source = a.g_mps2 ? "given" : "given field; standard gravity";
   } else {
-    r.values.g_mps2 = kStandardGravity;
+    r.values.g_mps2 = kStandardGravity_mps2;
     r.source = "standard gravity (no location given)";
   }
   return {r, {}};

@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "model/common/units.h"
+
 namespace physiod::drivers::imu {
 
 struct MotionState {
@@ -27,8 +29,6 @@ struct MotionState {
 // t_s: seconds since the model was made (its time 0).
 using MotionTrajectory = std::function<MotionState(double t_s)>;
 
-inline constexpr double kStandardGravityMotion_mps2 = 9.80665;
-
 // A 50 uT field inclined 60 degrees below the horizon along +x (a mid-latitude northern
 // field with the sensor's x to the north and z up): (25, 0, -43.30) uT.
 inline Eigen::Vector3d mid_latitude_field_uT() { return {25.0, 0.0, -25.0 * 1.7320508075688772}; }
@@ -37,7 +37,7 @@ inline Eigen::Vector3d mid_latitude_field_uT() { return {25.0, 0.0, -25.0 * 1.73
 inline MotionTrajectory still_motion(const Eigen::Vector3d& field_uT = mid_latitude_field_uT(), double temp_c = 25.0) {
   return [field_uT, temp_c](double) {
     MotionState s;
-    s.specific_force_mps2 = Eigen::Vector3d(0.0, 0.0, kStandardGravityMotion_mps2);
+    s.specific_force_mps2 = Eigen::Vector3d(0.0, 0.0, kStandardGravity_mps2);
     s.field_uT = field_uT;
     s.temp_c = temp_c;
     return s;
@@ -55,7 +55,7 @@ inline MotionTrajectory slow_tumble(double rate_rps = 0.5,
   return [rate_rps, unit_axis, field_world_uT, temp_c](double t_s) {
     const Eigen::Matrix3d body_to_world = Eigen::AngleAxisd(rate_rps * t_s, unit_axis).toRotationMatrix();
     MotionState s;
-    s.specific_force_mps2 = body_to_world.transpose() * Eigen::Vector3d(0.0, 0.0, kStandardGravityMotion_mps2);
+    s.specific_force_mps2 = body_to_world.transpose() * Eigen::Vector3d(0.0, 0.0, kStandardGravity_mps2);
     s.angular_rate_rps = rate_rps * unit_axis;
     s.field_uT = body_to_world.transpose() * field_world_uT;
     s.temp_c = temp_c;

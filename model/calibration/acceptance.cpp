@@ -9,11 +9,10 @@
 #include <numbers>
 #include <utility>
 
+#include "model/common/units.h"
+
 namespace physiod::calibration {
 namespace {
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-constexpr double kStandardGravity = 9.80665;  // m/s^2 per g (CGPM 1901)
 
 // A fraction as a percentage: whole percents from 10 % on, one decimal below.
 std::string percent(double fraction) {
@@ -43,7 +42,7 @@ std::optional<double> to_calibrated_unit_factor(std::string_view raw_units, Sens
       {"gauss", 100.0}, {"G", 100.0}, {"mG", 0.1}, {"milligauss", 0.1},
   }};
   static constexpr std::array<std::pair<std::string_view, double>, 5> kAccel = {{
-      {"m/s^2", 1.0}, {"m/s2", 1.0}, {"mps2", 1.0}, {"g", kStandardGravity}, {"mg", 1e-3 * kStandardGravity},
+      {"m/s^2", 1.0}, {"m/s2", 1.0}, {"mps2", 1.0}, {"g", kStandardGravity_mps2}, {"mg", 1e-3 * kStandardGravity_mps2},
   }};
   // Case matters where it tells units apart (mT / T, mG / G); otherwise any case.
   if (sensor == Sensor::mag) {
@@ -104,9 +103,9 @@ std::vector<std::string> check_acceptance(const CalibrationResult& result, const
                        " uT, " + format_number("%.1f", offset / reference) + " times the expected field of " +
                        reference_text(reference, c.sensor) + " (limit " + format_number("%g", bounds.max_mag_offset_in_field) +
                        " times)");
-  if (!mag && offset > bounds.max_accel_offset_in_g * kStandardGravity)
+  if (!mag && offset > bounds.max_accel_offset_in_g * kStandardGravity_mps2)
     failures.push_back("check the accelerometer's unit and range setting: its offset is " +
-                       format_number("%.2f", offset / kStandardGravity) + " g (limit " +
+                       format_number("%.2f", offset / kStandardGravity_mps2) + " g (limit " +
                        format_number("%g", bounds.max_accel_offset_in_g) + " g)");
 
   if (q.condition_number > bounds.max_condition_number)

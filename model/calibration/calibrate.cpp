@@ -7,11 +7,10 @@
 #include <numbers>
 
 #include "model/calibration/quality.h"
+#include "model/common/units.h"
 
 namespace physiod::calibration {
 namespace {
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 CalibrationResult refused(Status s, std::string message, Method requested, Sensor sensor) {
   CalibrationResult r;

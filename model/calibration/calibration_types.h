@@ -19,6 +19,8 @@
 #include <string_view>
 #include <vector>
 
+#include "model/common/units.h"
+
 namespace physiod::calibration {
 
 enum class Sensor { accel, mag };
@@ -75,7 +77,7 @@ struct Observation {
 // 9.80665 m/s^2; field intensity F and inclination I from the World Magnetic Model
 // (model/geomag/wmm.h) or stated by the user.
 struct Reference {
-  double g_mps2 = 9.80665;
+  double g_mps2 = kStandardGravity_mps2;
   double field_uT = 0.0;
   double inclination_rad = 0.0;
 };

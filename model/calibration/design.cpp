@@ -8,10 +8,11 @@
 #include <numbers>
 #include <numeric>
 
+#include "model/common/units.h"
+
 namespace physiod::calibration {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr int kMaxP = 9;
 // p x p matrices and rows of fixed capacity (no heap).
 using Row = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxP, 1>;
@@ -48,7 +49,7 @@ constexpr double kMergeDistanceRad = 1e-3;
 
 bool is_direction_model(DesignModel m) { return !needs_heading(m); }
 
-double inclination_rad(const DesignOptions& o) { return o.inclination_deg * kDeg; }
+double inclination_rad(const DesignOptions& o) { return o.inclination_deg * kRadPerDeg; }
 
 bool inclination_ok(DesignModel model, const DesignOptions& o, std::string& message) {
   if (is_direction_model(model)) return true;
@@ -93,7 +94,7 @@ Row row_of(DesignModel model, const Eigen::Matrix3d& r, double incl_rad) {
   return row9(model, r, incl_rad).head(parameter_count(model));
 }
 
-Eigen::Matrix3d pose_rotation(const Pose& pose) { return sensor_to_level(pose.up, pose.heading_deg.value_or(0.0) * kDeg); }
+Eigen::Matrix3d pose_rotation(const Pose& pose) { return sensor_to_level(pose.up, pose.heading_deg.value_or(0.0) * kRadPerDeg); }
 
 // The grid of the domain: up directions (x headings for SO(3)) as rotations.
 std::vector<Eigen::Matrix3d> domain_grid(DesignModel model) {
@@ -559,7 +560,7 @@ HeadingSearch search_headings(DesignModel model, std::span<const Eigen::Vector3d
   const std::size_t n = ups.size();
   hs.headings_deg.assign(n, 0.0);
   if (!start_deg.empty()) std::copy(start_deg.begin(), start_deg.end(), hs.headings_deg.begin());
-  const auto row = [&](std::size_t i, double h_deg) { return row_of(model, sensor_to_level(ups[i], h_deg * kDeg), incl); };
+  const auto row = [&](std::size_t i, double h_deg) { return row_of(model, sensor_to_level(ups[i], h_deg * kRadPerDeg), incl); };
   Eigen::MatrixXd f(parameter_count(model), static_cast<Eigen::Index>(n));
   for (std::size_t i = 0; i < n; ++i) f.col(static_cast<Eigen::Index>(i)) = row(i, hs.headings_deg[i]);
   const auto criterion = [&]() { return log_det_spd(Square(f * f.transpose() / static_cast<double>(n))); };

@@ -7,16 +7,15 @@
 #include <numbers>
 
 #include "model/calibration/design.h"
+#include "model/common/units.h"
 
 namespace physiod::calibration {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double na = a.norm(), nb = b.norm();
   if (!(na > 0.0) || !(nb > 0.0)) return 180.0;
-  return std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0)) / kDeg;
+  return std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0)) / kRadPerDeg;
 }
 
 // Into (-180, 180].
@@ -121,7 +120,7 @@ void GuidedProcedure::update_coverage() {
     if (o) ups.push_back(o->accel.normalized());
   progress_.accepted = static_cast<int>(ups.size());
   progress_.skipped = static_cast<int>(std::count(skipped_.begin(), skipped_.end(), true));
-  const double c = std::cos(options_.coverage_angle_deg * kDeg);
+  const double c = std::cos(options_.coverage_angle_deg * kRadPerDeg);
   int covered = 0;
   for (const Eigen::Vector3d& g : coverage_grid_)
     covered += std::any_of(ups.begin(), ups.end(), [&](const Eigen::Vector3d& u) { return g.dot(u) >= c; });
@@ -161,7 +160,7 @@ Progress GuidedProcedure::feed(const RawSample& s) {
   std::optional<double> heading_now;
   if (progress_.target_heading_deg) {
     heading_now = heading_from_vectors(s.accel, s.mag);
-    if (heading_now) progress_.heading_to_go_deg = wrap_deg(*progress_.target_heading_deg - *heading_now / kDeg);
+    if (heading_now) progress_.heading_to_go_deg = wrap_deg(*progress_.target_heading_deg - *heading_now / kRadPerDeg);
   }
   progress_.state = ProcedureState::waiting_for_pose;
   progress_.hold_progress = 0.0;
@@ -181,7 +180,7 @@ Progress GuidedProcedure::feed(const RawSample& s) {
   bool at_target = angle_deg(mean_up, progress_.target_up) <= options_.angle_tolerance_deg;
   if (at_target && options_.enforce_heading && progress_.target_heading_deg) {
     const std::optional<double> h = heading_from_vectors(r.mean_accel, r.mean_mag);
-    at_target = h && std::abs(wrap_deg(*progress_.target_heading_deg - *h / kDeg)) <= options_.heading_tolerance_deg;
+    at_target = h && std::abs(wrap_deg(*progress_.target_heading_deg - *h / kRadPerDeg)) <= options_.heading_tolerance_deg;
   }
   double taken_angle = 180.0;
   const int taken = nearest_taken(mean_up, taken_angle);

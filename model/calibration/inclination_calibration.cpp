@@ -10,14 +10,13 @@
 
 #include "model/calibration/ellipsoid_fit.h"
 #include "model/calibration/quality.h"
+#include "model/common/units.h"
 
 namespace physiod::calibration {
 namespace {
 
 // The largest ical12 condition number the combined fit starts from (see below).
 constexpr double kMaxCombinedStartCondition = 100.0;
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 // The magnetometer data in centred, scaled coordinates w = (m - mean) / scale, and the
 // calibrated field in units of F: m_cal / F = G'' w + o''.

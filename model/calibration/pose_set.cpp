@@ -7,10 +7,10 @@
 #include <numbers>
 #include <sstream>
 
+#include "model/common/units.h"
+
 namespace physiod::calibration {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Headings of the 12 icosahedron poses, in the order of icosahedron_directions(), degrees
 // clockwise from magnetic north. Found once, offline, by coordinate descent over headings on
@@ -30,7 +30,7 @@ Eigen::Vector3d axis(int k) { return Eigen::Vector3d::Unit(k); }
 }  // namespace
 
 ReferenceAxis reference_axis(const Eigen::Vector3d& up) {
-  return std::abs(up.normalized().x()) > std::sin(kMaxReferenceElevationDeg * kDeg) ? ReferenceAxis::y
+  return std::abs(up.normalized().x()) > std::sin(kMaxReferenceElevationDeg * kRadPerDeg) ? ReferenceAxis::y
                                                                                    : ReferenceAxis::x;
 }
 
@@ -74,7 +74,7 @@ std::optional<double> heading_from_vectors(const Eigen::Vector3d& accel, const E
 Eigen::Vector3d axis_elevations_deg(const Eigen::Vector3d& up) {
   const Eigen::Vector3d u = up.normalized();
   Eigen::Vector3d e;
-  for (int k = 0; k < 3; ++k) e(k) = std::asin(std::clamp(u(k), -1.0, 1.0)) / kDeg;
+  for (int k = 0; k < 3; ++k) e(k) = std::asin(std::clamp(u(k), -1.0, 1.0)) / kRadPerDeg;
   return e;
 }
 

@@ -7,17 +7,12 @@
 
 namespace physiod::calibration {
 
-double SimulationRng::normal() {
-  const double a = uniform(), b = uniform();
-  return std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * std::numbers::pi * b);
-}
-
 Eigen::Vector3d level_field_uT(const Reference& ref) {
   return ref.field_uT * Eigen::Vector3d(0.0, std::cos(ref.inclination_rad), -std::sin(ref.inclination_rad));
 }
 
 SimulatedPoses simulate_poses(const SimulationSetup& setup, std::span<const Eigen::Matrix3d> poses) {
-  SimulationRng rng(setup.seed);
+  Rng rng(setup.seed);
   const auto noise = [&rng](double sd) { return Eigen::Vector3d(sd * rng.normal(), sd * rng.normal(), sd * rng.normal()); };
   const Eigen::Vector3d gravity_level(0.0, 0.0, setup.reference.g_mps2);
   const Eigen::Vector3d field_level = level_field_uT(setup.reference);
@@ -66,7 +61,7 @@ std::vector<Eigen::Matrix3d> icosahedron_poses(double heading_step_rad) {
   return poses;
 }
 
-Eigen::Matrix3d random_rotation(SimulationRng& rng) {
+Eigen::Matrix3d random_rotation(Rng& rng) {
   const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
   const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
   const double t2 = 2.0 * std::numbers::pi * u2, t3 = 2.0 * std::numbers::pi * u3;
@@ -80,7 +75,7 @@ Eigen::Matrix3d rotation_xyz(double phi_x_rad, double phi_y_rad, double phi_z_ra
       .toRotationMatrix();
 }
 
-SensorModel random_sensor_model(SimulationRng& rng, double scale_misalignment, double offset_max) {
+SensorModel random_sensor_model(Rng& rng, double scale_misalignment, double offset_max) {
   SensorModel m;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) m.d(r, c) += rng.uniform(-scale_misalignment, scale_misalignment);

@@ -1,8 +1,6 @@
 // Simulated static calibration observations from a known sensor model (for the tests, the
 // benches and the seed's 2000-run study, seed section 3.3.2): pure and deterministic given
-// a seed (std::mt19937, whose output sequence the C++ standard fixes, with uniform and
-// normal variates made here from its raw output, as tests/support/rng.h does: <random>'s
-// distributions differ between standard libraries).
+// a seed (model/common/rng.h).
 //
 // Frames and conventions:
 //  - the local level frame is east-north-up, up = (0, 0, 1); the field there is
@@ -23,24 +21,14 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <numbers>
-#include <random>
 #include <span>
 #include <vector>
 
 #include "model/calibration/calibration_types.h"
+#include "model/common/rng.h"
+#include "model/common/units.h"
 
 namespace physiod::calibration {
-
-class SimulationRng {
- public:
-  explicit SimulationRng(std::uint32_t seed) : gen_(seed) {}
-  double uniform() { return (static_cast<double>(gen_()) + 0.5) / 4294967296.0; }  // (0, 1)
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  double normal();  // standard normal, Box-Muller (one value per pair of uniforms)
-
- private:
-  std::mt19937 gen_;
-};
 
 // raw = D v_true + b.
 struct SensorModel {
@@ -49,7 +37,7 @@ struct SensorModel {
 };
 
 struct SimulationSetup {
-  Reference reference{9.80665, 50.0, 60.0 * std::numbers::pi / 180.0};
+  Reference reference{kStandardGravity_mps2, 50.0, 60.0 * kRadPerDeg};
   SensorModel accel;
   SensorModel mag;
   Eigen::Matrix3d mag_frame = Eigen::Matrix3d::Identity();
@@ -86,13 +74,13 @@ std::vector<Eigen::Matrix3d> icosahedron_poses(double heading_step_rad = std::nu
 
 // A rotation uniform on SO(3) (Shoemake 1992, "Uniform random rotations", Graphics Gems III:
 // a uniform unit quaternion from three uniforms).
-Eigen::Matrix3d random_rotation(SimulationRng& rng);
+Eigen::Matrix3d random_rotation(Rng& rng);
 // R_x(phi_x) R_y(phi_y) R_z(phi_z), the seed's eq. 3.31 to 3.34 (angles in radians).
 Eigen::Matrix3d rotation_xyz(double phi_x_rad, double phi_y_rad, double phi_z_rad);
 
 // The seed's random sensor errors (section 3.4.1): D = I + E with every entry of E (scale
 // errors on the diagonal, misalignments off it) drawn from U(-scale_misalignment,
 // +scale_misalignment), and b_j from U(-offset_max, +offset_max) (raw units).
-SensorModel random_sensor_model(SimulationRng& rng, double scale_misalignment, double offset_max);
+SensorModel random_sensor_model(Rng& rng, double scale_misalignment, double offset_max);
 
 }  // namespace physiod::calibration

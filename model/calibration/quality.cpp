@@ -3,6 +3,8 @@
 
 #include <cstdio>
 
+#include "model/common/units.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,8 +19,6 @@ std::string format_number(const char* fmt, double v) {
   return buf;
 }
 namespace {
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 // The p-quantile by linear interpolation between the order statistics (Hyndman and Fan
 // 1996, type 7): position (n - 1) p in the sorted values, counted from 0.

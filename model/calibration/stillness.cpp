@@ -6,6 +6,8 @@
 #include <limits>
 #include <numbers>
 
+#include "model/common/units.h"
+
 namespace physiod::calibration {
 namespace {
 
@@ -127,7 +129,7 @@ std::vector<StillSegment> find_still_segments(std::span<const RawSample> samples
   StillnessMonitor monitor(options);
   StillSegment current;
   bool open = false;
-  const double merge_cos = std::cos(options.merge_angle_deg * std::numbers::pi / 180.0);
+  const double merge_cos = std::cos(options.merge_angle_deg * kRadPerDeg);
   const auto close = [&]() {
     if (!open) return;
     open = false;

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "model/common/units.h"
+
 namespace physiod::geomag {
 namespace {
 
@@ -25,7 +27,7 @@ constexpr double kM = 0.00344978650684;            // omega^2 a^2 b / GM
 }  // namespace
 
 double normal_gravity_mps2(double lat_deg, double height_m) {
-  const double s = std::sin(lat_deg * std::numbers::pi / 180.0);
+  const double s = std::sin(lat_deg * kRadPerDeg);
   const double s2 = s * s;
   const double gamma = kGammaEquator_mps2 * (1.0 + kSomiglianaK * s2) / std::sqrt(1.0 - kE2 * s2);
   const double h = height_m;

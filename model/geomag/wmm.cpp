@@ -25,12 +25,10 @@
 #include <utility>
 
 #include "model/geomag/wmm_coefficients.h"
+#include "model/common/units.h"
 
 namespace physiod::geomag {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 // WGS-84 ellipsoid (NIMA TR8350.2): semi-major axis and flattening.
 constexpr double kWgs84A_m = 6378137.0;
@@ -106,7 +104,7 @@ WmmResult wmm_field(const GeodeticPoint& p, double decimal_year) {
 
   // 1. Geodetic to geocentric spherical: the point in its meridian plane (xy_m, z_m),
   // from the prime-vertical radius of curvature rc.
-  const double lat = p.lat_deg * kDegToRad, lon = p.lon_deg * kDegToRad;
+  const double lat = p.lat_deg * kRadPerDeg, lon = p.lon_deg * kRadPerDeg;
   const double sin_lat = std::sin(lat), cos_lat = std::cos(lat);
   const double rc = kWgs84A_m / std::sqrt(1.0 - kWgs84E2 * sin_lat * sin_lat);
   const double xy_m = (rc + p.height_m) * cos_lat;
@@ -181,8 +179,8 @@ WmmResult wmm_field(const GeodeticPoint& p, double decimal_year) {
   // 5. The other elements.
   f.h_nT = std::hypot(f.x_nT, f.y_nT);
   f.f_nT = std::hypot(f.h_nT, f.z_nT);
-  f.inclination_deg = std::atan2(f.z_nT, f.h_nT) * kRadToDeg;
-  f.declination_deg = std::atan2(f.y_nT, f.x_nT) * kRadToDeg;
+  f.inclination_deg = std::atan2(f.z_nT, f.h_nT) * kDegPerRad;
+  f.declination_deg = std::atan2(f.y_nT, f.x_nT) * kDegPerRad;
   return r;
 }
 

@@ -35,7 +35,7 @@ VirtualAthlete::VirtualAthlete(const AthleteOptions& options)
       vo2_{15.0, 30.0},
       vco2_{18.0, 45.0},
       hr_{5.0, 25.0} {
-  next_breath_s_ = std::uniform_real_distribution<double>(2.0, 4.0)(rng_);
+  next_breath_s_ = rng_.uniform(2.0, 4.0);
 }
 
 double VirtualAthlete::met(ExercisePhase p) const {
@@ -61,28 +61,26 @@ double VirtualAthlete::vco2_ml_min() const {
 double VirtualAthlete::hr_bpm() const { return kHrRestBpm + (hr_max_ - kHrRestBpm) * hr_.value; }
 
 signal::BreathRecord VirtualAthlete::breathe() {
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_real_distribution<double> unif(0.0, 1.0);
   signal::BreathRecord b;
   b.t_s = t_s_;
   const double interval_s = t_s_ - last_breath_s_;
   double scale = 1.0;
   if (options_.artefacts) {
-    const double u = unif(rng_);
-    if (u < 0.01) scale = 2.0 + unif(rng_);            // cough
-    else if (u < 0.02) scale = 0.2 + 0.2 * unif(rng_);  // swallowed breath
+    const double u = rng_.uniform();
+    if (u < 0.01) scale = 2.0 + rng_.uniform();            // cough
+    else if (u < 0.02) scale = 0.2 + 0.2 * rng_.uniform();  // swallowed breath
   }
-  const double vo2 = vo2_ml_min() * scale * (1.0 + 0.06 * gauss(rng_));
-  const double vco2 = vco2_ml_min() * scale * (1.0 + 0.06 * gauss(rng_));
+  const double vo2 = vo2_ml_min() * scale * (1.0 + 0.06 * rng_.normal());
+  const double vco2 = vco2_ml_min() * scale * (1.0 + 0.06 * rng_.normal());
   b.vo2_ml_min = std::max(vo2, 1.0);
   b.vco2_ml_min = std::max(vco2, 1.0);
-  b.hr_bpm = hr_bpm() + 1.5 * gauss(rng_);
+  b.hr_bpm = hr_bpm() + 1.5 * rng_.normal();
   b.rf_bpm = 60.0 / std::max(interval_s, 0.5);
   // Expired CO2 fraction ~3.5 %: VE (l/min) = VCO2 / (10 * FeCO2 %).
-  b.feco2_pct = 3.5 + 0.1 * gauss(rng_);
+  b.feco2_pct = 3.5 + 0.1 * rng_.normal();
   b.ve_l_min = *b.vco2_ml_min / (10.0 * *b.feco2_pct);
   b.vt_l = *b.ve_l_min / *b.rf_bpm;
-  b.feo2_pct = 16.5 + 0.1 * gauss(rng_);
+  b.feo2_pct = 16.5 + 0.1 * rng_.normal();
   b.rer = *b.vco2_ml_min / *b.vo2_ml_min;
   return b;
 }
@@ -100,7 +98,7 @@ std::vector<signal::BreathRecord> VirtualAthlete::advance_to(double t_s, Exercis
     if (t_s_ >= next_breath_s_) {
       out.push_back(breathe());
       last_breath_s_ = t_s_;
-      next_breath_s_ = t_s_ + std::uniform_real_distribution<double>(2.0, 4.0)(rng_);
+      next_breath_s_ = t_s_ + rng_.uniform(2.0, 4.0);
     }
   }
   return out;

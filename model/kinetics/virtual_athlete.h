@@ -1,7 +1,8 @@
 // A virtual athlete on a stair session, for simulators: heart rate, VO2 and VCO2 respond
 // to the exercise phase with a delay and a time constant, and breaths come out one at a
 // time, jittered and noisy like a breath-by-breath analyser's. Pure and deterministic:
-// the same seed and the same phase schedule give the same breaths.
+// the same seed and the same phase schedule give the same breaths (model/common/rng.h:
+// with every standard library).
 //
 // Model (per channel x in {VO2, VCO2, HR}): x(t) = x_rest + (x_ss(phase) - x_rest) * r(t),
 // r the output of a first-order lag with time constant tau_x driven by the phase's target
@@ -20,10 +21,10 @@
 #pragma once
 
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "model/common/exercise_phase.h"
+#include "model/common/rng.h"
 #include "model/signal/breath_record.h"
 
 namespace physiod::kinetics {
@@ -61,7 +62,7 @@ class VirtualAthlete {
   signal::BreathRecord breathe();
 
   AthleteOptions options_;
-  std::mt19937 rng_;
+  Rng rng_;
   long steps_ = 0;  // integration steps of 0.1 s so far
   double t_s_ = 0.0, next_breath_s_ = 0.0, last_breath_s_ = 0.0;
   double hr_max_, vo2_rest_, vo2_max_;

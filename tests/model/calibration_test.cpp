@@ -133,7 +133,7 @@ TEST(CalibrationSimulator, IcosahedronPosesAndRotations) {
             1e-15);
   // Uniform on SO(3): E[R] = 0 and E[R_ij^2] = 1/3; 4000 draws (seed 11) give SEs of
   // 0.0091 and 0.0047.
-  SimulationRng rng(11);
+  Rng rng(11);
   Eigen::Matrix3d mean = Eigen::Matrix3d::Zero(), sq = Eigen::Matrix3d::Zero();
   for (int k = 0; k < 4000; ++k) {
     const Eigen::Matrix3d r = random_rotation(rng);
@@ -455,7 +455,7 @@ Scenario requirement_scenario(int k) {
 double calibration_heading_rms_deg(const Scenario& sc, const Calibration& accel, const Calibration& mag, int k) {
   SimulationSetup clean = sc.setup;
   clean.accel_noise_fraction = clean.mag_noise_fraction = 0.0;
-  SimulationRng rng(4000 + static_cast<std::uint32_t>(k));
+  Rng rng(4000 + static_cast<std::uint32_t>(k));
   std::vector<Eigen::Matrix3d> poses;
   for (int i = 0; i < 200; ++i) poses.push_back(random_rotation(rng));
   const SimulatedPoses sim = simulate_poses(clean, poses);

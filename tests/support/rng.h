@@ -1,6 +1,5 @@
-// Reproducible random numbers for tests: std::mt19937 with a stated seed (its output
-// sequence is fixed by the C++ standard; <random>'s distributions are not, so uniform and
-// normal are made here: the same seed gives the same numbers with every standard library).
+// Reproducible random numbers for tests, seeds stated at each use: the model's Rng, and
+// a 64-bit variant some older tests were measured with.
 #pragma once
 
 #include <cmath>
@@ -8,20 +7,13 @@
 #include <numbers>
 #include <random>
 
+#include "model/common/rng.h"
+
 namespace physiod::test {
 
-class Rng {
- public:
-  explicit Rng(std::uint32_t seed) : gen_(seed) {}
-  double uniform() { return (static_cast<double>(gen_()) + 0.5) / 4294967296.0; }  // (0, 1)
-  double normal() {  // Box-Muller
-    const double a = uniform(), b = uniform();
-    return std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * std::numbers::pi * b);
-  }
-
- private:
-  std::mt19937 gen_;
-};
+// The model's seeded source (model/common/rng.h): tests draw from the same generator as
+// the simulators they drive.
+using Rng = physiod::Rng;
 
 // The 64-bit variant the identification and protocol tests were written with (53-bit
 // uniforms, both Box-Muller values used): kept as is so that their seeds keep meaning

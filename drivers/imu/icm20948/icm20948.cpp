@@ -14,6 +14,8 @@
 #include <numbers>
 #include <utility>
 
+#include "model/common/units.h"
+
 namespace physiod::drivers::imu {
 
 namespace reg = icm20948;
@@ -148,8 +150,8 @@ Icm20948::Icm20948(i2c::I2cBus& bus, Icm20948Config config)
                (config_.read_mode == Icm20948ReadMode::automatic &&
                 (odr_hz_ > config_.fifo_above_hz || !config_.edges_are_samples));
   mag_mode_ = mag_mode_for(odr_hz_);
-  accel_mps2_per_lsb_ = reg::kStandardGravity_mps2 / reg::accel_sensitivity_lsb_per_g(config_.accel_fs);
-  gyro_rps_per_lsb_ = (std::numbers::pi / 180.0) / reg::gyro_sensitivity_lsb_per_dps(config_.gyro_fs);
+  accel_mps2_per_lsb_ = kStandardGravity_mps2 / reg::accel_sensitivity_lsb_per_g(config_.accel_fs);
+  gyro_rps_per_lsb_ = (kRadPerDeg) / reg::gyro_sensitivity_lsb_per_dps(config_.gyro_fs);
   build_program();
 }
 

@@ -10,6 +10,8 @@
 #include <string>
 #include <utility>
 
+#include "model/common/units.h"
+
 namespace physiod::drivers::imu {
 
 namespace ak = ak09916;
@@ -513,14 +515,14 @@ void Icm20948Model::sample(std::int64_t t_ns, const MotionState& m, bool accel, 
   if (accel) {
     ++counters_.accel_samples;
     const double lsb_per_mps2 =
-        icm::accel_sensitivity_lsb_per_g(icm::accel_fs(r2[value(Bank2::ACCEL_CONFIG)])) / icm::kStandardGravity_mps2;
+        icm::accel_sensitivity_lsb_per_g(icm::accel_fs(r2[value(Bank2::ACCEL_CONFIG)])) / kStandardGravity_mps2;
     for (int i = 0; i < 3; ++i)
       put_be16(static_cast<std::uint8_t>(value(Bank0::ACCEL_XOUT_H) + 2 * i),
                saturate16(m.specific_force_mps2[i] * lsb_per_mps2));
   }
   if (gyro) {
     const double lsb_per_rps = icm::gyro_sensitivity_lsb_per_dps(icm::gyro_fs(r2[value(Bank2::GYRO_CONFIG_1)])) *
-                               (180.0 / std::numbers::pi);
+                               (kDegPerRad);
     for (int i = 0; i < 3; ++i)
       put_be16(static_cast<std::uint8_t>(value(Bank0::GYRO_XOUT_H) + 2 * i),
                saturate16(m.angular_rate_rps[i] * lsb_per_rps));

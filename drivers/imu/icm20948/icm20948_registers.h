@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "model/common/units.h"
+
 namespace physiod::drivers::imu::icm20948 {
 
 // REG_BANK_SEL (0x7F in every bank) holds the user bank in USER_BANK[5:4]; the enum's
@@ -405,8 +407,7 @@ inline constexpr double kGyroSensitivityLsbPerDps[4] = {131.0, 65.5, 32.8, 16.4}
 inline constexpr double kGyroFullScale_dps[4] = {250.0, 500.0, 1000.0, 2000.0};
 inline constexpr double kAccelSensitivityLsbPerG[4] = {16384.0, 8192.0, 4096.0, 2048.0};
 inline constexpr double kAccelFullScale_g[4] = {2.0, 4.0, 8.0, 16.0};
-// "g" in the datasheet's LSB/g is standard gravity.
-inline constexpr double kStandardGravity_mps2 = 9.80665;
+// The "g" of LSB/g is standard gravity (kStandardGravity_mps2, model/common/units.h).
 
 // Temperature (datasheet: TEMP_OUT's description): TEMP_degC =
 // (TEMP_OUT - RoomTemp_Offset) / Temp_Sensitivity + 21 degC, RoomTemp_Offset = 0 LSB.
