@@ -9,7 +9,6 @@
 // every failure is one line on stderr, a success one summary line.
 
 #include <cmath>
-#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -21,6 +20,7 @@
 #include "daemon/import/analyser_export.h"
 #include "model/signal/analyser_table.h"
 #include "model/signal/session_csv.h"
+#include "model/text/number_format.h"
 
 namespace physiod::cli {
 namespace {
@@ -85,20 +85,13 @@ std::string clock_text(double t_s) {
   return buf;
 }
 
-// The shortest text that reads back to t_s.
-std::string seconds(double t_s) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, t_s);
-  return std::string(buf, r.ptr);
-}
-
 std::string summary(const ImportArgs& a, const daemon::AnalyserExport& e, const signal::BreathTable& t,
                     const signal::BreathChannels& c) {
   std::string s = std::string(kName) + ": " + a.input + ": " + std::string(signal::format_name(t.format)) +
                   (a.format == signal::AnalyserFormat::automatic ? " (detected)" : "") + ", " + e.source + ", header " +
                   (t.naming == signal::CellNaming::spreadsheet ? "row " : "line ") + std::to_string(t.header_row) +
-                  ": " + std::to_string(t.breaths.size()) + " breaths, t " + seconds(c.t_first_s) + " s to " +
-                  seconds(c.t_last_s) + " s (" + clock_text(c.t_first_s) + " to " + clock_text(c.t_last_s) + "); " +
+                  ": " + std::to_string(t.breaths.size()) + " breaths, t " + text::shortest(c.t_first_s) + " s to " +
+                  text::shortest(c.t_last_s) + " s (" + clock_text(c.t_first_s) + " to " + clock_text(c.t_last_s) + "); " +
                   std::to_string(c.rows) + " rows of ";
   for (std::size_t k = 0; k < c.channels.size(); ++k) s += (k ? ", " : "") + c.channels[k].name;
   s += " -> " + (a.output == "-" ? std::string("stdout") : a.output);

@@ -21,6 +21,7 @@
 #include "model/kinetics/kinetics_analysis.h"
 #include "model/signal/session_csv.h"
 #include "physiod_version.h"
+#include "model/text/number_format.h"
 
 namespace physiod::cli {
 namespace {
@@ -150,21 +151,9 @@ KineticsArgs parse_args(const Args& args) {
   return a;
 }
 
-std::string fixed(double v, int decimals = 2) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
-std::string shortest(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 std::string onsets_text(const std::vector<double>& onsets) {
   std::string s;
-  for (double t : onsets) s += (s.empty() ? "" : ", ") + shortest(t);
+  for (double t : onsets) s += (s.empty() ? "" : ", ") + text::significant(t);
   return s;
 }
 
@@ -174,21 +163,21 @@ std::string report(const kin::KineticsAnalysis& r, const KineticsArgs& a) {
   s << kName << ": '" << a.output << "' in " << a.csv << ", " << o.onsets_s.size() << " transition"
     << (o.onsets_s.size() == 1 ? "" : "s") << " (onsets " << onsets_text(o.onsets_s) << " s), cleaning "
     << kin::to_string(o.cleaning);
-  if (o.cleaning == kin::CleaningMethod::prediction_band) s << " at " << shortest(o.cleaning_level);
-  if (o.cleaning == kin::CleaningMethod::local_sd) s << " (k = " << shortest(o.local_sd.k_sd) << ")";
+  if (o.cleaning == kin::CleaningMethod::prediction_band) s << " at " << text::significant(o.cleaning_level);
+  if (o.cleaning == kin::CleaningMethod::local_sd) s << " (k = " << text::significant(o.local_sd.k_sd) << ")";
   s << '\n';
   for (std::size_t i = 0; i < r.transitions.size(); ++i) {
     const kin::TransitionReport& t = r.transitions[i];
-    s << "  transition " << i + 1 << " at " << shortest(t.onset_s) << " s: " << t.breaths << " breaths, "
+    s << "  transition " << i + 1 << " at " << text::significant(t.onset_s) << " s: " << t.breaths << " breaths, "
       << t.removed.size() << " removed";
     if (o.cleaning == kin::CleaningMethod::prediction_band) s << " (baseline phase fitted " << kin::to_string(t.baseline_model) << ")";
     if (!t.note.empty()) s << "; note: " << t.note;
     s << '\n';
   }
-  s << "  ensemble on 1 s from -" << shortest(o.pre_onset_s) << " to " << shortest(o.transition_s) << " s, "
-    << shortest(o.bin_s) << "-s bins (" << (o.bin_rule == signal::BinRule::ceiling ? "ceiling" : "nearest")
-    << "); baseline over " << r.baseline.n_points << " bins in -" << shortest(o.baseline_s)
-    << " to 0 s, fit over " << r.fit.n_points << " bins in " << shortest(o.phase1_s) << " to " << shortest(o.fit_window_s)
+  s << "  ensemble on 1 s from -" << text::significant(o.pre_onset_s) << " to " << text::significant(o.transition_s) << " s, "
+    << text::significant(o.bin_s) << "-s bins (" << (o.bin_rule == signal::BinRule::ceiling ? "ceiling" : "nearest")
+    << "); baseline over " << r.baseline.n_points << " bins in -" << text::significant(o.baseline_s)
+    << " to 0 s, fit over " << r.fit.n_points << " bins in " << text::significant(o.phase1_s) << " to " << text::significant(o.fit_window_s)
     << " s\n";
   const auto row = [&](const char* term, const kin::ParameterEstimate& e) {
     char line[160];
@@ -200,8 +189,8 @@ std::string report(const kin::KineticsAnalysis& r, const KineticsArgs& a) {
   row("amplitude", r.fit.amplitude);
   row("TD (s)", r.fit.td_s);
   row("tau (s)", r.fit.tau_s);
-  s << "  residual SD " << fixed(r.fit.residual_sd) << " on " << r.fit.df << " degrees of freedom; mean response time TD + tau = "
-    << fixed(r.fit.td_s.estimate + r.fit.tau_s.estimate) << " s\n";
+  s << "  residual SD " << text::fixed(r.fit.residual_sd, 2) << " on " << r.fit.df << " degrees of freedom; mean response time TD + tau = "
+    << text::fixed(r.fit.td_s.estimate + r.fit.tau_s.estimate, 2) << " s\n";
   return s.str();
 }
 

@@ -6,10 +6,10 @@
 #include <array>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 
 #include "drivers/gas/line_framer.h"
+#include "model/text/number_format.h"
 
 namespace physiod::drivers::gas {
 
@@ -111,12 +111,6 @@ std::optional<double> time_s(std::string_view s, bool decimal_comma) {
     s = s.substr(colon + 1);
   }
   return parts >= 2 ? std::optional<double>(total) : std::nullopt;
-}
-
-std::string format_value(double v) {
-  char buf[32];
-  const auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return ec == std::errc() ? std::string(buf, p) : std::string("nan");
 }
 
 struct MapEntry {
@@ -284,15 +278,15 @@ class BreathTextProtocol final : public Protocol {
 
   void flag(BreathRecord& b) {
     if (last_t_s_ && b.t_s < *last_t_s_)
-      b.flags.push_back("t_s went backwards (" + format_value(b.t_s) + " after " + format_value(*last_t_s_) + ")");
+      b.flags.push_back("t_s went backwards (" + text::shortest(b.t_s) + " after " + text::shortest(*last_t_s_) + ")");
     last_t_s_ = b.t_s;
     for (const signal::ChannelRange& r : signal::kBreathRanges) {
       for (int f = 1; f < kFields; ++f) {
         if (std::string_view(kFieldInfo[f].name) != r.name) continue;
         const std::optional<double>& v = slot(b, static_cast<Field>(f));
         if (v && (*v < r.lo || *v > r.hi))
-          b.flags.push_back(std::string(r.name) + " " + format_value(*v) + " outside " + format_value(r.lo) + ".." +
-                            format_value(r.hi));
+          b.flags.push_back(std::string(r.name) + " " + text::shortest(*v) + " outside " + text::shortest(r.lo) + ".." +
+                            text::shortest(r.hi));
       }
     }
   }
@@ -363,11 +357,11 @@ ProtocolCreated make_breath_text_protocol(const ProtocolOptions& options) {
 std::string format_breath_header() { return "t,Rf,VT,VE,VO2,VCO2,HR,FeO2,FeCO2,R"; }
 
 std::string format_breath_line(const signal::BreathRecord& b) {
-  std::string s = format_value(b.t_s);
+  std::string s = text::shortest(b.t_s);
   for (const std::optional<double>* v :
        {&b.rf_bpm, &b.vt_l, &b.ve_l_min, &b.vo2_ml_min, &b.vco2_ml_min, &b.hr_bpm, &b.feo2_pct, &b.feco2_pct, &b.rer}) {
     s += ',';
-    if (*v) s += format_value(**v);
+    if (*v) s += text::shortest(**v);
   }
   return s;
 }

@@ -5,11 +5,11 @@
 #include <array>
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <utility>
 
 #include "model/common/units.h"
+#include "model/text/number_format.h"
 
 namespace physiod::calibration {
 namespace {
@@ -17,11 +17,11 @@ namespace {
 // A fraction as a percentage: whole percents from 10 % on, one decimal below.
 std::string percent(double fraction) {
   const double p = 100.0 * std::abs(fraction);
-  return format_number(p >= 10.0 ? "%.0f" : "%.1f", p) + " %";
+  return text::fixed(p, p >= 10.0 ? 0 : 1) + " %";
 }
 
 // A bound given as a fraction, as a percentage without trailing zeros ("2 %").
-std::string limit_percent(double fraction) { return format_number("%g", 100.0 * fraction) + " %"; }
+std::string limit_percent(double fraction) { return text::significant(100.0 * fraction) + " %"; }
 
 bool same_word(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -31,7 +31,7 @@ bool same_word(std::string_view a, std::string_view b) {
 }
 
 std::string reference_text(double value, Sensor s) {
-  return s == Sensor::mag ? format_number("%.1f", value) + " uT" : format_number("%.2f", value) + " m/s^2";
+  return s == Sensor::mag ? text::fixed(value, 1) + " uT" : text::fixed(value, 2) + " m/s^2";
 }
 
 }  // namespace
@@ -93,25 +93,25 @@ std::vector<std::string> check_acceptance(const CalibrationResult& result, const
                        " the expected " + reference_text(reference, c.sensor));
 
   if (mag && q.inclination_error_rms_deg > bounds.max_inclination_rms_deg)
-    failures.push_back("the inclination is " + format_number("%.1f", q.inclination_error_rms_deg) + " deg off (rms) the expected " +
-                       format_number("%.1f", ref.inclination_rad * kDegPerRad) +
+    failures.push_back("the inclination is " + text::fixed(q.inclination_error_rms_deg, 1) + " deg off (rms) the expected " +
+                       text::fixed(ref.inclination_rad * kDegPerRad, 1) +
                        " deg: check the location and date, and keep away from steel");
 
   const double offset = c.o.norm();
   if (mag && offset > bounds.max_mag_offset_in_field * reference)
-    failures.push_back("remove the magnet or steel next to the sensor: the fitted offset is " + format_number("%.0f", offset) +
-                       " uT, " + format_number("%.1f", offset / reference) + " times the expected field of " +
-                       reference_text(reference, c.sensor) + " (limit " + format_number("%g", bounds.max_mag_offset_in_field) +
+    failures.push_back("remove the magnet or steel next to the sensor: the fitted offset is " + text::fixed(offset, 0) +
+                       " uT, " + text::fixed(offset / reference, 1) + " times the expected field of " +
+                       reference_text(reference, c.sensor) + " (limit " + text::significant(bounds.max_mag_offset_in_field) +
                        " times)");
   if (!mag && offset > bounds.max_accel_offset_in_g * kStandardGravity_mps2)
     failures.push_back("check the accelerometer's unit and range setting: its offset is " +
-                       format_number("%.2f", offset / kStandardGravity_mps2) + " g (limit " +
-                       format_number("%g", bounds.max_accel_offset_in_g) + " g)");
+                       text::fixed(offset / kStandardGravity_mps2, 2) + " g (limit " +
+                       text::significant(bounds.max_accel_offset_in_g) + " g)");
 
   if (q.condition_number > bounds.max_condition_number)
     failures.push_back("use clearly different poses (the guided set): they determine the calibration poorly, condition "
-                       "number " + format_number("%.3g", q.condition_number) + " (limit " +
-                       format_number("%.3g", bounds.max_condition_number) + ")");
+                       "number " + text::significant(q.condition_number, 3) + " (limit " +
+                       text::significant(bounds.max_condition_number, 3) + ")");
   return failures;
 }
 

@@ -3,11 +3,11 @@
 #include "model/calibration/calibrate.h"
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 
 #include "model/calibration/quality.h"
 #include "model/common/units.h"
+#include "model/text/number_format.h"
 
 namespace physiod::calibration {
 namespace {
@@ -96,7 +96,7 @@ CalibrationResult calibrate_accelerometer(std::span<const Observation> obs, cons
     return refused(Status::invalid_input, name + " is a magnetometer method; the accelerometer takes accel6, accel9 or ellipsoid9",
                    m, Sensor::accel);
   if (!std::isfinite(ref.g_mps2) || !(ref.g_mps2 > 0.0))
-    return refused(Status::invalid_input, "the reference gravity must be positive and finite (is " + format_number("%g", ref.g_mps2) +
+    return refused(Status::invalid_input, "the reference gravity must be positive and finite (is " + text::significant(ref.g_mps2) +
                                               " m/s^2)", m, Sensor::accel);
   if (const auto bad = first_non_finite(obs, false))
     return refused(Status::invalid_input, "observation " + std::to_string(*bad) + " has a NaN or infinite acceleration", m,
@@ -125,11 +125,11 @@ CalibrationResult calibrate_magnetometer(std::span<const Observation> obs, const
   const Method requested = m.value_or(Method::combined);
   const std::string name = m ? method_name(*m, Sensor::mag) : std::string("auto");
   if (!std::isfinite(ref.field_uT) || !(ref.field_uT > 0.0))
-    return refused(Status::invalid_input, "the reference field must be positive and finite (is " + format_number("%g", ref.field_uT) +
+    return refused(Status::invalid_input, "the reference field must be positive and finite (is " + text::significant(ref.field_uT) +
                                               " uT)", requested, Sensor::mag);
   if (!std::isfinite(ref.inclination_rad) || std::abs(ref.inclination_rad) > 0.5 * std::numbers::pi)
     return refused(Status::invalid_input, "the reference inclination must be within +-90 deg (is " +
-                                              format_number("%g", ref.inclination_rad * kDegPerRad) + " deg)", requested, Sensor::mag);
+                                              text::significant(ref.inclination_rad * kDegPerRad) + " deg)", requested, Sensor::mag);
   if (!accel.G.allFinite() || !accel.o.allFinite())
     return refused(Status::invalid_input, "the accelerometer calibration is not finite", requested, Sensor::mag);
   if (const auto bad = first_non_finite(obs, true))
@@ -163,9 +163,9 @@ CalibrationResult calibrate_magnetometer(std::span<const Observation> obs, const
     const double sin_i = std::sin(ref.inclination_rad);
     if (std::abs(sin_i) < options.inclination.min_abs_sin_inclination) {
       fallback_reason = name + " was asked for, but the location is near the magnetic equator (inclination " +
-                        format_number("%.1f", ref.inclination_rad * kDegPerRad) + " deg, |sin I| = " +
-                        format_number("%.3f", std::abs(sin_i)) + " < " +
-                        format_number("%.2g", options.inclination.min_abs_sin_inclination) +
+                        text::fixed(ref.inclination_rad * kDegPerRad, 1) + " deg, |sin I| = " +
+                        text::fixed(std::abs(sin_i), 3) + " < " +
+                        text::significant(options.inclination.min_abs_sin_inclination, 2) +
                         "), where the inclination equation carries almost no scale information";
     } else if (!m) {
       const Run probe = run_inclination(up, mag, ref, Method::ical9, options);

@@ -2,11 +2,11 @@
 #include "model/calibration/ellipsoid_fit.h"
 
 #include <cmath>
-#include <cstdio>
 #include <vector>
 
 #include "model/calibration/magnitude_calibration.h"
 #include "model/calibration/quality.h"
+#include "model/text/number_format.h"
 
 namespace physiod::calibration {
 namespace {
@@ -23,7 +23,7 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
                            const EllipsoidOptions& options) {
   if (!std::isfinite(reference_magnitude) || !(reference_magnitude > 0.0))
     return refusal<EllipsoidFit>(Status::invalid_input, "the reference magnitude must be positive and finite (is " +
-                                             format_number("%g", reference_magnitude) + ")");
+                                             text::significant(reference_magnitude) + ")");
   for (std::size_t i = 0; i < raw.size(); ++i)
     if (!raw[i].allFinite())
       return refusal<EllipsoidFit>(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
@@ -56,8 +56,8 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
   fit.linear_condition_number = ls.condition_number;
   if (!(ls.condition_number <= options.max_condition_number))
     return refusal<EllipsoidFit>(Status::ill_conditioned, "the poses do not determine an ellipsoid: condition number " +
-                                               format_number("%.3g", ls.condition_number) + " (limit " +
-                                               format_number("%.3g", options.max_condition_number) +
+                                               text::significant(ls.condition_number, 3) + " (limit " +
+                                               text::significant(options.max_condition_number, 3) +
                                                "); use clearly different orientations");
   const Eigen::Matrix3d q = symmetric_of(ls.x);
   const Eigen::Vector3d p = ls.x.tail<3>();
@@ -115,7 +115,7 @@ EllipsoidFit fit_ellipsoid(std::span<const Eigen::Vector3d> raw, double referenc
   fit.status = converged ? Status::ok : Status::not_converged;
   fit.message = "ellipsoid fit refined by Levenberg-Marquardt in " + std::to_string(lm.iterations) + " iterations" +
                 (converged ? "" : " (not converged: " + lm.message + ")") + ", magnitude residual rms " +
-                format_number("%.3g", rms);
+                text::significant(rms, 3);
   return fit;
 }
 

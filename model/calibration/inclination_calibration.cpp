@@ -3,7 +3,6 @@
 #include "model/calibration/inclination_calibration.h"
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <optional>
 #include <vector>
@@ -11,6 +10,7 @@
 #include "model/calibration/ellipsoid_fit.h"
 #include "model/calibration/quality.h"
 #include "model/common/units.h"
+#include "model/text/number_format.h"
 
 namespace physiod::calibration {
 namespace {
@@ -92,17 +92,17 @@ Linear solve_linear(Method method, const std::vector<Eigen::Vector3d>& u, const 
 }
 
 std::string conditioning_refusal(Method method, double cond, double limit) {
-  return method_name(method, Sensor::mag) + " is ill-conditioned: condition number " + format_number("%.3g", cond) +
-         " (limit " + format_number("%.3g", limit) + "); the poses do not determine its parameters, use clearly different " +
+  return method_name(method, Sensor::mag) + " is ill-conditioned: condition number " + text::significant(cond, 3) +
+         " (limit " + text::significant(limit, 3) + "); the poses do not determine its parameters, use clearly different " +
          "orientations and headings";
 }
 
 }  // namespace
 
 std::string poses_too_alike_message(double spread, double min_up_spread, std::optional<double> condition_number) {
-  return "the poses are too alike: the up directions do not span 3-D (rms component " + format_number("%.3f", spread) +
-         " along the least covered direction, limit " + format_number("%.2g", min_up_spread) + ", an even spread gives 0.58)" +
-         (condition_number ? "; condition number " + format_number("%.3g", *condition_number) : std::string()) +
+  return "the poses are too alike: the up directions do not span 3-D (rms component " + text::fixed(spread, 3) +
+         " along the least covered direction, limit " + text::significant(min_up_spread, 2) + ", an even spread gives 0.58)" +
+         (condition_number ? "; condition number " + text::significant(*condition_number, 3) : std::string()) +
          "; turn the sensor through clearly different orientations";
 }
 
@@ -122,10 +122,10 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
       return refusal<InclinationFit>(Status::invalid_input, "observation " + std::to_string(i) + " has a zero acceleration: no up direction");
   }
   if (!std::isfinite(ref.field_uT) || !(ref.field_uT > 0.0))
-    return refusal<InclinationFit>(Status::invalid_input, "the reference field must be positive and finite (is " + format_number("%g", ref.field_uT) + " uT)");
+    return refusal<InclinationFit>(Status::invalid_input, "the reference field must be positive and finite (is " + text::significant(ref.field_uT) + " uT)");
   if (!std::isfinite(ref.inclination_rad) || std::abs(ref.inclination_rad) > 0.5 * std::numbers::pi)
     return refusal<InclinationFit>(Status::invalid_input, "the reference inclination must be within +-90 deg (is " +
-                                             format_number("%g", ref.inclination_rad * kDegPerRad) + " deg)");
+                                             text::significant(ref.inclination_rad * kDegPerRad) + " deg)");
   const int needed = minimum_observations(method);
   if (static_cast<int>(mag_raw.size()) < needed)
     return refusal<InclinationFit>(Status::too_few_observations,
@@ -133,9 +133,9 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
   const double sin_i = std::sin(ref.inclination_rad);
   if (std::abs(sin_i) < options.min_abs_sin_inclination)
     return refusal<InclinationFit>(Status::ill_conditioned,
-                  "the location is near the magnetic equator (inclination " + format_number("%.1f", ref.inclination_rad * kDegPerRad) +
-                      " deg, |sin I| = " + format_number("%.3f", std::abs(sin_i)) + " < " +
-                      format_number("%.2g", options.min_abs_sin_inclination) +
+                  "the location is near the magnetic equator (inclination " + text::fixed(ref.inclination_rad * kDegPerRad, 1) +
+                      " deg, |sin I| = " + text::fixed(std::abs(sin_i), 3) + " < " +
+                      text::significant(options.min_abs_sin_inclination, 2) +
                       "): the inclination equation carries almost no scale information there; use a magnitude "
                       "calibration (ellipsoid9)");
 
@@ -162,7 +162,7 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
     fit.condition_number = lin.condition_number;
     fit.iterations = 1;
     fit.start = method;
-    fit.message = name + ": one linear least-squares solve, condition number " + format_number("%.3g", lin.condition_number);
+    fit.message = name + ": one linear least-squares solve, condition number " + text::significant(lin.condition_number, 3);
     return fit;
   }
 
@@ -179,7 +179,7 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
       start = l12;
       fit.start = Method::ical12;
     } else {
-      why = "ical12 ill-conditioned (condition number " + format_number("%.3g", l12.condition_number) + "); ";
+      why = "ical12 ill-conditioned (condition number " + text::significant(l12.condition_number, 3) + "); ";
     }
   } else {
     why = std::to_string(n) + " poses are too few for ical12; ";
@@ -188,7 +188,7 @@ InclinationFit calibrate_inclination(std::span<const Eigen::Vector3d> accel_cali
     start = lin;
     fit.start = Method::ical9;
   } else if (!start) {
-    why += "ical9 ill-conditioned (condition number " + format_number("%.3g", lin.condition_number) + "); ";
+    why += "ical9 ill-conditioned (condition number " + text::significant(lin.condition_number, 3) + "); ";
     const EllipsoidFit e = fit_ellipsoid(mag_raw, ref.field_uT, Sensor::mag, {options.lm, options.max_condition_number});
     if (e.status != Status::ok)
       return refusal<InclinationFit>(Status::ill_conditioned, "combined has no start: " + why + "ellipsoid9: " + e.message);

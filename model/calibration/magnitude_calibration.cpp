@@ -3,9 +3,9 @@
 #include "model/calibration/magnitude_calibration.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include "model/calibration/quality.h"
+#include "model/text/number_format.h"
 
 namespace physiod::calibration {
 namespace {
@@ -82,7 +82,7 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
     return refusal<MagnitudeFit>(Status::invalid_input, method_name(method, sensor) + " is not a magnitude calibration (mcal6/mcal9, accel6/accel9)");
   if (!std::isfinite(reference_magnitude) || !(reference_magnitude > 0.0))
     return refusal<MagnitudeFit>(Status::invalid_input, "the reference magnitude must be positive and finite (is " +
-                                             format_number("%g", reference_magnitude) + ")");
+                                             text::significant(reference_magnitude) + ")");
   for (std::size_t i = 0; i < raw.size(); ++i)
     if (!raw[i].allFinite())
       return refusal<MagnitudeFit>(Status::invalid_input, "observation " + std::to_string(i) + " is not finite (NaN or infinite)");
@@ -101,7 +101,7 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
   if (!(fit.condition_number <= options.max_condition_number))
     return refusal<MagnitudeFit>(Status::ill_conditioned,
                   "the poses do not determine the " + method_name(method, sensor) + " parameters: condition number " +
-                      format_number("%.3g", fit.condition_number) + " (limit " + format_number("%.3g", options.max_condition_number) +
+                      text::significant(fit.condition_number, 3) + " (limit " + text::significant(options.max_condition_number, 3) +
                       "); use clearly different orientations");
   const Eigen::VectorXd& c = ls.x;
   const Quadric qc = quadric_of(c, nine);
@@ -147,9 +147,9 @@ MagnitudeFit calibrate_magnitude(std::span<const Eigen::Vector3d> raw, double re
   const double offset_fraction = std::sqrt(std::max(u->gamma, 0.0)) / reference_magnitude;
   fit.status = Status::ok;
   fit.message = converged ? "Algorithm 1 converged in " + std::to_string(fit.iterations) + " iterations (contraction " +
-                                format_number("%.3g", fit.contraction) + " per iteration)"
+                                text::significant(fit.contraction, 3) + " per iteration)"
                           : "Algorithm 1's iteration does not converge here (the offset is " +
-                                format_number("%.0f", 100.0 * offset_fraction) +
+                                text::fixed(100.0 * offset_fraction, 0) +
                                 " % of the reference; it converges only below 71 %): its fixed point was computed "
                                 "in closed form, R^2 c / (1 + gamma(c)) with c the least-squares solution of X c = 1";
   return fit;

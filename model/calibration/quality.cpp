@@ -1,7 +1,6 @@
 // Quality figures of a calibration (see the header for the definitions).
 #include "model/calibration/quality.h"
 
-#include <cstdio>
 
 #include "model/common/units.h"
 
@@ -13,11 +12,6 @@
 
 namespace physiod::calibration {
 
-std::string format_number(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
 namespace {
 
 // The p-quantile by linear interpolation between the order statistics (Hyndman and Fan

@@ -24,10 +24,6 @@
 
 namespace physiod::calibration {
 
-// One number in a message, printf-style ("%.3g"): the calibrations' messages quote
-// condition numbers, inclinations and percentages.
-std::string format_number(const char* fmt, double v);
-
 // A fit result (any struct with status and message members) that refuses, with the reason.
 template <class Fit>
 Fit refusal(Status s, std::string message) {

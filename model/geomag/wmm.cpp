@@ -18,7 +18,6 @@
 #include "model/geomag/wmm.h"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -26,6 +25,7 @@
 
 #include "model/geomag/wmm_coefficients.h"
 #include "model/common/units.h"
+#include "model/text/number_format.h"
 
 namespace physiod::geomag {
 namespace {
@@ -39,16 +39,6 @@ constexpr double kReferenceRadius_m = 6371200.0;
 
 constexpr int kN = kWmmMaxDegree + 1;
 using Table = std::array<std::array<double, kN>, kN>;  // [n][m]
-
-// A number for a message: up to 6 decimals, trailing zeros dropped, at least one kept.
-std::string format_number(double v) {
-  std::array<char, 64> buf{};
-  const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed, 6);
-  if (ec != std::errc()) return "?";
-  std::string s(buf.data(), end);
-  while (s.size() > 1 && s.back() == '0' && s[s.size() - 2] != '.') s.pop_back();
-  return s;
-}
 
 WmmResult refuse(WmmStatus status, std::string message) {
   WmmResult r;
@@ -83,24 +73,24 @@ std::string_view to_string(WmmStatus s) {
 WmmResult wmm_field(const GeodeticPoint& p, double decimal_year) {
   if (!std::isfinite(p.lat_deg) || !std::isfinite(p.lon_deg) || !std::isfinite(p.height_m) ||
       !std::isfinite(decimal_year))
-    return refuse(WmmStatus::invalid_input, "latitude " + format_number(p.lat_deg) + ", longitude " +
-                                                format_number(p.lon_deg) + ", height " + format_number(p.height_m) +
-                                                " m and date " + format_number(decimal_year) +
+    return refuse(WmmStatus::invalid_input, "latitude " + text::shortest(p.lat_deg) + ", longitude " +
+                                                text::shortest(p.lon_deg) + ", height " + text::shortest(p.height_m) +
+                                                " m and date " + text::shortest(decimal_year) +
                                                 " must all be finite numbers");
   if (decimal_year < kWmmValidFromYear || decimal_year > kWmmValidToYear)
     return refuse(WmmStatus::date_out_of_range,
-                  "date " + format_number(decimal_year) + " is outside WMM2025's validity " +
-                      format_number(kWmmValidFromYear) + " to " + format_number(kWmmValidToYear));
+                  "date " + text::shortest(decimal_year) + " is outside WMM2025's validity " +
+                      text::shortest(kWmmValidFromYear) + " to " + text::shortest(kWmmValidToYear));
   if (p.lat_deg < -90.0 || p.lat_deg > 90.0)
     return refuse(WmmStatus::position_out_of_range,
-                  "latitude " + format_number(p.lat_deg) + " deg is outside -90 to 90 deg");
+                  "latitude " + text::shortest(p.lat_deg) + " deg is outside -90 to 90 deg");
   if (p.lon_deg < -360.0 || p.lon_deg > 360.0)
     return refuse(WmmStatus::position_out_of_range,
-                  "longitude " + format_number(p.lon_deg) + " deg is outside -360 to 360 deg");
+                  "longitude " + text::shortest(p.lon_deg) + " deg is outside -360 to 360 deg");
   if (p.height_m < kWmmMinHeightM || p.height_m > kWmmMaxHeightM)
     return refuse(WmmStatus::position_out_of_range,
-                  "height " + format_number(p.height_m) + " m above the ellipsoid is outside WMM2025's validity " +
-                      format_number(kWmmMinHeightM / 1000.0) + " to " + format_number(kWmmMaxHeightM / 1000.0) + " km");
+                  "height " + text::shortest(p.height_m) + " m above the ellipsoid is outside WMM2025's validity " +
+                      text::shortest(kWmmMinHeightM / 1000.0) + " to " + text::shortest(kWmmMaxHeightM / 1000.0) + " km");
 
   // 1. Geodetic to geocentric spherical: the point in its meridian plane (xy_m, z_m),
   // from the prime-vertical radius of curvature rc.

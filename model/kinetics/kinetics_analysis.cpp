@@ -3,18 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "model/signal/ensemble.h"
+#include "model/text/number_format.h"
 
 namespace physiod::kinetics {
 namespace {
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 KineticsAnalysis analysis_fail(KineticsStatus s, std::string message) {
   KineticsAnalysis a;
@@ -36,12 +30,12 @@ std::string check_kinetics_options(const KineticsOptions& o) {
   if (!positive(o.pre_onset_s)) return "the window before the onset must be a positive number of seconds";
   if (!positive(o.transition_s)) return "the transition must be a positive number of seconds";
   if (!positive(o.baseline_s) || o.baseline_s > o.pre_onset_s)
-    return "the baseline (" + num(o.baseline_s) + " s) must be positive and within the window before the onset (" +
-           num(o.pre_onset_s) + " s)";
+    return "the baseline (" + text::significant(o.baseline_s) + " s) must be positive and within the window before the onset (" +
+           text::significant(o.pre_onset_s) + " s)";
   if (!std::isfinite(o.phase1_s) || o.phase1_s < 0.0) return "phase I must be 0 s or longer";
   if (!std::isfinite(o.fit_window_s) || o.fit_window_s <= o.phase1_s || o.fit_window_s > o.transition_s)
-    return "the fit window must end after phase I (" + num(o.phase1_s) + " s) and within the transition (" +
-           num(o.transition_s) + " s)";
+    return "the fit window must end after phase I (" + text::significant(o.phase1_s) + " s) and within the transition (" +
+           text::significant(o.transition_s) + " s)";
   if (!(o.cleaning_level > 0.0 && o.cleaning_level < 1.0)) return "the cleaning level must be in (0, 1)";
   if (!(o.level > 0.0 && o.level < 1.0)) return "the confidence level must be in (0, 1)";
   if (!o.baseline_models.empty() && o.baseline_models.size() != o.onsets_s.size())
@@ -110,13 +104,13 @@ KineticsAnalysis analyse_kinetics(const signal::Series& breaths, const KineticsO
   for (std::size_t i = 0; i < o.onsets_s.size(); ++i) {
     const double onset = o.onsets_s[i];
     const double from = onset - o.pre_onset_s, to = onset + o.transition_s;
-    const std::string which = "transition " + std::to_string(i + 1) + " (onset " + num(onset) + " s)";
+    const std::string which = "transition " + std::to_string(i + 1) + " (onset " + text::significant(onset) + " s)";
     if (from < t_first - o.edge_tolerance_s)
-      return analysis_fail(KineticsStatus::outside_record, which + " starts at " + num(from) +
-                                                               " s, before the record (first breath at " + num(t_first) + " s)");
+      return analysis_fail(KineticsStatus::outside_record, which + " starts at " + text::significant(from) +
+                                                               " s, before the record (first breath at " + text::significant(t_first) + " s)");
     if (to > t_last + o.edge_tolerance_s)
-      return analysis_fail(KineticsStatus::outside_record, which + " runs to " + num(to) +
-                                                               " s, past the end of the record (last breath at " + num(t_last) + " s)");
+      return analysis_fail(KineticsStatus::outside_record, which + " runs to " + text::significant(to) +
+                                                               " s, past the end of the record (last breath at " + text::significant(t_last) + " s)");
 
     TransitionReport report;
     report.onset_s = onset;
@@ -124,7 +118,7 @@ KineticsAnalysis analyse_kinetics(const signal::Series& breaths, const KineticsO
     const signal::Series window = window_of(breaths, from, to, index);
     report.breaths = window.t_s.size();
     if (window.t_s.empty())
-      return analysis_fail(KineticsStatus::cleaning_failed, which + ": no breaths in " + num(from) + " to " + num(to) + " s");
+      return analysis_fail(KineticsStatus::cleaning_failed, which + ": no breaths in " + text::significant(from) + " to " + text::significant(to) + " s");
     switch (o.cleaning) {
       case CleaningMethod::prediction_band: {
         TransitionCleaningOptions co;
@@ -179,7 +173,7 @@ KineticsAnalysis analyse_kinetics(const signal::Series& breaths, const KineticsO
   a.baseline = fit_constant(baseline_values, o.level);
   if (a.baseline.status != FitStatus::ok)
     return analysis_fail(KineticsStatus::too_few_bins, "baseline (" + std::to_string(baseline_values.size()) +
-                                                           " bins in -" + num(o.baseline_s) + " to 0 s): " + a.baseline.message);
+                                                           " bins in -" + text::significant(o.baseline_s) + " to 0 s): " + a.baseline.message);
   MonoExponentialOptions fo;
   fo.baseline = a.baseline.mean.estimate;
   fo.level = o.level;

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 
 #include "model/kinetics/student_t.h"
+#include "model/text/number_format.h"
 
 namespace physiod::kinetics {
 namespace {
@@ -18,12 +18,6 @@ constexpr double kRankTolerance = 1e-10;
 
 ParameterEstimate with_interval(double estimate, double se, double t_quantile) {
   return {estimate, se, estimate - t_quantile * se, estimate + t_quantile * se};
-}
-
-std::string shortest(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
 }
 
 bool all_finite(const std::vector<double>& v) {
@@ -141,7 +135,7 @@ MonoExponentialFit fit_mono_exponential(const std::vector<double>& t_s, const st
   const Eigen::VectorXd sv = svd.singularValues();
   if (!(sv(0) > 0.0) || sv(kParameters - 1) <= kRankTolerance * sv(0))
     return fit_fail(FitStatus::singular, "the Jacobian is rank deficient at the solution (amplitude " +
-                                             shortest(f.curve.amplitude) +
+                                             text::significant(f.curve.amplitude) +
                                              "): amplitude, TD and tau cannot be told apart from these data (is there a response?)");
   const Eigen::MatrixXd v = svd.matrixV();
   f.covariance = f.residual_sd * f.residual_sd * v * sv.cwiseInverse().cwiseAbs2().asDiagonal() * v.transpose();

@@ -2,9 +2,9 @@
 // follow-up of each cue, HR loss, periods and the session timer (METHOD.md section 4;
 // HRmax by seed eq. 5.1). See controller.h for the states and rules.
 #include "model/protocol/controller.h"
+#include "model/text/number_format.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 
 namespace physiod::protocol {
@@ -77,14 +77,7 @@ double hr_max_bpm_for_age(double age_years) { return 205.8 - 0.685 * age_years; 
 
 namespace {
 
-// Fixed-point text for messages (std::to_chars: no locale, no I/O).
-std::string fixed(double v, int decimals = 1) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-  return std::string(buf, r.ptr);
-}
-
-std::string percent(double fraction) { return fixed(100.0 * fraction, 0) + " %"; }
+std::string percent(double fraction) { return text::fixed(100.0 * fraction, 0) + " %"; }
 
 bool finite_in(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
@@ -111,19 +104,19 @@ std::string validate(const ProtocolOptions& o) {
   if (!o.age_years && !o.hr_max_bpm)
     return "age_years or a measured hr_max_bpm is required: the HR thresholds are fractions of HRmax";
   if (o.age_years && !finite_in(*o.age_years, 10.0, 100.0))
-    return "age_years must lie in [10, 100] (got " + fixed(*o.age_years) + ")";
+    return "age_years must lie in [10, 100] (got " + text::fixed(*o.age_years, 1) + ")";
   if (o.hr_max_bpm && !finite_in(*o.hr_max_bpm, 100.0, 240.0))
-    return "hr_max_bpm must lie in [100, 240] bpm (got " + fixed(*o.hr_max_bpm) + ")";
+    return "hr_max_bpm must lie in [100, 240] bpm (got " + text::fixed(*o.hr_max_bpm, 1) + ")";
   if (!finite_in(o.lower_fraction, 0.0, 1.0) || !finite_in(o.upper_fraction, 0.0, 1.0) ||
       !finite_in(o.stop_fraction, 0.0, 1.0) || !(o.lower_fraction > 0.0))
     return "lower_fraction, upper_fraction and stop_fraction must lie in (0, 1]";
   if (!(o.lower_fraction < o.upper_fraction && o.upper_fraction < o.stop_fraction))
-    return "the fractions must satisfy lower < upper < stop (got " + fixed(o.lower_fraction, 3) + ", " +
-           fixed(o.upper_fraction, 3) + ", " + fixed(o.stop_fraction, 3) + ")";
+    return "the fractions must satisfy lower < upper < stop (got " + text::fixed(o.lower_fraction, 3) + ", " +
+           text::fixed(o.upper_fraction, 3) + ", " + text::fixed(o.stop_fraction, 3) + ")";
   if (!std::isfinite(o.hysteresis_fraction) || o.hysteresis_fraction < 0.0 ||
       2.0 * o.hysteresis_fraction >= o.upper_fraction - o.lower_fraction)
     return "hysteresis_fraction must be >= 0 and below half of upper - lower (got " +
-           fixed(o.hysteresis_fraction, 3) + "): the high and low zones must not overlap";
+           text::fixed(o.hysteresis_fraction, 3) + "): the high and low zones must not overlap";
   if (o.median_breaths < 1 || o.median_breaths > 9 || o.median_breaths % 2 == 0)
     return "median_breaths must be odd, 1..9 (got " + std::to_string(o.median_breaths) + ")";
   if (!std::isfinite(o.debounce_s) || o.debounce_s < 0.0) return "debounce_s must be finite and >= 0";
@@ -201,9 +194,9 @@ void ProtocolController::start_session(double t_s, std::string_view how, FeedRes
   ProtocolEvent e = event(EventKind::session_started, t_s);
   e.ref_t_s = t_s;
   e.duration_s = 0.0;
-  e.reason = "session started (" + std::string(how) + "), " + fixed(options_.session_s) + " s; HRmax " +
-             fixed(hr_max_bpm_) + " bpm" + (options_.hr_max_bpm ? " (measured)" : " (205.8 - 0.685 x age)") +
-             ", zones " + fixed(lower_bpm_) + " - " + fixed(upper_bpm_) + " bpm, ceiling " + fixed(stop_bpm_) + " bpm";
+  e.reason = "session started (" + std::string(how) + "), " + text::fixed(options_.session_s, 1) + " s; HRmax " +
+             text::fixed(hr_max_bpm_, 1) + " bpm" + (options_.hr_max_bpm ? " (measured)" : " (205.8 - 0.685 x age)") +
+             ", zones " + text::fixed(lower_bpm_, 1) + " - " + text::fixed(upper_bpm_, 1) + " bpm, ceiling " + text::fixed(stop_bpm_, 1) + " bpm";
   r.events.push_back(std::move(e));
 }
 
@@ -263,7 +256,7 @@ void ProtocolController::advance(double t_s, FeedResult& r) {
       ProtocolEvent e = event(EventKind::hr_lost, t);
       e.ref_t_s = ref_s;
       e.duration_s = t - ref_s;
-      e.reason = "no valid heart rate for " + fixed(t - ref_s) + " s (more than " + fixed(options_.hr_lost_s) +
+      e.reason = "no valid heart rate for " + text::fixed(t - ref_s, 1) + " s (more than " + text::fixed(options_.hr_lost_s, 1) +
                  " s): no HR cue until it returns";
       r.events.push_back(std::move(e));
     }
@@ -276,7 +269,7 @@ void ProtocolController::advance(double t_s, FeedResult& r) {
     e.cue = outstanding_;
     e.ref_t_s = cue_t_s_;
     e.duration_s = t - cue_t_s_;
-    e.reason = "phase still " + std::string(to_string(phase_)) + " " + fixed(t - cue_t_s_) + " s after the " +
+    e.reason = "phase still " + std::string(to_string(phase_)) + " " + text::fixed(t - cue_t_s_, 1) + " s after the " +
                std::string(to_string(outstanding_)) + " cue (expected " +
                std::string(to_string(cued_phase(outstanding_))) + ")";
     r.events.push_back(std::move(e));
@@ -291,7 +284,7 @@ void ProtocolController::advance(double t_s, FeedResult& r) {
     ProtocolEvent e = event(EventKind::session_ended, end_s);
     e.ref_t_s = start_s_;
     e.duration_s = options_.session_s;
-    e.reason = "session time " + fixed(options_.session_s) + " s reached; " + std::to_string(periods_) +
+    e.reason = "session time " + text::fixed(options_.session_s, 1) + " s reached; " + std::to_string(periods_) +
                (periods_ == 1 ? " period" : " periods");
     r.events.push_back(std::move(e));
   }
@@ -331,8 +324,8 @@ void ProtocolController::complete_period(double t_s, double end_s, FeedResult& r
   ProtocolEvent e = event(EventKind::period_completed, t_s);
   e.ref_t_s = period_start_s_;
   e.duration_s = end_s - period_start_s_;
-  e.reason = "period " + std::to_string(periods_) + ": ascent from " + fixed(period_start_s_) +
-             " s, descent ending at " + fixed(end_s) + " s";
+  e.reason = "period " + std::to_string(periods_) + ": ascent from " + text::fixed(period_start_s_, 1) +
+             " s, descent ending at " + text::fixed(end_s, 1) + " s";
   r.events.push_back(std::move(e));
 }
 
@@ -385,7 +378,7 @@ FeedResult ProtocolController::feed(const PhaseChange& c) {
     e.cue = outstanding_;
     e.ref_t_s = cue_t_s_;
     e.duration_s = c.t_s - cue_t_s_;
-    e.reason = "phase " + std::string(to_string(*p)) + " " + fixed(c.t_s - cue_t_s_) + " s after the " +
+    e.reason = "phase " + std::string(to_string(*p)) + " " + text::fixed(c.t_s - cue_t_s_, 1) + " s after the " +
                std::string(to_string(outstanding_)) + " cue";
     r.events.push_back(std::move(e));
     outstanding_ = Cue::none;
@@ -414,7 +407,7 @@ void ProtocolController::breath(double t_s, double hr_bpm, FeedResult& r) {
     ProtocolEvent e = event(EventKind::hr_recovered, t_s);
     e.ref_t_s = ref_s;
     e.duration_s = t_s - ref_s;
-    e.reason = "heart rate back after a " + fixed(t_s - ref_s) + " s gap";
+    e.reason = "heart rate back after a " + text::fixed(t_s - ref_s, 1) + " s gap";
     r.events.push_back(std::move(e));
   }
   hr_status_ = HrStatus::ok;
@@ -436,8 +429,8 @@ void ProtocolController::breath(double t_s, double hr_bpm, FeedResult& r) {
     stop_hold_.set(ceiling_, t_s);
     if (stop_hold_.on && stop_hold_.held_s(t_s) >= debounce_s && hr > stop_bpm_)
       issue(Cue::stop, t_s, stop_bpm_, stop_hold_,
-            "above the safety ceiling " + fixed(stop_bpm_) + " bpm (" + percent(options_.stop_fraction) +
-                " of HRmax " + fixed(hr_max_bpm_) + " bpm)",
+            "above the safety ceiling " + text::fixed(stop_bpm_, 1) + " bpm (" + percent(options_.stop_fraction) +
+                " of HRmax " + text::fixed(hr_max_bpm_, 1) + " bpm)",
             r);
   } else {
     clear_hold_.set(!ceiling_, t_s);
@@ -449,8 +442,8 @@ void ProtocolController::breath(double t_s, double hr_bpm, FeedResult& r) {
       e.threshold_bpm = stop_bpm_ - h;
       e.ref_t_s = stop_t_s_;
       e.duration_s = clear_hold_.held_s(t_s);
-      e.reason = "smoothed HR " + fixed(hr) + " bpm below " + fixed(stop_bpm_ - h) +
-                 " bpm (safety ceiling - hysteresis) for " + fixed(clear_hold_.held_s(t_s)) + " s";
+      e.reason = "smoothed HR " + text::fixed(hr, 1) + " bpm below " + text::fixed(stop_bpm_ - h, 1) +
+                 " bpm (safety ceiling - hysteresis) for " + text::fixed(clear_hold_.held_s(t_s), 1) + " s";
       r.events.push_back(std::move(e));
       if (outstanding_ == Cue::stop) outstanding_ = Cue::none;
     }
@@ -460,13 +453,13 @@ void ProtocolController::breath(double t_s, double hr_bpm, FeedResult& r) {
   if (stop_standing_) return;
   if (go_down_hold_.on && go_down_hold_.held_s(t_s) >= debounce_s && hr > upper_bpm_ && outstanding_ != Cue::go_down)
     issue(Cue::go_down, t_s, upper_bpm_, go_down_hold_,
-          "above the upper threshold " + fixed(upper_bpm_) + " bpm (" + percent(options_.upper_fraction) +
-              " of HRmax " + fixed(hr_max_bpm_) + " bpm)",
+          "above the upper threshold " + text::fixed(upper_bpm_, 1) + " bpm (" + percent(options_.upper_fraction) +
+              " of HRmax " + text::fixed(hr_max_bpm_, 1) + " bpm)",
           r);
   else if (go_up_hold_.on && go_up_hold_.held_s(t_s) >= debounce_s && hr < lower_bpm_ && outstanding_ != Cue::go_up)
     issue(Cue::go_up, t_s, lower_bpm_, go_up_hold_,
-          "below the lower threshold " + fixed(lower_bpm_) + " bpm (" + percent(options_.lower_fraction) +
-              " of HRmax " + fixed(hr_max_bpm_) + " bpm)",
+          "below the lower threshold " + text::fixed(lower_bpm_, 1) + " bpm (" + percent(options_.lower_fraction) +
+              " of HRmax " + text::fixed(hr_max_bpm_, 1) + " bpm)",
           r);
 }
 
@@ -477,7 +470,7 @@ void ProtocolController::issue(Cue cue, double t_s, double threshold_bpm, const 
   e.threshold_bpm = threshold_bpm;
   e.ref_t_s = hold.since_s;
   e.duration_s = hold.held_s(t_s);
-  e.reason = "smoothed HR " + fixed(smoothed_bpm_) + " bpm " + reason + " for " + fixed(hold.held_s(t_s)) +
+  e.reason = "smoothed HR " + text::fixed(smoothed_bpm_, 1) + " bpm " + reason + " for " + text::fixed(hold.held_s(t_s), 1) +
              " s while " + std::string(to_string(phase_)) + ": " + std::string(to_string(cue));
   r.events.push_back(std::move(e));
   last_cue_ = cue;

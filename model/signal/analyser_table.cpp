@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "model/text/utf8.h"
+#include "model/text/number_format.h"
 
 namespace physiod::signal {
 namespace {
@@ -37,12 +38,6 @@ bool equal_nocase(std::string_view a, std::string_view b) {
 }
 
 std::string quote(std::string_view s) { return text::quoted(s); }
-
-std::string format_number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 // "V'O2 (STPD)" -> "V'O2": the trailing qualifier in parentheses dropped, blanks trimmed.
 std::string_view header_key(std::string_view name) {
@@ -552,8 +547,8 @@ BreathTable read_breath_table(const CellGrid& grid, const BreathTableOptions& op
       return fail(t, tv.status, r, h.column, where(grid, r, h.column, kTimeHeader) + ": " + tv.reason);
     if (prev_row != 0 && tv.t_s < prev_t)
       return fail(t, BreathTableStatus::time_backwards, r, h.column,
-                  where(grid, r, h.column, kTimeHeader) + ": time goes backwards (t = " + format_number(tv.t_s) +
-                      " s after t = " + format_number(prev_t) + " s in " + row_name(grid, prev_row) + ")");
+                  where(grid, r, h.column, kTimeHeader) + ": time goes backwards (t = " + text::shortest(tv.t_s) +
+                      " s after t = " + text::shortest(prev_t) + " s in " + row_name(grid, prev_row) + ")");
     TableBreath b;
     b.row = r;
     b.t_s = tv.t_s;
@@ -676,7 +671,7 @@ BreathChannels breath_channels(const BreathTable& table, const BreathChannelOpti
     const std::string unit = table.naming == CellNaming::spreadsheet ? "rows " : "lines ";
     out.notes.push_back(std::to_string(out.merged_breaths) + " breath" + (out.merged_breaths == 1 ? "" : "s") +
                         " shared a time with the one before (first: " + unit + std::to_string(first_merge_row) +
-                        " to " + std::to_string(first_merge_last_row) + " at t = " + format_number(first_merge_t) +
+                        " to " + std::to_string(first_merge_last_row) + " at t = " + text::shortest(first_merge_t) +
                         " s): each group merged into one row, the mean of its values");
   }
   return out;

@@ -9,6 +9,7 @@
 
 #include "model/signal/delimited_text.h"
 #include "model/text/utf8.h"
+#include "model/text/number_format.h"
 
 namespace physiod::signal {
 namespace {
@@ -44,12 +45,6 @@ NumberStatus parse_number(std::string_view s, double& v) {
 }
 
 std::string quote(std::string_view s) { return text::quoted(s); }
-
-std::string format_number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
-  return std::string(buf, r.ptr);
-}
 
 // Line-by-line reader over the text: strips a trailing CR, counts physical lines.
 class Lines {
@@ -191,8 +186,8 @@ SessionCsv parse_session_csv(std::string_view text) {
       return fail(out, cell_status(s), ln, std::string(kTimeColumn), where + ", column 't': " + cell_message(s, t_cell));
     if (t_prev_line != 0 && t < t_prev)
       return fail(out, CsvStatus::time_backwards, ln, std::string(kTimeColumn),
-                  where + ", column 't': time goes backwards (t = " + format_number(t) + " s after t = " +
-                      format_number(t_prev) + " s on line " + std::to_string(t_prev_line) + ")");
+                  where + ", column 't': time goes backwards (t = " + text::shortest(t) + " s after t = " +
+                      text::shortest(t_prev) + " s on line " + std::to_string(t_prev_line) + ")");
 
     for (std::size_t k = 0; k < row.fields.size(); ++k) {
       if (k == t_index || row.fields[k].empty()) continue;
@@ -203,7 +198,7 @@ SessionCsv parse_session_csv(std::string_view text) {
         return fail(out, cell_status(s), ln, ch.name, where + ", column " + quote(ch.name) + ": " + cell_message(s, row.fields[k]));
       if (!ch.series.t_s.empty() && ch.series.t_s.back() == t)
         return fail(out, CsvStatus::duplicate_sample, ln, ch.name,
-                    where + ", column " + quote(ch.name) + ": a second value at t = " + format_number(t) +
+                    where + ", column " + quote(ch.name) + ": a second value at t = " + text::shortest(t) +
                         " s (line " + std::to_string(last_line[c]) + " has one)");
       ch.series.t_s.push_back(t);
       ch.series.value.push_back(v);
@@ -255,8 +250,8 @@ GriddedPair grid_input_output(const Series& input, const Series& output, double 
   const double t0 = std::max(input.t_s.front(), output.t_s.front());
   const double t_end = output.t_s.back();
   if (t_end < t0)
-    return grid_fail(GridStatus::no_overlap, "the output's last sample (t = " + format_number(t_end) +
-                                                 " s) is before the input's first (t = " + format_number(t0) + " s)");
+    return grid_fail(GridStatus::no_overlap, "the output's last sample (t = " + text::shortest(t_end) +
+                                                 " s) is before the input's first (t = " + text::shortest(t0) + " s)");
   GriddedPair g;
   g.grid = Grid{t0, step_s, grid_points(t0, t_end, step_s)};
   if (!resample_into(hold_previous(input, g.grid), "input", g.input, g)) return g;
@@ -269,8 +264,8 @@ GriddedPair grid_input(const Series& input, double t_end_s, double step_s) {
   if (input.t_s.empty()) return grid_fail(GridStatus::empty_input, "the input has no samples");
   const double t0 = input.t_s.front();
   if (!std::isfinite(t_end_s) || t_end_s < t0)
-    return grid_fail(GridStatus::no_overlap, "the record ends (t = " + format_number(t_end_s) +
-                                                 " s) before the input's first sample (t = " + format_number(t0) + " s)");
+    return grid_fail(GridStatus::no_overlap, "the record ends (t = " + text::shortest(t_end_s) +
+                                                 " s) before the input's first sample (t = " + text::shortest(t0) + " s)");
   GriddedPair g;
   g.grid = Grid{t0, step_s, grid_points(t0, t_end_s, step_s)};
   resample_into(hold_previous(input, g.grid), "input", g.input, g);
@@ -333,11 +328,11 @@ CsvText format_session_csv(const std::vector<Channel>& channels) {
   r.text += '\n';
   std::vector<std::size_t> next(channels.size(), 0);
   for (const double t : times) {
-    r.text += format_number(t);
+    r.text += text::shortest(t);
     for (std::size_t c = 0; c < channels.size(); ++c) {
       r.text += ',';
       const Series& s = channels[c].series;
-      if (next[c] < s.t_s.size() && s.t_s[next[c]] == t) r.text += format_number(s.value[next[c]++]);
+      if (next[c] < s.t_s.size() && s.t_s[next[c]] == t) r.text += text::shortest(s.value[next[c]++]);
     }
     r.text += '\n';
   }

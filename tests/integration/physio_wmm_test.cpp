@@ -107,7 +107,7 @@ TEST(PhysioWmm, DefaultDateIsToday) {
 TEST(PhysioWmm, DateOutsideValidityIsExit1) {
   const RunResult r = run({PHYSIO_BIN, "wmm", "--lat", "45", "--lon", "7", "--year", "2031.2"});
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_EQ(r.err, "physio wmm: date 2031.2 is outside WMM2025's validity 2025.0 to 2030.0\n");
+  EXPECT_EQ(r.err, "physio wmm: date 2031.2 is outside WMM2025's validity 2025 to 2030\n");
   EXPECT_TRUE(r.out.empty());
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--date", "2024-12-31"}, {"--date", "2030-01-02"}, {"--alt-m", "900000"}}) {

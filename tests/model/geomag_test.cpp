@@ -180,7 +180,7 @@ TEST(Wmm, GeographicPolesAreFiniteAndFrameConsistent) {
 TEST(Wmm, DateOutsideValidityIsRefused) {
   const WmmResult r = wmm_field({45.0, 7.0, 0.0}, 2031.2);
   EXPECT_EQ(r.status, WmmStatus::date_out_of_range);
-  EXPECT_EQ(r.message, "date 2031.2 is outside WMM2025's validity 2025.0 to 2030.0");
+  EXPECT_EQ(r.message, "date 2031.2 is outside WMM2025's validity 2025 to 2030");
   EXPECT_EQ(r.field.f_nT, 0.0);
   for (const double year : {2024.999, 2030.001, 2020.0, 1e9, -1e9}) {
     SCOPED_TRACE(year);
@@ -200,11 +200,11 @@ TEST(Wmm, PositionOutsideValidityIsRefused) {
     const char* needle;
   } cases[] = {
       {{90.0001, 0.0, 0.0}, WmmStatus::position_out_of_range, "latitude 90.0001 deg"},
-      {{-91.0, 0.0, 0.0}, WmmStatus::position_out_of_range, "latitude -91.0 deg"},
+      {{-91.0, 0.0, 0.0}, WmmStatus::position_out_of_range, "latitude -91 deg"},
       {{0.0, 360.5, 0.0}, WmmStatus::position_out_of_range, "longitude 360.5 deg"},
-      {{0.0, -400.0, 0.0}, WmmStatus::position_out_of_range, "longitude -400.0 deg"},
-      {{0.0, 0.0, -1001.0}, WmmStatus::position_out_of_range, "height -1001.0 m"},
-      {{0.0, 0.0, 850001.0}, WmmStatus::position_out_of_range, "-1.0 to 850.0 km"},
+      {{0.0, -400.0, 0.0}, WmmStatus::position_out_of_range, "longitude -400 deg"},
+      {{0.0, 0.0, -1001.0}, WmmStatus::position_out_of_range, "height -1001 m"},
+      {{0.0, 0.0, 850001.0}, WmmStatus::position_out_of_range, "-1 to 850 km"},
       {{std::nan(""), 0.0, 0.0}, WmmStatus::invalid_input, "finite"},
       {{0.0, std::numeric_limits<double>::infinity(), 0.0}, WmmStatus::invalid_input, "longitude inf"},
       {{0.0, 0.0, -std::numeric_limits<double>::infinity()}, WmmStatus::invalid_input, "finite"},
