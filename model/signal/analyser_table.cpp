@@ -165,6 +165,7 @@ BreathTable& fail(BreathTable& t, BreathTableStatus s, std::size_t row, std::siz
   t.column = column;
   t.message = std::move(message);
   t.breaths.clear();
+  t.rows.clear();
   return t;
 }
 
@@ -393,50 +394,12 @@ std::optional<AnalyserFormat> parse_analyser_format(std::string_view text) {
   return std::nullopt;
 }
 
-std::string_view quantity_name(BreathQuantity q) {
-  switch (q) {
-    case BreathQuantity::vo2_ml_min:
-      return "vo2_ml_min";
-    case BreathQuantity::vco2_ml_min:
-      return "vco2_ml_min";
-    case BreathQuantity::hr_bpm:
-      return "hr_bpm";
-    case BreathQuantity::rf_bpm:
-      return "rf_bpm";
-    case BreathQuantity::vt_l:
-      return "vt_l";
-    case BreathQuantity::ve_l_min:
-      return "ve_l_min";
-  }
-  return "";
-}
 
 namespace {
 
-// The member of a breath that holds quantity q (for TableBreath and const TableBreath).
-template <class Breath>
-auto& member(Breath& b, BreathQuantity q) {
-  switch (q) {
-    case BreathQuantity::vo2_ml_min:
-      return b.vo2_ml_min;
-    case BreathQuantity::vco2_ml_min:
-      return b.vco2_ml_min;
-    case BreathQuantity::hr_bpm:
-      return b.hr_bpm;
-    case BreathQuantity::rf_bpm:
-      return b.rf_bpm;
-    case BreathQuantity::vt_l:
-      return b.vt_l;
-    case BreathQuantity::ve_l_min:
-      break;
-  }
-  return b.ve_l_min;
-}
 
 }  // namespace
 
-std::optional<double>& TableBreath::value(BreathQuantity q) { return member(*this, q); }
-const std::optional<double>& TableBreath::value(BreathQuantity q) const { return member(*this, q); }
 
 const BreathTableColumn* BreathTable::find(BreathQuantity q) const {
   for (const BreathTableColumn& c : columns)
@@ -549,8 +512,7 @@ BreathTable read_breath_table(const CellGrid& grid, const BreathTableOptions& op
       return fail(t, BreathTableStatus::time_backwards, r, h.column,
                   where(grid, r, h.column, kTimeHeader) + ": time goes backwards (t = " + text::shortest(tv.t_s) +
                       " s after t = " + text::shortest(prev_t) + " s in " + row_name(grid, prev_row) + ")");
-    TableBreath b;
-    b.row = r;
+    BreathRecord b;
     b.t_s = tv.t_s;
     for (std::size_t k = 0; k < t.columns.size(); ++k) {
       const BreathTableColumn& col = t.columns[k];
@@ -564,9 +526,10 @@ BreathTable read_breath_table(const CellGrid& grid, const BreathTableOptions& op
         return fail(t, BreathTableStatus::not_finite, r, col.column,
                     where(grid, r, col.column, col.header) + ": " + quote(trim(vc->text)) +
                         " is not a finite number (NaN, infinity and overflow are refused)");
-      b.value(col.quantity) = v.value;
+      value(b, col.quantity) = v.value;
     }
     t.breaths.push_back(b);
+    t.rows.push_back(r);
     prev_row = r;
     prev_t = tv.t_s;
   }
@@ -610,8 +573,8 @@ BreathChannels breath_channels(const BreathTable& table, const BreathChannelOpti
     while (j < breaths.size() && breaths[j].t_s == breaths[i].t_s) ++j;
     if (j - i > 1) {
       if (out.merged_breaths == 0) {
-        first_merge_row = breaths[i].row;
-        first_merge_last_row = breaths[j - 1].row;
+        first_merge_row = table.rows[i];
+        first_merge_last_row = table.rows[j - 1];
         first_merge_t = breaths[i].t_s;
       }
       out.merged_breaths += j - i - 1;
@@ -621,7 +584,7 @@ BreathChannels breath_channels(const BreathTable& table, const BreathChannelOpti
       double sum = 0.0;
       std::size_t n = 0;
       for (std::size_t m = i; m < j; ++m) {
-        const auto& v = breaths[m].value(q);
+        const auto& v = value(breaths[m], q);
         if (!v) continue;
         if (q == BreathQuantity::hr_bpm && !(*v > 0.0)) {  // HR 0: no heart-rate signal
           ++hr_zero;

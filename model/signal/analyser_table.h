@@ -51,6 +51,7 @@
 #include <string_view>
 #include <vector>
 
+#include "model/signal/breath_record.h"
 #include "model/signal/session_csv.h"
 
 namespace physiod::signal {
@@ -126,26 +127,6 @@ enum class BreathTableStatus {
   time_backwards,
 };
 
-// The quantities read. Units are those of the session CSV, in the names.
-enum class BreathQuantity { vo2_ml_min, vco2_ml_min, hr_bpm, rf_bpm, vt_l, ve_l_min };
-inline constexpr std::size_t kBreathQuantities = 6;
-std::string_view quantity_name(BreathQuantity q);  // the session CSV column: "vo2_ml_min", ...
-
-// One breath as the table gives it (HR 0 kept as written: see breath_channels).
-struct TableBreath {
-  std::size_t row = 0;                // source row (1-based)
-  double t_s = 0.0;                   // seconds from the export's time origin
-  std::optional<double> vo2_ml_min;   // O2 uptake
-  std::optional<double> vco2_ml_min;  // CO2 output
-  std::optional<double> hr_bpm;       // heart rate
-  std::optional<double> rf_bpm;       // breathing frequency, breaths/min
-  std::optional<double> vt_l;         // tidal volume
-  std::optional<double> ve_l_min;     // minute ventilation
-
-  std::optional<double>& value(BreathQuantity q);
-  const std::optional<double>& value(BreathQuantity q) const;
-};
-
 // A column of the header that is read.
 struct BreathTableColumn {
   BreathQuantity quantity = BreathQuantity::vo2_ml_min;
@@ -171,7 +152,11 @@ struct BreathTable {
   std::size_t time_column = 0;                        // 1-based
   std::string time_unit;                              // as written ("" when none)
   std::vector<BreathTableColumn> columns;             // the columns read, in BreathQuantity order
-  std::vector<TableBreath> breaths;                   // source order, t non-decreasing
+  // The breaths in source order, t_s non-decreasing: t_s is the export's time (the
+  // analyser's clock, the only one an export has); HR 0 kept as written (see
+  // breath_channels). rows[i] is breaths[i]'s 1-based source row.
+  std::vector<BreathRecord> breaths;
+  std::vector<std::size_t> rows;
 
   const BreathTableColumn* find(BreathQuantity q) const;
 };

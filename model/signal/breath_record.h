@@ -1,12 +1,15 @@
 // One breath as a gas analyser reports it (breath-by-breath), with the host's receive
-// time. The value type drivers/gas produces and the session pipeline consumes.
+// time. The value type drivers/gas produces, the analyser-export reader
+// (analyser_table.h) produces and the session pipeline consumes.
 // Units are in the member names (DESIGN.md conventions); a channel the analyser does not
 // send is absent (std::nullopt), never zero.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace physiod::signal {
@@ -27,6 +30,15 @@ struct BreathRecord {
   // ("hr_bpm 312 outside 25..250") so that the pipeline can down-weight or drop them.
   std::vector<std::string> flags;
 };
+
+// The quantities an analyser export holds and the session CSV carries (a subset of the
+// record's channels). Units are those of the session CSV, in the names.
+enum class BreathQuantity { vo2_ml_min, vco2_ml_min, hr_bpm, rf_bpm, vt_l, ve_l_min };
+inline constexpr std::size_t kBreathQuantities = 6;
+std::string_view quantity_name(BreathQuantity q);  // the session CSV column: "vo2_ml_min", ...
+// The record's member that holds quantity q.
+std::optional<double>& value(BreathRecord& b, BreathQuantity q);
+const std::optional<double>& value(const BreathRecord& b, BreathQuantity q);
 
 // The plausible range of one channel (inclusive), for flagging.
 struct ChannelRange {

@@ -312,7 +312,7 @@ TEST(AnalyserTable, ReadsEveryLayoutVariant) {
     ASSERT_EQ(t.breaths.size(), c.breaths.size());
     for (std::size_t i = 0; i < c.breaths.size(); ++i) {
       SCOPED_TRACE("breath " + std::to_string(i));
-      const TableBreath& b = t.breaths[i];
+      const BreathRecord& b = t.breaths[i];
       const Expected& e = c.breaths[i];
       // Exact: every value is the double nearest to its decimal text (in the new unit).
       EXPECT_EQ(b.t_s, e.t_s);
@@ -421,7 +421,8 @@ TEST(AnalyserTable, SheetCellsNumbersAndDayFractions) {
   EXPECT_EQ(t.time_column, 10u);
   EXPECT_EQ(t.time_unit, "hh:mm:ss");
   ASSERT_EQ(t.breaths.size(), 3u);
-  EXPECT_EQ(t.breaths[0].row, 4u);
+  ASSERT_EQ(t.rows.size(), 3u);
+  EXPECT_EQ(t.rows[0], 4u);
   EXPECT_EQ(t.breaths[0].t_s, 2.0);
   EXPECT_EQ(t.breaths[1].t_s, 4.0);
   EXPECT_EQ(t.breaths[2].t_s, 8.0);
