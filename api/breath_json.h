@@ -13,4 +13,9 @@ namespace physiod::api {
 // monotonic clock, s): off for recorded-stream comparisons, which must not depend on it.
 nlohmann::json breath_json(const signal::BreathRecord& b, bool with_receive_time);
 
+// The watch's frame of a breath in a session: "t_s" is its receive time on the session
+// clock (DESIGN.md: every t_s on one monotonic clock), "analyser_t_s" the analyser's own
+// time (b.t_s), then the channels and flags as above.
+nlohmann::json breath_frame_json(const signal::BreathRecord& b, double t_s);
+
 }  // namespace physiod::api

@@ -18,10 +18,13 @@
 #include "daemon/gas_service.h"
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
+#include "daemon/session/session_pipeline.h"
+#include "daemon/session/watch_sink.h"
 #include "db/database.h"
 #include "drivers/gpio/gpiod_line.h"
 #include "drivers/imu/imu_stream.h"
 #include "drivers/serial/termios_port.h"
+#include "model/text/number_format.h"
 #include "physiod_version.h"
 
 namespace physiod::daemon {
@@ -141,20 +144,32 @@ int run_daemon(const CommandLine& args, Logger& log) {
       {"class", "version"}, {"release", kVersion}, {"proto_major", 1}, {"proto_minor", 0}}));
   // What the boundaries catch (connections, the event loop, the device threads), for health.
   const auto faults = std::make_shared<api::FaultCounters>();
-  const std::int64_t t0_ns = drivers::imu::monotonic_now_ns();
+  // The session pipeline, before the services that feed it (and after the watch its sink
+  // publishes to): the session clock starts here until sessions exist.
+  session::WatchSink watch_sink(watch);
+  session::SessionPipelineOptions pipeline_options;
+  pipeline_options.t0_ns = drivers::imu::monotonic_now_ns();
+  auto pipeline = std::make_unique<session::SessionPipeline>(pipeline_options, watch_sink, log, *faults);
   std::string gas_error;
   std::unique_ptr<GasService> gas = GasService::create(
-      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, *faults, &watch,
-      gas_error);
+      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, *faults,
+      &pipeline->input(), gas_error);
   if (!gas) {  // the configuration was checked above: only the simulator's pty can fail here
     log.error("physiod: gas analyser: " + gas_error);
     return 1;
   }
-  imu_service_options.t0_ns = t0_ns;
-  imu_service_options.watch = &watch;
+  imu_service_options.pipeline = &pipeline->input();
   auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log, *faults);
   DaemonBackend backend(
-      *database, [&imu, &gas] { return std::vector<drivers::DeviceStatus>{imu->status(), gas->status()}; }, *faults);
+      *database,
+      [&imu, &gas, &pipeline] {
+        drivers::DeviceStatus imu_status = imu->status();
+        const session::PipelineStatus p = pipeline->status();
+        if (p.phase) imu_status.detail += "; phase " + std::string(to_string(*p.phase)) + " (confidence " +
+                                          text::fixed(p.phase_confidence, 2) + ")";
+        return std::vector<drivers::DeviceStatus>{imu_status, gas->status()};
+      },
+      *faults);
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files, &watch};
@@ -218,6 +233,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
   listener.reset();
   imu.reset();
   gas.reset();
+  pipeline.reset();  // after the services that feed it
   database.reset();
   log.info("physiod: stopped, database closed");
   return 0;

@@ -1,9 +1,8 @@
 // The gas analyser's thread in physiod (see gas_service.h).
 #include "daemon/gas_service.h"
 
-#include "api/json_text.h"
 #include "daemon/device_thread.h"
-#include "daemon/gas_json.h"
+#include "drivers/imu/imu_stream.h"
 #include "drivers/serial/termios_port.h"
 
 namespace physiod::daemon {
@@ -12,7 +11,7 @@ namespace gas = drivers::gas;
 
 std::unique_ptr<GasService> GasService::create(gas::GasReaderOptions options,
                                                std::optional<SimulatedAnalyserOptions> simulator, Logger& log,
-                                               api::FaultCounters& faults, api::WatchHub* watch,
+                                               api::FaultCounters& faults, session::InputQueue* pipeline,
                                                std::string& error) {
   std::optional<SimulatedAnalyser> sim = simulator ? SimulatedAnalyser::open(*simulator, error) : std::nullopt;
   if (simulator && !sim) return nullptr;
@@ -22,14 +21,14 @@ std::unique_ptr<GasService> GasService::create(gas::GasReaderOptions options,
     error = created.message;
     return nullptr;
   }
-  return std::unique_ptr<GasService>(new GasService(std::move(*created.reader), std::move(sim), log, faults, watch));
+  return std::unique_ptr<GasService>(new GasService(std::move(*created.reader), std::move(sim), log, faults, pipeline));
 }
 
 GasService::GasService(gas::GasReader reader, std::optional<SimulatedAnalyser> simulator, Logger& log,
-                       api::FaultCounters& faults, api::WatchHub* watch)
+                       api::FaultCounters& faults, session::InputQueue* pipeline)
     : log_(log),
       faults_(faults),
-      watch_(watch),
+      pipeline_(pipeline),
       reader_(std::move(reader)),
       simulator_(std::move(simulator)),
       simulated_(simulator_.has_value()),
@@ -50,8 +49,9 @@ void GasService::poll_once() {
   if (simulator_) simulator_->step();
   std::vector<gas::GasEvent> events = reader_.poll(std::chrono::milliseconds(20));
   for (const gas::GasEvent& e : events) {
-    if (watch_ && e.kind == gas::GasEvent::Kind::breath) watch_->publish(api::json_text(gas_event_json(e, true)));
-    if (watch_ && e.kind == gas::GasEvent::Kind::state) watch_->publish_status("gas", api::json_text(gas_event_json(e, false)));
+    if (pipeline_ && e.kind == gas::GasEvent::Kind::breath) pipeline_->push(session::BreathInput{e.breath});
+    if (pipeline_ && e.kind == gas::GasEvent::Kind::state)
+      pipeline_->push(session::DeviceStatusInput{"gas", e.state, e.message, drivers::imu::monotonic_now_ns()});
     switch (e.kind) {
       case gas::GasEvent::Kind::state:
         log_.log(e.state == drivers::DeviceState::reconnecting || e.state == drivers::DeviceState::failed
@@ -69,11 +69,6 @@ void GasService::poll_once() {
   state_ = reader_.state();
   detail_ = reader_.detail();
   counters_ = reader_.counters();
-  for (gas::GasEvent& e : events) {
-    if (e.kind != gas::GasEvent::Kind::breath) continue;
-    recent_.push_back(std::move(e.breath));
-    if (recent_.size() > kRecent) recent_.pop_front();
-  }
 }
 
 drivers::DeviceStatus GasService::status() const {
@@ -85,9 +80,5 @@ drivers::DeviceStatus GasService::status() const {
   return {"gas", simulated_ ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware, state_, detail};
 }
 
-std::vector<signal::BreathRecord> GasService::recent_breaths() const {
-  std::lock_guard lock(mutex_);
-  return {recent_.begin(), recent_.end()};
-}
 
 }  // namespace physiod::daemon

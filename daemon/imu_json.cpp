@@ -17,9 +17,9 @@ json vec(const Eigen::Vector3d& v, double scale) {
 
 double rounded(double v, double scale) { return std::round(v * scale) / scale; }
 
-json imu_sample_json(const drivers::imu::ImuSample& s, std::int64_t t0_ns) {
+json imu_sample_json(double t_s, const drivers::imu::ImuSample& s) {
   return json{{"class", "imu"},
-              {"t_s", rounded(static_cast<double>(s.t_ns - t0_ns) / 1e9, 1e6)},
+              {"t_s", rounded(t_s, 1e6)},
               {"seq", s.sequence},
               {"accel_mps2", vec(s.accel_mps2, 1e4)},
               {"gyro_rps", vec(s.gyro_rps, 1e5)},
@@ -28,9 +28,18 @@ json imu_sample_json(const drivers::imu::ImuSample& s, std::int64_t t0_ns) {
               {"temp_c", rounded(s.temp_c, 1e2)}};
 }
 
-json imu_status_json(drivers::DeviceState state, const std::string& message) {
-  return json{{"class", "status"}, {"device", "imu"}, {"event", "state"}, {"state", drivers::to_string(state)},
+json device_status_json(const std::string& device, drivers::DeviceState state, const std::string& message) {
+  return json{{"class", "status"}, {"device", device}, {"event", "state"}, {"state", drivers::to_string(state)},
               {"message", message}};
+}
+
+json stride_json(const phase::StrideEvent& s) {
+  return json{{"class", "stride"},
+              {"t_s", rounded(s.t_end_s, 1e3)},
+              {"start_s", rounded(s.t_start_s, 1e3)},
+              {"dz_m", rounded(s.dz_m, 1e3)},
+              {"length_m", rounded(s.length_m, 1e3)},
+              {"stride_class", phase::to_string(s.stride_class)}};
 }
 
 json phase_change_json(double t_s, double since_s, ExercisePhase from, ExercisePhase to,

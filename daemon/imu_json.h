@@ -1,5 +1,5 @@
 // JSON forms of the IMU's samples, states and detected phases: the lines of
-// `physio imu-read` and the "imu", "status" and "phase" WebSocket frames (DESIGN.md), in
+// `physio imu-read` and the "imu", "status", "stride" and "phase" WebSocket frames (DESIGN.md), in
 // one place. Units as in the names; numbers rounded to what the sensor resolves (accel
 // 0.1 mm/s^2, gyro 10 urad/s, field 0.01 uT, temperature 0.01 degC, time 1 us).
 #pragma once
@@ -10,16 +10,22 @@
 
 #include "drivers/device_state.h"
 #include "drivers/imu/imu_sample.h"
-#include "model/phase/phase_types.h"
+#include "model/phase/phase_detector.h"
 
 namespace physiod::daemon {
 
 // {"class":"imu","t_s":..,"seq":..,"accel_mps2":[x,y,z],"gyro_rps":[..],"mag_uT":[..],
-//  "mag_fresh":..,"temp_c":..}; t_s counts from t0_ns (CLOCK_MONOTONIC).
-nlohmann::ordered_json imu_sample_json(const drivers::imu::ImuSample& s, std::int64_t t0_ns);
+//  "mag_fresh":..,"temp_c":..}; t_s: the sample's time on the session clock.
+nlohmann::ordered_json imu_sample_json(double t_s, const drivers::imu::ImuSample& s);
 
-// {"class":"status","device":"imu","event":"state","state":..,"message":..}
-nlohmann::ordered_json imu_status_json(drivers::DeviceState state, const std::string& message);
+// {"class":"status","device":DEVICE,"event":"state","state":..,"message":..}: a device's
+// ("imu", "gas") state change.
+nlohmann::ordered_json device_status_json(const std::string& device, drivers::DeviceState state,
+                                          const std::string& message);
+
+// {"class":"stride","t_s":..,"start_s":..,"dz_m":..,"length_m":..,"stride_class":..}: a
+// stride the phase detector found, t_s its end.
+nlohmann::ordered_json stride_json(const phase::StrideEvent& s);
 
 // {"class":"phase","t_s":..,"phase":..,"from":..,"since_s":..,"confidence":..}: a change
 // decided at t_s (from t0), the new phase having begun at since_s.

@@ -1,18 +1,15 @@
 // The IMU's thread in physiod (see imu_service.h).
 #include "daemon/imu_service.h"
 
-#include <cstdio>
 #include <future>
 #include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
 
-#include "api/json_text.h"
 #include "daemon/device_thread.h"
-#include "daemon/imu_json.h"
 #include "daemon/simulated_ankle.h"
-#include "model/phase/phase_detector.h"
+#include "model/text/number_format.h"
 
 namespace physiod::daemon {
 
@@ -51,7 +48,8 @@ void ImuService::publish(DeviceState state, std::string detail) {
     state_ = state;
     detail_ = std::move(detail);
   }
-  if (changed && options_.watch) options_.watch->publish_status("imu", api::json_text(imu_status_json(state, detail_)));
+  if (changed && options_.pipeline)
+    options_.pipeline->push(session::DeviceStatusInput{"imu", state, detail_, imu::monotonic_now_ns()});
   if (changed) {
     const LogLevel level =
         state == DeviceState::reconnecting || state == DeviceState::failed ? LogLevel::warning : LogLevel::info;
@@ -107,12 +105,6 @@ void ImuService::run_once(std::stop_token stop) {
 
 void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
   const std::string where = stream.data_ready_name();
-  phase::PhaseDetectorOptions detector_options;
-  detector_options.rate_hz = stream.driver().odr_hz();
-  // The chip's slowest rate, 1125/256 = 4.4 Hz, is above the detector's least (1 Hz):
-  // create() refuses only options a programmer got wrong, and value() says so by throwing.
-  phase::PhaseDetector detector = phase::PhaseDetector::create(detector_options).detector.value();
-  double next_frame_s = 0.0;  // session time of the next "imu" frame
   std::optional<imu::Icm20948::State> shown_state;  // what the last status line was made from
   std::string shown_message;
   std::vector<imu::ImuSample> samples;
@@ -122,19 +114,10 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
       publish(DeviceState::reconnecting, "data-ready line " + where + ": " + std::string(stream.error()));
       return;
     }
-    for (const imu::ImuSample& s : samples) {
-      const double t_s = static_cast<double>(s.t_ns - options_.t0_ns) / 1e9;
-      if (options_.watch && t_s >= next_frame_s) {
-        options_.watch->publish(api::json_text(imu_sample_json(s, options_.t0_ns)));
-        next_frame_s = t_s + 1.0 / kImuFrameHz;
-      }
-      const phase::FeedResult r = detector.feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
-      if (!r.change) continue;
-      const phase::PhaseChange& c = *r.change;
-      log_.info("physiod: phase " + std::string(physiod::to_string(c.to)) + " (was " +
-                std::string(physiod::to_string(c.from)) + ")");
-      if (options_.watch)
-        options_.watch->publish(api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
+    if (options_.pipeline && !samples.empty()) {
+      session::ImuBatch batch{std::move(samples), stream.driver().odr_hz()};
+      options_.pipeline->push(std::move(batch));
+      samples = {};
     }
     const imu::Icm20948& driver = stream.driver();
     // The status line only when the driver's state or message changed (not every step).
@@ -143,20 +126,13 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
       shown_message = std::string(driver.status_message());
       std::string detail = shown_message;
       if (shown_state == imu::Icm20948::State::streaming) {
-        char rate[32];
-        std::snprintf(rate, sizeof rate, "%.1f Hz", driver.odr_hz());
-        detail = std::string("ICM-20948 at ") + rate + " (" + (driver.fifo_mode() ? "FIFO" : "direct") +
+        detail = "ICM-20948 at " + text::fixed(driver.odr_hz(), 1) + " Hz (" + (driver.fifo_mode() ? "FIFO" : "direct") +
                  "), data-ready " + where;
       }
       publish(device_state_of(*shown_state), std::move(detail));
     }
     std::lock_guard lock(mutex_);
     counters_ = driver.counters();
-    if (!samples.empty()) {
-      char confidence[16];
-      std::snprintf(confidence, sizeof confidence, "%.2f", detector.phase_confidence());
-      phase_ = std::string(physiod::to_string(detector.phase())) + " (confidence " + confidence + ")";
-    }
   }
 }
 
@@ -167,7 +143,6 @@ drivers::DeviceStatus ImuService::status() const {
                        " magnetometer, " + std::to_string(c.transfer_errors) + " transfer errors, " +
                        std::to_string(c.resets) + " resets, " + std::to_string(c.missed_edges) + " missed edges, " +
                        std::to_string(c.fifo_overflows) + " FIFO overflows";
-  if (!phase_.empty()) detail += "; phase " + phase_;
   return {"imu", options_.simulated ? drivers::DeviceSource::simulated : drivers::DeviceSource::hardware, state_,
           detail};
 }

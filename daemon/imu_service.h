@@ -4,13 +4,12 @@
 // stair-session ankle the device model is fed (simulated_ankle.h). A bus or line that
 // cannot be opened (a missing /dev/i2c-N, a GPIO line in use) is retried every
 // kReopenInterval with the reason in the status, so a gateway that boots before its
-// i2c-dev module loads still comes up. The samples go through the stair phase detector
-// (model/phase/phase_detector.h) at the chip's rate; the detected phase, the driver's
-// state and its counters are kept for the API, phase and state changes are logged, and
-// the WebSocket watch gets "status" frames (state changes), "phase" frames (changes) and
-// "imu" frames (the samples, thinned to kImuFrameHz). (Applying a stored calibration
-// first, and storing the samples, are not built yet.) An exception in the thread is
-// caught at its boundary (device_thread.h): logged, counted, and the stream reopened.
+// i2c-dev module loads still comes up. It drives the device and nothing else: each
+// step's samples and every state change go to the session pipeline
+// (session/session_pipeline.h) as typed inputs, which runs the phase detector and the
+// rest; the driver's state and counters are kept for the health endpoint and state
+// changes are logged. An exception in the thread is caught at its boundary
+// (device_thread.h): logged, counted, and the stream reopened.
 // Stops within kStepWait of destruction.
 #pragma once
 
@@ -21,8 +20,8 @@
 #include <thread>
 
 #include "api/fault_counters.h"
-#include "api/watch_hub.h"
 #include "daemon/log.h"
+#include "daemon/session/input_queue.h"
 #include "drivers/device_state.h"
 #include "drivers/imu/icm20948/icm20948.h"
 #include "drivers/imu/imu_stream.h"
@@ -32,8 +31,7 @@ namespace physiod::daemon {
 struct ImuServiceOptions {
   drivers::imu::ImuStreamOptions stream;  // `simulate` left empty: filled here when simulated
   bool simulated = false;                 // the device model, fed simulated_ankle_motion()
-  std::int64_t t0_ns = 0;                 // session time 0 (CLOCK_MONOTONIC): the frames' t_s
-  api::WatchHub* watch = nullptr;         // where the frames go; none: nowhere
+  session::InputQueue* pipeline = nullptr;  // where the samples and states go; none: nowhere
 };
 
 class ImuService {
@@ -47,7 +45,6 @@ class ImuService {
   drivers::DeviceStatus status() const;
 
   static constexpr std::chrono::milliseconds kStepWait{20};
-  static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone
   static constexpr std::chrono::seconds kReopenInterval{5};
 
  private:
@@ -63,7 +60,6 @@ class ImuService {
   drivers::DeviceState state_ = drivers::DeviceState::not_started;
   std::string detail_;
   drivers::imu::Icm20948Counters counters_;
-  std::string phase_;  // the detector's phase and confidence, empty before the first sample
   std::jthread thread_;  // last: starts after everything above exists
 };
 

@@ -157,7 +157,7 @@ int run(const Args& args, Io& io) {
       if (tally.samples == 0) tally.first_t_ns = s.t_ns;
       tally.last_t_ns = s.t_ns;
       ++tally.samples;
-      io.out << api::json_text(daemon::imu_sample_json(s, t0_ns)) << '\n';
+      io.out << api::json_text(daemon::imu_sample_json(static_cast<double>(s.t_ns - t0_ns) * 1e-9, s)) << '\n';
     }
     io.out.flush();
   }

@@ -1,0 +1,38 @@
+// What the device services hand the session pipeline (session_pipeline.h): typed events,
+// each stamped on CLOCK_MONOTONIC by its service. Device threads drive devices and
+// nothing else; every stage (phase, protocol, identification, storage) is the pipeline's.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "drivers/device_state.h"
+#include "drivers/imu/imu_sample.h"
+#include "model/signal/breath_record.h"
+
+namespace physiod::daemon::session {
+
+// The samples one step of the IMU thread read, in the chip's order (t_ns increasing).
+struct ImuBatch {
+  std::vector<drivers::imu::ImuSample> samples;
+  double rate_hz = 0.0;  // the chip's output data rate they were taken at
+};
+
+// One breath as the gas driver delivered it; its receive time is breath.received_ns.
+struct BreathInput {
+  signal::BreathRecord breath;
+};
+
+// A device's state changed (or its message did).
+struct DeviceStatusInput {
+  std::string device;  // "imu", "gas"
+  drivers::DeviceState state = drivers::DeviceState::not_started;
+  std::string detail;
+  std::int64_t t_ns = 0;  // when the service saw it
+};
+
+using SessionInput = std::variant<ImuBatch, BreathInput, DeviceStatusInput>;
+
+}  // namespace physiod::daemon::session

@@ -1,0 +1,96 @@
+// The session pipeline's thread (see session_pipeline.h).
+#include "daemon/session/session_pipeline.h"
+
+#include <utility>
+
+#include "daemon/device_thread.h"
+#include "drivers/imu/imu_stream.h"
+
+namespace physiod::daemon::session {
+namespace {
+
+phase::PhaseDetector make_detector(double rate_hz) {
+  phase::PhaseDetectorOptions o;
+  o.rate_hz = rate_hz;
+  // The chip's rates (1125 / (1 + div) Hz) are all ones the detector takes: create()
+  // refuses only options a programmer got wrong, and value() says so by throwing.
+  return phase::PhaseDetector::create(o).detector.value();
+}
+
+}  // namespace
+
+SessionPipeline::SessionPipeline(SessionPipelineOptions options, PipelineSink& sink, Logger& log,
+                                 api::FaultCounters& faults)
+    : options_(std::move(options)),
+      sink_(sink),
+      log_(log),
+      faults_(faults),
+      queue_(options_.imu_queue_batches),
+      merge_(std::chrono::nanoseconds(options_.watermark).count()),
+      detector_(make_detector(options_.imu_rate_hz)),
+      thread_([this](std::stop_token stop) { run(stop); }) {}
+
+SessionPipeline::~SessionPipeline() {
+  thread_.request_stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+PipelineStatus SessionPipeline::status() const {
+  std::lock_guard lock(mutex_);
+  PipelineStatus s = status_;
+  s.dropped_imu_batches = queue_.dropped_imu_batches();
+  return s;
+}
+
+void SessionPipeline::run(std::stop_token stop) {
+  run_device_thread(stop, "session pipeline", log_, faults_, [this](std::stop_token s) {
+    while (!s.stop_requested()) step(s);
+  });
+}
+
+void SessionPipeline::step(std::stop_token stop) {
+  inputs_.clear();
+  queue_.pop_all(inputs_, kPollWait, stop);
+  for (SessionInput& in : inputs_) {
+    if (const auto* b = std::get_if<ImuBatch>(&in); b && b->rate_hz > 0.0 && b->rate_hz != detector_.options().rate_hz) {
+      log_.info("physiod: phase detector at the IMU's " + std::to_string(b->rate_hz) + " Hz");
+      detector_ = make_detector(b->rate_hz);
+    }
+    merge_.add(std::move(in));
+  }
+  merge_.release(drivers::imu::monotonic_now_ns(), [this](const MergedInput& m) { process(m); });
+  std::lock_guard lock(mutex_);
+  status_.late_items = merge_.late_items();
+  status_.imu_samples = imu_samples_;
+  status_.breaths = breaths_;
+  if (imu_samples_ > 0) {
+    status_.phase = detector_.phase();
+    status_.phase_confidence = detector_.phase_confidence();
+  }
+}
+
+void SessionPipeline::process(const MergedInput& m) {
+  const double t_s = session_time_s(m.t_ns);
+  if (const auto* s = std::get_if<drivers::imu::ImuSample>(&m.item)) {
+    feed_imu(t_s, *s);
+  } else if (const auto* b = std::get_if<signal::BreathRecord>(&m.item)) {
+    sink_.breath(t_s, *b);
+    ++breaths_;
+  } else {
+    sink_.device_status(t_s, std::get<DeviceStatusInput>(m.item));
+  }
+}
+
+void SessionPipeline::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
+  sink_.imu_sample(t_s, s);
+  const phase::FeedResult r = detector_.feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
+  if (r.stride) sink_.stride(*r.stride);
+  if (r.change) {
+    const phase::PhaseChange& c = *r.change;
+    log_.info("physiod: phase " + std::string(to_string(c.to)) + " (was " + std::string(to_string(c.from)) + ")");
+    sink_.phase_change(c);
+  }
+  ++imu_samples_;
+}
+
+}  // namespace physiod::daemon::session

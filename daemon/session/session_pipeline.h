@@ -1,0 +1,82 @@
+// The session pipeline (DESIGN.md): one thread that takes the device services' typed
+// inputs through a bounded queue (input_queue.h), merges them in time order behind a
+// watermark (time_merge.h), puts them on the session clock (t_s = seconds since t0_ns)
+// and runs the stages, publishing each result to a sink (pipeline_sink.h). Today's
+// stages: the stair phase detector (model/phase/phase_detector.h), which lives here and
+// not on the IMU thread, so that a bus drop and the stream's reopening do not reset the
+// phase. It knows neither Beast nor SQLite. An exception in a stage is caught at the
+// thread's boundary (device_thread.h), logged, counted, and the loop goes on.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "api/fault_counters.h"
+#include "daemon/log.h"
+#include "daemon/session/input_queue.h"
+#include "daemon/session/pipeline_sink.h"
+#include "daemon/session/time_merge.h"
+
+namespace physiod::daemon::session {
+
+struct SessionPipelineOptions {
+  std::int64_t t0_ns = 0;  // CLOCK_MONOTONIC of session time 0 (outside a session: the daemon's start)
+  // The merge's watermark. An IMU sample waits for its thread's next step (20 ms) and a
+  // breath for the gas thread's next poll (20 ms) before either is queued; 250 ms covers
+  // a dozen such steps of scheduling delay on a loaded 4-core gateway and is far below
+  // the protocol's time scales (its cues are debounced over seconds, METHOD.md).
+  std::chrono::milliseconds watermark{250};
+  // IMU batches waiting at most: the IMU thread queues one per 20-ms step, so 250 is 5 s
+  // of samples (about 1.2 MB at 1125 Hz) before the newest are dropped.
+  std::size_t imu_queue_batches = 250;
+  // The phase detector's sample rate until the IMU reports its own.
+  double imu_rate_hz = 1125.0;
+};
+
+// The live state, for the health endpoint.
+struct PipelineStatus {
+  std::optional<ExercisePhase> phase;  // none before the first IMU sample
+  double phase_confidence = 0.0;
+  std::uint64_t imu_samples = 0, breaths = 0, dropped_imu_batches = 0, late_items = 0;
+};
+
+class SessionPipeline {
+ public:
+  SessionPipeline(SessionPipelineOptions options, PipelineSink& sink, Logger& log, api::FaultCounters& faults);
+  ~SessionPipeline();
+  SessionPipeline(const SessionPipeline&) = delete;
+  SessionPipeline& operator=(const SessionPipeline&) = delete;
+
+  // Where the device services push (thread-safe).
+  InputQueue& input() { return queue_; }
+  PipelineStatus status() const;
+  double session_time_s(std::int64_t t_ns) const { return static_cast<double>(t_ns - options_.t0_ns) * 1e-9; }
+
+  static constexpr std::chrono::milliseconds kPollWait{20};
+
+ private:
+  void run(std::stop_token stop);
+  void step(std::stop_token stop);
+  void process(const MergedInput& m);
+  void feed_imu(double t_s, const drivers::imu::ImuSample& s);
+
+  const SessionPipelineOptions options_;
+  PipelineSink& sink_;
+  Logger& log_;
+  api::FaultCounters& faults_;
+  InputQueue queue_;
+  // The thread's own.
+  TimeMerge merge_;
+  phase::PhaseDetector detector_;
+  std::vector<SessionInput> inputs_;
+  std::uint64_t imu_samples_ = 0, breaths_ = 0;
+  mutable std::mutex mutex_;  // guards status_
+  PipelineStatus status_;
+  std::jthread thread_;  // last: starts after everything above exists
+};
+
+}  // namespace physiod::daemon::session

@@ -1,0 +1,24 @@
+// The pipeline's time merge (see time_merge.h).
+#include "daemon/session/time_merge.h"
+
+#include <utility>
+
+namespace physiod::daemon::session {
+
+void TimeMerge::add(SessionInput input) {
+  if (auto* b = std::get_if<ImuBatch>(&input)) {
+    for (drivers::imu::ImuSample& s : b->samples) {
+      note(s.t_ns);
+      imu_.push_back(std::move(s));
+    }
+  } else if (auto* br = std::get_if<BreathInput>(&input)) {
+    note(br->breath.received_ns);
+    breaths_.push_back(std::move(br->breath));
+  } else {
+    DeviceStatusInput& st = std::get<DeviceStatusInput>(input);
+    note(st.t_ns);
+    statuses_.push_back(std::move(st));
+  }
+}
+
+}  // namespace physiod::daemon::session

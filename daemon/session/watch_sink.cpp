@@ -1,0 +1,30 @@
+// Watch frames of the pipeline's results (see watch_sink.h).
+#include "daemon/session/watch_sink.h"
+
+#include "api/breath_json.h"
+#include "api/json_text.h"
+#include "daemon/imu_json.h"
+
+namespace physiod::daemon::session {
+
+void WatchSink::imu_sample(double t_s, const drivers::imu::ImuSample& sample) {
+  if (t_s < next_imu_frame_s_) return;
+  hub_.publish(api::json_text(imu_sample_json(t_s, sample)));
+  next_imu_frame_s_ = t_s + 1.0 / kImuFrameHz;
+}
+
+void WatchSink::stride(const phase::StrideEvent& stride) { hub_.publish(api::json_text(stride_json(stride))); }
+
+void WatchSink::phase_change(const phase::PhaseChange& c) {
+  hub_.publish(api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
+}
+
+void WatchSink::breath(double t_s, const signal::BreathRecord& breath) {
+  hub_.publish(api::json_text(api::breath_json(breath, t_s)));
+}
+
+void WatchSink::device_status(double, const DeviceStatusInput& status) {
+  hub_.publish_status(status.device, api::json_text(device_status_json(status.device, status.state, status.detail)));
+}
+
+}  // namespace physiod::daemon::session

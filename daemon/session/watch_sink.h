@@ -1,0 +1,29 @@
+// The session pipeline's results as WebSocket watch frames (DESIGN.md "WebSocket
+// frames"): "imu" thinned to kImuFrameHz, "stride", "phase", "breath" and "status" (a
+// device's, kept by the hub for late joiners). The JSON is made here, on the pipeline's
+// thread; the hub sends it outside its lock (api/watch_hub.h).
+#pragma once
+
+#include "api/watch_hub.h"
+#include "daemon/session/pipeline_sink.h"
+
+namespace physiod::daemon::session {
+
+class WatchSink final : public PipelineSink {
+ public:
+  explicit WatchSink(api::WatchHub& hub) : hub_(hub) {}
+
+  void imu_sample(double t_s, const drivers::imu::ImuSample& sample) override;
+  void stride(const phase::StrideEvent& stride) override;
+  void phase_change(const phase::PhaseChange& change) override;
+  void breath(double t_s, const signal::BreathRecord& breath) override;
+  void device_status(double t_s, const DeviceStatusInput& status) override;
+
+  static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone
+
+ private:
+  api::WatchHub& hub_;
+  double next_imu_frame_s_ = -1e300;  // session time of the next "imu" frame
+};
+
+}  // namespace physiod::daemon::session
