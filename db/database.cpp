@@ -16,9 +16,45 @@ int read_schema_version(sqlite3* db) {
   return static_cast<int>(v.column_int(0));
 }
 
-Database Database::open(const std::filesystem::path& path) {
+namespace {
+
+std::string run_check(sqlite3* db, CheckKind kind) {
+  // (1): stop at the first complaint; the report carries one line.
+  switch (kind) {
+    case CheckKind::none:
+      return "not checked";
+    case CheckKind::quick: {
+      Statement q(db, "PRAGMA quick_check(1)");
+      return q.step() ? q.column_text(0) : "no answer";
+    }
+    case CheckKind::integrity: {
+      Statement ic(db, "PRAGMA integrity_check(1)");
+      return ic.step() ? ic.column_text(0) : "no answer";
+    }
+  }
+  return "no answer";
+}
+
+const char* synchronous_pragma(Synchronous s) {
+  switch (s) {
+    case Synchronous::off:
+      return "PRAGMA synchronous = OFF";
+    case Synchronous::normal:
+      return "PRAGMA synchronous = NORMAL";
+    case Synchronous::full:
+      return "PRAGMA synchronous = FULL";
+  }
+  return "PRAGMA synchronous = FULL";
+}
+
+}  // namespace
+
+std::string check_integrity(const Database& db, CheckKind kind) { return run_check(db.handle(), kind); }
+
+Database Database::open(const std::filesystem::path& path, const OpenOptions& options) {
   sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
+                                 options.vfs.empty() ? nullptr : options.vfs.c_str());
   if (rc != SQLITE_OK) {
     std::string msg = raw ? sqlite3_errmsg(raw) : sqlite3_errstr(rc);
     sqlite3_close(raw);
@@ -42,17 +78,16 @@ Database Database::open(const std::filesystem::path& path) {
                   "); refusing to open it: upgrade physiod or choose another --db");
   }
   d.report_.found_schema_version = found;
-  {
-    Statement ic(raw, "PRAGMA integrity_check(1)");
-    d.report_.integrity = ic.step() ? ic.column_text(0) : "no answer";
-  }
+  d.report_.integrity = run_check(raw, options.check);
 
   {
     Statement wal(raw, "PRAGMA journal_mode = WAL");
     d.report_.journal_mode = wal.step() ? wal.column_text(0) : "";
   }
   d.exec("PRAGMA foreign_keys = ON");
-  d.exec("PRAGMA synchronous = NORMAL");
+  // FULL: a power cut is a gateway's likeliest fault (battery out, cable pulled); see
+  // Synchronous in database.h for why NORMAL is not enough in WAL mode.
+  d.exec(synchronous_pragma(options.synchronous));
   {
     Statement fk(raw, "PRAGMA foreign_keys");
     d.report_.foreign_keys = fk.step() && fk.column_int(0) == 1;

@@ -40,6 +40,114 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_session ON events(session_id, t_s);
 )sql"},
+    // Migration 2: what a stair session holds (issue 14, section 3). ALTER TABLE only, so
+    // that a 0.1.0 database keeps every row in place (https://sqlite.org/lang_altertable.html:
+    // ADD COLUMN and RENAME COLUMN do not rewrite the table). Sequence numbers (seq) are the
+    // pipeline's, strictly increasing over every item of a session; rows migrated from 0.1.0
+    // get their order within the session (by t_s) as seq.
+    Migration{2, "athletes, session state, breath seq/verdict, raw IMU chunks, models, calibrations",
+              R"sql(
+CREATE TABLE athletes (
+  id               INTEGER PRIMARY KEY,
+  name             TEXT NOT NULL,
+  age_years        REAL,
+  mass_kg          REAL,
+  hr_max_bpm       REAL,
+  hr_max_source    TEXT CHECK (hr_max_source IN ('measured', 'age')),
+  created_utc      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))
+);
+CREATE INDEX athletes_by_name ON athletes(name);
+
+ALTER TABLE sessions ADD COLUMN athlete_id INTEGER REFERENCES athletes(id);
+ALTER TABLE sessions ADD COLUMN state TEXT NOT NULL DEFAULT 'stopped'
+  CHECK (state IN ('running', 'recovering', 'stopped', 'interrupted'));
+ALTER TABLE sessions ADD COLUMN protocol_json TEXT NOT NULL DEFAULT '{}';
+ALTER TABLE sessions ADD COLUMN calibration_json TEXT NOT NULL DEFAULT '{}';
+ALTER TABLE sessions ADD COLUMN software_version TEXT NOT NULL DEFAULT '';
+ALTER TABLE sessions ADD COLUMN last_seq INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE sessions ADD COLUMN last_commit_utc TEXT;
+-- One live session at a time: every live row indexes the same value (1), so a second one
+-- breaks the uniqueness (partial index, https://sqlite.org/partialindex.html).
+CREATE UNIQUE INDEX sessions_one_live ON sessions((state IN ('running', 'recovering')))
+  WHERE state IN ('running', 'recovering');
+-- A 0.1.0 session without an end never finished.
+UPDATE sessions SET state = 'interrupted' WHERE ended_utc IS NULL;
+-- 0.1.0 kept the athlete inline: one athlete per distinct (name, age, mass, HRmax).
+INSERT INTO athletes (name, age_years, mass_kg, hr_max_bpm, hr_max_source)
+  SELECT DISTINCT athlete, age_years, mass_kg, hr_max_bpm,
+         CASE WHEN hr_max_bpm IS NULL THEN NULL ELSE 'measured' END
+  FROM sessions WHERE athlete <> '';
+UPDATE sessions SET athlete_id = (
+  SELECT a.id FROM athletes a WHERE a.name = sessions.athlete
+    AND a.age_years IS sessions.age_years AND a.mass_kg IS sessions.mass_kg
+    AND a.hr_max_bpm IS sessions.hr_max_bpm)
+  WHERE athlete <> '';
+
+-- The rest of the tree spells breathing frequency rf_bpm (breaths/min).
+ALTER TABLE breaths RENAME COLUMN rf_per_min TO rf_bpm;
+-- 0.1.0 had an integer flag mask; flags are now the named flags, one per line.
+ALTER TABLE breaths RENAME COLUMN flags TO flags_mask_0_1_0;
+ALTER TABLE breaths ADD COLUMN flags TEXT NOT NULL DEFAULT '';
+UPDATE breaths SET flags = 'flags_0_1_0=' || flags_mask_0_1_0 WHERE flags_mask_0_1_0 <> 0;
+ALTER TABLE breaths ADD COLUMN seq INTEGER;
+ALTER TABLE breaths ADD COLUMN analyser_t_s REAL;
+ALTER TABLE breaths ADD COLUMN rer REAL;
+ALTER TABLE breaths ADD COLUMN feo2_pct REAL;
+ALTER TABLE breaths ADD COLUMN feco2_pct REAL;
+ALTER TABLE breaths ADD COLUMN verdict TEXT NOT NULL DEFAULT 'kept'
+  CHECK (verdict IN ('kept', 'outlier', 'invalid'));
+UPDATE breaths SET seq = o.n FROM (
+  SELECT rowid AS r, row_number() OVER (PARTITION BY session_id ORDER BY t_s, rowid) AS n FROM breaths) AS o
+  WHERE breaths.rowid = o.r;
+CREATE UNIQUE INDEX breaths_by_session_seq ON breaths(session_id, seq);
+
+ALTER TABLE events ADD COLUMN seq INTEGER;
+UPDATE events SET seq = o.n FROM (
+  SELECT rowid AS r, row_number() OVER (PARTITION BY session_id ORDER BY t_s, rowid) AS n FROM events) AS o
+  WHERE events.rowid = o.r;
+CREATE UNIQUE INDEX events_by_session_seq ON events(session_id, seq);
+
+UPDATE sessions SET last_seq = max(
+  coalesce((SELECT max(seq) FROM breaths b WHERE b.session_id = sessions.id), 0),
+  coalesce((SELECT max(seq) FROM events e WHERE e.session_id = sessions.id), 0));
+
+-- Raw IMU, one row per second of session: blob in the layout of db/imu_chunk.h.
+CREATE TABLE imu_chunks (
+  session_id       INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  seq              INTEGER NOT NULL,
+  t_s              REAL NOT NULL,
+  format_version   INTEGER NOT NULL,
+  sample_count     INTEGER NOT NULL,
+  blob             BLOB NOT NULL
+);
+CREATE UNIQUE INDEX imu_chunks_by_session_seq ON imu_chunks(session_id, seq);
+
+CREATE TABLE model_snapshots (
+  session_id       INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  seq              INTEGER NOT NULL,
+  t_s              REAL NOT NULL,
+  output           TEXT NOT NULL CHECK (output IN ('vo2', 'vco2')),
+  json             TEXT NOT NULL
+);
+CREATE UNIQUE INDEX model_snapshots_by_session_seq ON model_snapshots(session_id, seq);
+
+CREATE TABLE models (
+  id               INTEGER PRIMARY KEY,
+  session_id       INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  seq              INTEGER NOT NULL,
+  output           TEXT NOT NULL CHECK (output IN ('vo2', 'vco2')),
+  kind             TEXT NOT NULL,
+  json             TEXT NOT NULL,
+  options_json     TEXT NOT NULL DEFAULT '{}'
+);
+CREATE UNIQUE INDEX models_by_session_seq ON models(session_id, seq);
+
+CREATE TABLE calibrations (
+  id               INTEGER PRIMARY KEY,
+  created_utc      TEXT NOT NULL,
+  json             TEXT NOT NULL
+);
+)sql"},
 };
 
 }  // namespace

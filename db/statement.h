@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -33,6 +34,7 @@ class Statement {
   Statement& bind(int index, std::int64_t v);
   Statement& bind(int index, std::string_view v);
   Statement& bind_null(int index);
+  Statement& bind_blob(int index, std::span<const std::uint8_t> v);
   Statement& bind(int index, std::optional<double> v) { return v ? bind(index, *v) : bind_null(index); }
 
   // Advances; true while a row is available, false when done.
@@ -45,6 +47,8 @@ class Statement {
   double column_double(int i) const;
   std::optional<double> column_optional_double(int i) const;
   std::string column_text(int i) const;
+  std::span<const std::uint8_t> column_blob(int i) const;  // valid until the next step/reset
+  bool column_is_null(int i) const;
 
  private:
   [[noreturn]] void fail(int rc, std::string_view what) const;

@@ -33,6 +33,8 @@ endfunction()
 physiod_test_suite(model_tests model physiod_model)
 physiod_test_suite(drivers_tests drivers physiod_drivers)
 physiod_test_suite(db_tests db physiod_db)
+# The power-cut VFS shim the db tests open the store through.
+target_sources(db_tests PRIVATE db/power_cut_vfs.cpp)
 physiod_test_suite(api_tests api physiod_api)
 physiod_test_suite(daemon_tests daemon physiod_daemon)
 physiod_test_suite(integration_tests integration physiod_daemon)

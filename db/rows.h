@@ -1,0 +1,125 @@
+// The plain rows of the session store, one struct per table; units in the member names.
+// t_s is seconds on the session clock (from the session start); *_utc is ISO 8601 UTC
+// text; seq is the pipeline's sequence number, strictly increasing over every item of a
+// session (breaths, events, IMU chunks, snapshots, models share one counter).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace physiod::db {
+
+enum class HrMaxSource { measured, age };
+enum class SessionState { running, recovering, stopped, interrupted };
+enum class BreathVerdict { kept, outlier, invalid };
+enum class ModelOutput { vo2, vco2 };
+
+// The spellings stored in the database (and the CHECK constraints of migration 2).
+const char* to_text(HrMaxSource v);
+const char* to_text(SessionState v);
+const char* to_text(BreathVerdict v);
+const char* to_text(ModelOutput v);
+
+struct NewAthlete {
+  std::string name;
+  std::optional<double> age_years;
+  std::optional<double> mass_kg;
+  std::optional<double> hr_max_bpm;
+  std::optional<HrMaxSource> hr_max_source;  // present when hr_max_bpm is
+};
+
+struct StoredAthlete {
+  std::int64_t id = 0;
+  NewAthlete athlete;
+  std::string created_utc;
+};
+
+struct NewSession {
+  std::optional<std::int64_t> athlete_id;
+  std::string started_utc;
+  std::string protocol_json = "{}";
+  std::string calibration_json = "{}";
+  std::string software_version;
+  std::string notes;
+};
+
+struct StoredSession {
+  std::int64_t id = 0;
+  NewSession session;
+  std::optional<std::string> ended_utc;
+  SessionState state = SessionState::running;
+  std::int64_t last_seq = 0;
+  std::optional<std::string> last_commit_utc;
+};
+
+struct StoredBreath {
+  std::int64_t session_id = 0;
+  std::int64_t seq = 0;
+  double t_s = 0.0;                    // receive time on the session clock
+  std::optional<double> analyser_t_s;  // the analyser's own clock
+  std::optional<double> vo2_ml_min;
+  std::optional<double> vco2_ml_min;
+  std::optional<double> hr_bpm;
+  std::optional<double> rf_bpm;
+  std::optional<double> vt_l;
+  std::optional<double> ve_l_min;
+  std::optional<double> rer;
+  std::optional<double> feo2_pct;
+  std::optional<double> feco2_pct;
+  std::vector<std::string> flags;  // the named flags; none may contain a newline
+  BreathVerdict verdict = BreathVerdict::kept;
+
+  friend bool operator==(const StoredBreath&, const StoredBreath&) = default;
+};
+
+struct StoredEvent {
+  std::int64_t session_id = 0;
+  std::int64_t seq = 0;
+  double t_s = 0.0;
+  std::string event_class;  // phase, stride, cue, device, session, gap, ...
+  std::string payload_json = "{}";
+
+  friend bool operator==(const StoredEvent&, const StoredEvent&) = default;
+};
+
+struct StoredImuChunk {
+  std::int64_t session_id = 0;
+  std::int64_t seq = 0;
+  double t_s = 0.0;  // the chunk's first sample
+  std::uint16_t format_version = 0;
+  std::uint32_t sample_count = 0;
+  std::vector<std::uint8_t> blob;  // db/imu_chunk.h
+
+  friend bool operator==(const StoredImuChunk&, const StoredImuChunk&) = default;
+};
+
+struct StoredSnapshot {
+  std::int64_t session_id = 0;
+  std::int64_t seq = 0;
+  double t_s = 0.0;
+  ModelOutput output = ModelOutput::vo2;
+  std::string json;
+
+  friend bool operator==(const StoredSnapshot&, const StoredSnapshot&) = default;
+};
+
+struct StoredModel {
+  std::int64_t session_id = 0;
+  std::int64_t seq = 0;
+  ModelOutput output = ModelOutput::vo2;
+  std::string kind;  // e.g. whole_session, period, kinetics
+  std::string json;
+  std::string options_json = "{}";  // the `physio fit` options that reproduce it
+
+  friend bool operator==(const StoredModel&, const StoredModel&) = default;
+};
+
+struct StoredCalibration {
+  std::int64_t id = 0;
+  std::string created_utc;
+  std::string json;
+};
+
+}  // namespace physiod::db

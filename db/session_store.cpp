@@ -1,0 +1,212 @@
+// Athletes, sessions, calibrations and retention.
+#include "db/session_store.h"
+
+#include <ctime>
+
+namespace physiod::db {
+namespace {
+
+constexpr std::string_view kSessionColumns =
+    "id, athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, ended_utc, state, "
+    "last_seq, last_commit_utc";
+
+SessionState state_from_text(const std::string& s, const Database& db) {
+  if (s == "running") return SessionState::running;
+  if (s == "recovering") return SessionState::recovering;
+  if (s == "stopped") return SessionState::stopped;
+  if (s == "interrupted") return SessionState::interrupted;
+  throw DbError("database " + db.path().string() + ": unknown session state '" + s + "'");
+}
+
+std::optional<std::string> optional_text(const Statement& s, int i) {
+  if (s.column_is_null(i)) return std::nullopt;
+  return s.column_text(i);
+}
+
+StoredSession read_session(const Statement& s, const Database& db) {
+  StoredSession out;
+  out.id = s.column_int(0);
+  if (!s.column_is_null(1)) out.session.athlete_id = s.column_int(1);
+  out.session.started_utc = s.column_text(2);
+  out.session.protocol_json = s.column_text(3);
+  out.session.calibration_json = s.column_text(4);
+  out.session.software_version = s.column_text(5);
+  out.session.notes = s.column_text(6);
+  out.ended_utc = optional_text(s, 7);
+  out.state = state_from_text(s.column_text(8), db);
+  out.last_seq = s.column_int(9);
+  out.last_commit_utc = optional_text(s, 10);
+  return out;
+}
+
+StoredAthlete read_athlete(const Statement& s, const Database& db) {
+  StoredAthlete a;
+  a.id = s.column_int(0);
+  a.athlete.name = s.column_text(1);
+  a.athlete.age_years = s.column_optional_double(2);
+  a.athlete.mass_kg = s.column_optional_double(3);
+  a.athlete.hr_max_bpm = s.column_optional_double(4);
+  if (!s.column_is_null(5)) {
+    const std::string src = s.column_text(5);
+    if (src == "measured")
+      a.athlete.hr_max_source = HrMaxSource::measured;
+    else if (src == "age")
+      a.athlete.hr_max_source = HrMaxSource::age;
+    else
+      throw DbError("database " + db.path().string() + ": unknown hr_max_source '" + src + "'");
+  }
+  a.created_utc = s.column_text(6);
+  return a;
+}
+
+// Runs fn inside BEGIN IMMEDIATE ... COMMIT, rolling back on any exception.
+template <class Fn>
+auto in_transaction(Database& db, Fn&& fn) {
+  db.exec("BEGIN IMMEDIATE");
+  try {
+    auto result = fn();
+    db.exec("COMMIT");
+    return result;
+  } catch (...) {
+    sqlite3_exec(db.handle(), "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+}  // namespace
+
+std::string utc_text(std::chrono::system_clock::time_point t) {
+  const std::time_t secs = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[sizeof "2026-12-17T08:00:00Z"];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::int64_t create_athlete(Database& db, const NewAthlete& athlete) {
+  if (athlete.name.empty()) throw DbError("database " + db.path().string() + ": an athlete needs a name");
+  if (athlete.hr_max_bpm.has_value() != athlete.hr_max_source.has_value())
+    throw DbError("database " + db.path().string() + ": athlete '" + athlete.name +
+                  "': hr_max_bpm and hr_max_source go together (measured or from age)");
+  auto s = db.prepare(
+      "INSERT INTO athletes (name, age_years, mass_kg, hr_max_bpm, hr_max_source) VALUES (?, ?, ?, ?, ?)");
+  s.bind(1, athlete.name).bind(2, athlete.age_years).bind(3, athlete.mass_kg).bind(4, athlete.hr_max_bpm);
+  if (athlete.hr_max_source)
+    s.bind(5, std::string_view(to_text(*athlete.hr_max_source)));
+  else
+    s.bind_null(5);
+  s.run();
+  return sqlite3_last_insert_rowid(db.handle());
+}
+
+std::optional<StoredAthlete> find_athlete(const Database& db, std::int64_t id) {
+  auto s = db.prepare(
+      "SELECT id, name, age_years, mass_kg, hr_max_bpm, hr_max_source, created_utc FROM athletes WHERE id = ?");
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return read_athlete(s, db);
+}
+
+std::vector<StoredAthlete> find_athletes_by_name(const Database& db, std::string_view name) {
+  auto s = db.prepare(
+      "SELECT id, name, age_years, mass_kg, hr_max_bpm, hr_max_source, created_utc FROM athletes WHERE name = ? "
+      "ORDER BY id");
+  s.bind(1, name);
+  std::vector<StoredAthlete> out;
+  while (s.step()) out.push_back(read_athlete(s, db));
+  return out;
+}
+
+std::int64_t create_session(Database& db, const NewSession& session) {
+  return in_transaction(db, [&] {
+    if (const auto live = find_live_session(db)) {
+      throw SessionConflict("database " + db.path().string() + ": session " + std::to_string(live->id) +
+                                " (started " + live->session.started_utc + ") is " + to_text(live->state) +
+                                "; stop it before starting another",
+                            live->id);
+    }
+    auto s = db.prepare(
+        "INSERT INTO sessions (athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, "
+        "state) VALUES (?, ?, ?, ?, ?, ?, 'running')");
+    if (session.athlete_id)
+      s.bind(1, *session.athlete_id);
+    else
+      s.bind_null(1);
+    s.bind(2, session.started_utc)
+        .bind(3, session.protocol_json)
+        .bind(4, session.calibration_json)
+        .bind(5, session.software_version)
+        .bind(6, session.notes)
+        .run();
+    return sqlite3_last_insert_rowid(db.handle());
+  });
+}
+
+std::optional<StoredSession> find_session(const Database& db, std::int64_t id) {
+  auto s = db.prepare("SELECT " + std::string(kSessionColumns) + " FROM sessions WHERE id = ?");
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return read_session(s, db);
+}
+
+std::optional<StoredSession> find_live_session(const Database& db) {
+  auto s = db.prepare("SELECT " + std::string(kSessionColumns) +
+                      " FROM sessions WHERE state IN ('running', 'recovering') ORDER BY id LIMIT 1");
+  if (!s.step()) return std::nullopt;
+  return read_session(s, db);
+}
+
+void set_session_state(Database& db, std::int64_t session_id, SessionState state,
+                       std::optional<std::string> ended_utc) {
+  auto s = db.prepare("UPDATE sessions SET state = ?, ended_utc = coalesce(?, ended_utc) WHERE id = ?");
+  s.bind(1, std::string_view(to_text(state)));
+  if (ended_utc)
+    s.bind(2, *ended_utc);
+  else
+    s.bind_null(2);
+  s.bind(3, session_id).run();
+  if (sqlite3_changes(db.handle()) != 1)
+    throw DbError("database " + db.path().string() + ": no session " + std::to_string(session_id) +
+                  " to set to " + to_text(state));
+}
+
+int mark_live_sessions_interrupted(Database& db, const std::string& ended_utc) {
+  auto s = db.prepare(
+      "UPDATE sessions SET state = 'interrupted', ended_utc = coalesce(ended_utc, ?) "
+      "WHERE state IN ('running', 'recovering')");
+  s.bind(1, ended_utc).run();
+  return sqlite3_changes(db.handle());
+}
+
+std::int64_t last_committed_seq(const Database& db, std::int64_t session_id) {
+  auto s = db.prepare("SELECT last_seq FROM sessions WHERE id = ?");
+  s.bind(1, session_id);
+  if (!s.step())
+    throw DbError("database " + db.path().string() + ": no session " + std::to_string(session_id));
+  return s.column_int(0);
+}
+
+std::int64_t add_calibration(Database& db, const std::string& created_utc, const std::string& json) {
+  db.prepare("INSERT INTO calibrations (created_utc, json) VALUES (?, ?)").bind(1, created_utc).bind(2, json).run();
+  return sqlite3_last_insert_rowid(db.handle());
+}
+
+std::optional<StoredCalibration> latest_calibration(const Database& db) {
+  auto s = db.prepare("SELECT id, created_utc, json FROM calibrations ORDER BY id DESC LIMIT 1");
+  if (!s.step()) return std::nullopt;
+  return StoredCalibration{s.column_int(0), s.column_text(1), s.column_text(2)};
+}
+
+std::int64_t delete_imu_chunks_older_than(Database& db, std::chrono::days keep,
+                                          std::chrono::system_clock::time_point now) {
+  const std::string cutoff = utc_text(now - keep);
+  // ISO 8601 UTC text of one format orders as time does.
+  auto s = db.prepare(
+      "DELETE FROM imu_chunks WHERE session_id IN (SELECT id FROM sessions WHERE started_utc < ? "
+      "AND state NOT IN ('running', 'recovering'))");
+  s.bind(1, cutoff).run();
+  return sqlite3_changes(db.handle());
+}
+
+}  // namespace physiod::db

@@ -1,0 +1,64 @@
+// Typed repository functions of the session store: athletes, sessions and their state,
+// calibrations, the last committed sequence number, and retention of raw IMU.
+// Every function runs on the connection it is given; one that writes more than one
+// statement does so in its own transaction. Errors are DbError naming the database file.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "db/database.h"
+#include "db/rows.h"
+
+namespace physiod::db {
+
+// A session start while one is running (or recovering): names the running one.
+class SessionConflict : public DbError {
+ public:
+  SessionConflict(const std::string& what, std::int64_t running_id)
+      : DbError(what, SQLITE_CONSTRAINT), running_id_(running_id) {}
+  std::int64_t running_session_id() const { return running_id_; }
+
+ private:
+  std::int64_t running_id_;
+};
+
+// ISO 8601 UTC text to the second, as the *_utc columns hold it.
+std::string utc_text(std::chrono::system_clock::time_point t);
+
+std::int64_t create_athlete(Database& db, const NewAthlete& athlete);
+std::optional<StoredAthlete> find_athlete(const Database& db, std::int64_t id);
+std::vector<StoredAthlete> find_athletes_by_name(const Database& db, std::string_view name);
+
+// Creates a session in state running. Throws SessionConflict if one is running or
+// recovering (the check and the insert are one transaction; a unique partial index backs it).
+std::int64_t create_session(Database& db, const NewSession& session);
+std::optional<StoredSession> find_session(const Database& db, std::int64_t id);
+// The running or recovering session, if any.
+std::optional<StoredSession> find_live_session(const Database& db);
+// Sets the state; ended_utc is written when given (stopped, interrupted).
+// Throws DbError if there is no such session.
+void set_session_state(Database& db, std::int64_t session_id, SessionState state,
+                       std::optional<std::string> ended_utc = std::nullopt);
+// Marks every running or recovering session interrupted (at start-up, when a session is
+// not resumed); returns how many.
+int mark_live_sessions_interrupted(Database& db, const std::string& ended_utc);
+
+// The highest sequence number committed for the session (0 if none): the writer keeps
+// sessions.last_seq in the same transaction as the rows.
+std::int64_t last_committed_seq(const Database& db, std::int64_t session_id);
+
+std::int64_t add_calibration(Database& db, const std::string& created_utc, const std::string& json);
+std::optional<StoredCalibration> latest_calibration(const Database& db);
+
+// Retention: deletes the raw IMU chunks of sessions started more than keep ago (breaths,
+// events, snapshots and models are kept; a live session is never touched). Returns the number of chunks deleted. The
+// freed pages are reused by later sessions (no VACUUM: it would rewrite the whole file).
+std::int64_t delete_imu_chunks_older_than(Database& db, std::chrono::days keep,
+                                          std::chrono::system_clock::time_point now);
+
+}  // namespace physiod::db

@@ -1,0 +1,189 @@
+// Repository functions: athletes, sessions and their state, sequence numbers, paged
+// reads, retention, calibrations.
+#include "db/session_store.h"
+
+#include <gtest/gtest.h>
+
+#include "db/appender.h"
+#include "db/imu_chunk.h"
+#include "db/session_reader.h"
+#include "tests/support/temp_dir.h"
+
+namespace physiod::db {
+namespace {
+
+using physiod::test::TempDir;
+using namespace std::chrono_literals;
+
+NewSession a_session(std::optional<std::int64_t> athlete = std::nullopt) {
+  NewSession s;
+  s.athlete_id = athlete;
+  s.started_utc = "2026-12-17T08:00:00Z";
+  s.protocol_json = R"({"duration_s":720})";
+  s.calibration_json = R"({"id":1})";
+  s.software_version = "0.2.0";
+  return s;
+}
+
+TEST(SessionStore, AthleteRoundTripsAndNeedsANameAndAConsistentHrMax) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto id = create_athlete(d, {"Ann", 31.0, 58.5, 189.0, HrMaxSource::age});
+  const auto a = find_athlete(d, id);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->athlete.name, "Ann");
+  EXPECT_EQ(a->athlete.age_years, 31.0);
+  EXPECT_EQ(a->athlete.hr_max_source, HrMaxSource::age);
+  EXPECT_FALSE(a->created_utc.empty());
+  EXPECT_FALSE(find_athlete(d, id + 1));
+  EXPECT_THROW(create_athlete(d, {"", 31.0, 58.5, std::nullopt, std::nullopt}), DbError);
+  EXPECT_THROW(create_athlete(d, {"Bob", 31.0, 58.5, 190.0, std::nullopt}), DbError);
+}
+
+TEST(SessionStore, ASecondRunningSessionIsRefusedNamingTheRunningOne) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto first = create_session(d, a_session(create_athlete(d, {"Ann", {}, {}, {}, {}})));
+  try {
+    create_session(d, a_session());
+    FAIL() << "a second running session was accepted";
+  } catch (const SessionConflict& e) {
+    EXPECT_EQ(e.running_session_id(), first);
+    EXPECT_NE(std::string(e.what()).find("session " + std::to_string(first)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is running"), std::string::npos) << e.what();
+  }
+  set_session_state(d, first, SessionState::recovering);
+  EXPECT_THROW(create_session(d, a_session()), SessionConflict);
+  // The schema refuses it too, whatever the code does.
+  EXPECT_THROW(d.exec("INSERT INTO sessions (started_utc, state) VALUES ('x', 'running')"), DbError);
+  set_session_state(d, first, SessionState::stopped, "2026-12-17T08:14:00Z");
+  const auto second = create_session(d, a_session());
+  EXPECT_EQ(find_live_session(d)->id, second);
+  const auto s = find_session(d, first);
+  EXPECT_EQ(s->state, SessionState::stopped);
+  EXPECT_EQ(s->ended_utc, "2026-12-17T08:14:00Z");
+  EXPECT_EQ(s->session.protocol_json, R"({"duration_s":720})");
+  EXPECT_EQ(s->session.software_version, "0.2.0");
+  EXPECT_THROW(set_session_state(d, 999, SessionState::stopped), DbError);
+}
+
+TEST(SessionStore, LiveSessionsAreMarkedInterrupted) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto id = create_session(d, a_session());
+  EXPECT_EQ(mark_live_sessions_interrupted(d, "2026-12-17T09:00:00Z"), 1);
+  EXPECT_EQ(find_session(d, id)->state, SessionState::interrupted);
+  EXPECT_EQ(find_session(d, id)->ended_utc, "2026-12-17T09:00:00Z");
+  EXPECT_FALSE(find_live_session(d));
+  EXPECT_EQ(mark_live_sessions_interrupted(d, "2026-12-17T09:00:00Z"), 0);
+}
+
+TEST(SessionStore, AppendedRowsReadBackInPagesWithTheLastSeq) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto id = create_session(d, a_session());
+  std::vector<StoredBreath> breaths;
+  {
+    Appender app(d);
+    d.exec("BEGIN");
+    for (int i = 1; i <= 25; ++i) {
+      StoredBreath b;
+      b.session_id = id;
+      b.seq = 2 * i;
+      b.t_s = 3.0 * i;
+      b.analyser_t_s = 3.0 * i - 0.2;
+      b.vo2_ml_min = 1000.0 + i;
+      b.rf_bpm = 20.0;
+      b.rer = 0.9;
+      if (i == 7) {
+        b.flags = {"hr_bpm 312 outside 25..250", "rer 1.9 outside 0.6..1.6"};
+        b.verdict = BreathVerdict::outlier;
+      }
+      app.append(b);
+      breaths.push_back(b);
+      app.append(StoredEvent{id, 2 * i + 1, 3.0 * i, "phase", R"({"phase":"ascending"})"});
+    }
+    d.exec("COMMIT");
+  }
+  EXPECT_EQ(last_committed_seq(d, id), 51);
+  std::vector<StoredBreath> got;
+  for_each_breath(d, id, [&](const StoredBreath& b) { got.push_back(b); }, 4);
+  EXPECT_EQ(got, breaths);
+  int events = 0;
+  for_each_event(d, id, [&](const StoredEvent& e) { events += e.event_class == "phase"; }, 7);
+  EXPECT_EQ(events, 25);
+  EXPECT_EQ(read_breaths(d, id, 40, 100).size(), 5u);  // seq 42..50
+  EXPECT_TRUE(read_breaths(d, id + 1, 0, 100).empty());
+}
+
+TEST(SessionStore, ABadFlagIsAClearError) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto id = create_session(d, a_session());
+  Appender app(d);
+  StoredBreath b;
+  b.session_id = id;
+  b.seq = 1;
+  b.flags = {"two\nlines"};
+  try {
+    app.append(b);
+    FAIL();
+  } catch (const DbError& e) {
+    EXPECT_NE(std::string(e.what()).find("one non-empty line"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SessionStore, RetentionDeletesOldRawImuOnlyAndKeepsBreathsEventsAndModels) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  NewSession old_one = a_session();
+  old_one.started_utc = "2026-11-01T08:00:00Z";
+  const auto old_id = create_session(d, old_one);
+  set_session_state(d, old_id, SessionState::stopped, "2026-11-01T08:14:00Z");
+  const auto new_id = create_session(d, a_session());
+  ImuChunk chunk;
+  chunk.samples.resize(3);
+  const auto blob = encode_imu_chunk(chunk);
+  Appender app(d);
+  for (const auto id : {old_id, new_id}) {
+    for (int i = 1; i <= 4; ++i)
+      app.append(StoredImuChunk{id, i, i - 1.0, kImuChunkFormatVersion, 3, blob});
+    StoredBreath breath;
+    breath.session_id = id;
+    breath.seq = 10;
+    breath.t_s = 1.0;
+    app.append(breath);
+    app.append(StoredEvent{id, 11, 1.0, "cue", "{}"});
+    app.append(StoredModel{id, 12, ModelOutput::vo2, "whole_session", "{}", "{}"});
+  }
+  // 30 days kept; "now" is 2026-12-17, so the session of 2026-11-01 is past it.
+  const auto now = std::chrono::sys_days{std::chrono::year{2026} / 12 / 17} + 9h;
+  EXPECT_EQ(delete_imu_chunks_older_than(d, std::chrono::days{30}, now), 4);
+  EXPECT_TRUE(read_imu_chunks(d, old_id, 0, 10).empty());
+  EXPECT_EQ(read_imu_chunks(d, new_id, 0, 10).size(), 4u);
+  EXPECT_EQ(read_breaths(d, old_id, 0, 10).size(), 1u);
+  EXPECT_EQ(read_events(d, old_id, 0, 10).size(), 1u);
+  EXPECT_EQ(read_models(d, old_id, 0, 10).size(), 1u);
+  // The running session is never touched, however old.
+  EXPECT_EQ(delete_imu_chunks_older_than(d, std::chrono::days{0}, now + std::chrono::days{365}), 0);
+}
+
+TEST(SessionStore, CalibrationsKeepTheLatest) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  EXPECT_FALSE(latest_calibration(d));
+  add_calibration(d, "2026-12-01T08:00:00Z", R"({"bias":[0,0,0]})");
+  const auto id = add_calibration(d, "2026-12-17T08:00:00Z", R"({"bias":[1,2,3]})");
+  const auto c = latest_calibration(d);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->id, id);
+  EXPECT_EQ(c->json, R"({"bias":[1,2,3]})");
+}
+
+TEST(SessionStore, UtcTextIsIso8601) {
+  EXPECT_EQ(utc_text(std::chrono::sys_days{std::chrono::year{2026} / 12 / 17} + 8h + 5min + 3s),
+            "2026-12-17T08:05:03Z");
+}
+
+}  // namespace
+}  // namespace physiod::db
