@@ -12,3 +12,7 @@ target_link_libraries(physiod_seed_study PRIVATE physiod_model physiod_warnings)
 
 add_executable(physiod_calibration_study calibration_study.cpp)
 target_link_libraries(physiod_calibration_study PRIVATE physiod_model physiod_warnings)
+
+# The session store's cost: commit latency (fsync), bytes to disk per session-minute, CPU.
+add_executable(physiod_store_study store_cost_study.cpp)
+target_link_libraries(physiod_store_study PRIVATE physiod_db physiod_warnings)
