@@ -1,6 +1,8 @@
 // Prepared inserts of the session rows.
 #include "db/appender.h"
 
+#include "db/imu_chunk.h"
+
 namespace physiod::db {
 
 std::string join_flags(const std::vector<std::string>& flags, const Database& db) {
@@ -69,6 +71,19 @@ void Appender::append(const StoredEvent& e) {
 }
 
 void Appender::append(const StoredImuChunk& c) {
+  // A blob that does not decode, or disagrees with its row, is refused rather than stored:
+  // a replay would fail on it much later (decoding one second costs microseconds).
+  try {
+    const ImuChunk decoded = decode_imu_chunk(c.blob);
+    if (c.format_version != kImuChunkFormatVersion || decoded.samples.size() != c.sample_count)
+      throw ImuChunkError("the row says format " + std::to_string(c.format_version) + " with " +
+                          std::to_string(c.sample_count) + " samples, the blob holds format " +
+                          std::to_string(kImuChunkFormatVersion) + " with " + std::to_string(decoded.samples.size()));
+  } catch (const ImuChunkError& e) {
+    throw DbError("database " + db_.path().string() + ": IMU chunk seq " + std::to_string(c.seq) + " of session " +
+                      std::to_string(c.session_id) + " refused: " + e.what(),
+                  SQLITE_MISMATCH);
+  }
   imu_.reset();
   imu_.bind(1, c.session_id)
       .bind(2, c.seq)

@@ -15,8 +15,9 @@ class Appender {
  public:
   explicit Appender(const Database& db);
 
-  // Throws DbError (a flag containing a newline or empty, a seq already stored,
-  // an unknown session, SQLITE_FULL, ...). The caller's transaction is left to roll back.
+  // Throws DbError (a flag containing a newline or empty, a seq already stored, an unknown
+  // session, an IMU blob that does not decode or disagrees with its row (SQLITE_MISMATCH),
+  // SQLITE_FULL, ...). The caller's transaction is left to roll back.
   void append(const StoredBreath& b);
   void append(const StoredEvent& e);
   void append(const StoredImuChunk& c);

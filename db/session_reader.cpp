@@ -43,7 +43,9 @@ ModelOutput output_from_text(const std::string& s, const Database& db) {
 }
 
 template <class Row>
-void for_each(const std::function<std::vector<Row>(std::int64_t after)>& page, const std::function<void(const Row&)>& fn) {
+void for_each(const Database& db, std::size_t rows_per_read,
+              const std::function<std::vector<Row>(std::int64_t after)>& page, const std::function<void(const Row&)>& fn) {
+  if (rows_per_read == 0) throw DbError("database " + db.path().string() + ": a paged read needs at least one row per page");
   std::int64_t after = 0;
   for (;;) {
     const std::vector<Row> rows = page(after);
@@ -138,17 +140,17 @@ std::vector<StoredModel> read_models(const Database& db, std::int64_t session_id
 
 void for_each_breath(const Database& db, std::int64_t session_id, const std::function<void(const StoredBreath&)>& fn,
                      std::size_t rows_per_read) {
-  for_each<StoredBreath>([&](std::int64_t after) { return read_breaths(db, session_id, after, rows_per_read); }, fn);
+  for_each<StoredBreath>(db, rows_per_read, [&](std::int64_t after) { return read_breaths(db, session_id, after, rows_per_read); }, fn);
 }
 
 void for_each_event(const Database& db, std::int64_t session_id, const std::function<void(const StoredEvent&)>& fn,
                     std::size_t rows_per_read) {
-  for_each<StoredEvent>([&](std::int64_t after) { return read_events(db, session_id, after, rows_per_read); }, fn);
+  for_each<StoredEvent>(db, rows_per_read, [&](std::int64_t after) { return read_events(db, session_id, after, rows_per_read); }, fn);
 }
 
 void for_each_imu_chunk(const Database& db, std::int64_t session_id,
                         const std::function<void(const StoredImuChunk&)>& fn, std::size_t rows_per_read) {
-  for_each<StoredImuChunk>([&](std::int64_t after) { return read_imu_chunks(db, session_id, after, rows_per_read); },
+  for_each<StoredImuChunk>(db, rows_per_read, [&](std::int64_t after) { return read_imu_chunks(db, session_id, after, rows_per_read); },
                            fn);
 }
 

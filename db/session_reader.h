@@ -32,7 +32,8 @@ std::vector<StoredSnapshot> read_snapshots(const Database& db, std::int64_t sess
 std::vector<StoredModel> read_models(const Database& db, std::int64_t session_id, std::int64_t after_seq,
                                      std::size_t max_rows);
 
-// Every row of the session, page by page (rows_per_read rows per transaction).
+// Every row of the session, page by page (rows_per_read rows per transaction, at least 1);
+// fn runs between transactions, so it may write or checkpoint on another connection.
 void for_each_breath(const Database& db, std::int64_t session_id, const std::function<void(const StoredBreath&)>& fn,
                      std::size_t rows_per_read = kDefaultRowsPerRead);
 void for_each_event(const Database& db, std::int64_t session_id, const std::function<void(const StoredEvent&)>& fn,

@@ -247,6 +247,9 @@ StoreWriter::Outcome StoreWriter::write(const Batch& batch) {
   } catch (const DbError& e) {
     // SAVEPOINT/RELEASE/COMMIT themselves failed: the storage's fault.
     fail_batch(e, out);
+  } catch (const std::exception& e) {
+    // Out of memory and the like: keep the batch, retry later.
+    fail_batch(DbError("database " + db_.path().string() + ": " + e.what(), SQLITE_NOMEM), out);
   }
   return out;
 }

@@ -185,5 +185,52 @@ TEST(SessionStore, UtcTextIsIso8601) {
             "2026-12-17T08:05:03Z");
 }
 
+TEST(SessionStore, APagedReadDoesNotPinTheWalBetweenPages) {
+  TempDir dir;
+  const auto path = dir / "s.db";
+  Database d = Database::open(path);
+  const auto id = create_session(d, a_session());
+  {
+    Appender app(d);
+    for (int i = 1; i <= 10; ++i) app.append(StoredEvent{id, i, 1.0 * i, "phase", "{}"});
+  }
+  Database other = Database::open(path);
+  int pages_checkpointed = 0;
+  int seen = 0;
+  for_each_event(d, id, [&](const StoredEvent& e) {
+    ++seen;
+    if (e.seq <= 10 && e.seq % 2 == 0) {  // once per 2-row page of the first ten rows
+      int log = -1;
+      int done = -1;
+      other.exec("INSERT INTO events (session_id, seq, t_s, class) VALUES (" + std::to_string(id) + ", " +
+                 std::to_string(100 + e.seq) + ", 0, 'x')");
+      ASSERT_EQ(sqlite3_wal_checkpoint_v2(other.handle(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, &log, &done), SQLITE_OK)
+          << sqlite3_errmsg(other.handle());
+      EXPECT_EQ(std::filesystem::file_size(path.string() + "-wal"), 0u);
+      ++pages_checkpointed;
+    }
+  }, 2);
+  EXPECT_EQ(pages_checkpointed, 5);
+  EXPECT_EQ(seen, 15);  // the rows inserted meanwhile (seq 102..110) are read too
+  EXPECT_THROW(for_each_event(d, id, [](const StoredEvent&) {}, 0), DbError);
+}
+
+TEST(SessionStore, AnImuBlobThatDoesNotMatchItsRowIsRefused) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto id = create_session(d, a_session());
+  ImuChunk chunk;
+  chunk.samples.resize(3);
+  Appender app(d);
+  try {
+    app.append(StoredImuChunk{id, 1, 0.0, kImuChunkFormatVersion, 4, encode_imu_chunk(chunk)});
+    FAIL();
+  } catch (const DbError& e) {
+    EXPECT_EQ(e.sqlite_code(), SQLITE_MISMATCH);
+    EXPECT_NE(std::string(e.what()).find("the row says format 1 with 4 samples"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(app.append(StoredImuChunk{id, 2, 0.0, kImuChunkFormatVersion, 0, {1, 2, 3}}), DbError);
+}
+
 }  // namespace
 }  // namespace physiod::db

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include "db/session_reader.h"
 #include "db/session_store.h"
 #include "tests/db/store_test_data.h"
@@ -162,6 +164,21 @@ TEST(StoreWriter, PushAfterStopIsAClearError) {
   StoreWriter w(path, StoreWriterOptions{});
   w.stop();
   EXPECT_THROW(w.push(StoredEvent{}), DbError);
+}
+
+TEST(StoreWriter, CommitsWithoutAFlushOnceTheIntervalHasPassed) {
+  TempDir dir;
+  const auto path = dir / "w.db";
+  SimulatedSession sim{new_session(path)};
+  StoreWriterOptions options;
+  options.commit_interval = std::chrono::milliseconds{10};
+  StoreWriter w(path, options);
+  sim.push_second(w, 0);
+  // Liveness, not speed: the bound is far above the interval.
+  constexpr int kPolls = 1000;
+  for (int i = 0; i < kPolls && w.status().commits == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds{10});
+  EXPECT_EQ(w.status().commits, 1u);
+  EXPECT_EQ(w.status().last_committed_seq, sim.seq);
 }
 
 }  // namespace
