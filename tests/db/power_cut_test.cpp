@@ -41,7 +41,11 @@ struct CutRun {
   std::string integrity;
 };
 
-CutRun run_until_power_cut(const std::filesystem::path& path, Synchronous sync, std::uint32_t seed) {
+// What reached the disk of the writes not yet synced at the cut.
+enum class Unsynced { all_lost, some_kept };
+
+CutRun run_until_power_cut(const std::filesystem::path& path, Synchronous sync, std::uint32_t seed,
+                           Unsynced unsynced = Unsynced::all_lost) {
   PowerCutVfs& vfs = PowerCutVfs::instance();
   vfs.reset();
   std::mt19937 rng(seed);
@@ -67,7 +71,10 @@ CutRun run_until_power_cut(const std::filesystem::path& path, Synchronous sync, 
     }
     EXPECT_TRUE(vfs.power_is_cut()) << "seed " << seed << ": the run ended before the cut";
   }  // the connection closes on a dead device: its writes fail
-  vfs.restore_synced_images();
+  if (unsynced == Unsynced::some_kept)
+    vfs.restore_synced_images(rng);
+  else
+    vfs.restore_synced_images();
 
   const Database d = Database::open(path);  // the normal VFS, integrity_check
   run.integrity = d.report().integrity;
@@ -91,6 +98,17 @@ TEST(PowerCut, WithSynchronousFullEveryCommittedTransactionSurvives) {
     EXPECT_GT(run.last_committed, 0) << "seed " << seed;
     EXPECT_GE(run.rows_after, run.last_committed) << "seed " << seed << ": committed transactions lost";
     // At most the one in flight, whose commit frame was written before the cut.
+    EXPECT_LE(run.rows_after, run.last_committed + 1) << "seed " << seed;
+  }
+}
+
+TEST(PowerCut, WithSynchronousFullARandomSubsetOfUnsyncedWritesDoesNoHarm) {
+  for (const std::uint32_t seed : kSeeds) {
+    TempDir dir;
+    const CutRun run = run_until_power_cut(dir / "p.db", Synchronous::full, seed, Unsynced::some_kept);
+    EXPECT_EQ(run.integrity, "ok") << "seed " << seed;
+    EXPECT_TRUE(run.prefix) << "seed " << seed;
+    EXPECT_GE(run.rows_after, run.last_committed) << "seed " << seed << ": committed transactions lost";
     EXPECT_LE(run.rows_after, run.last_committed + 1) << "seed " << seed;
   }
 }

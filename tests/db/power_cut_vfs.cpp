@@ -6,6 +6,7 @@
 #include <sqlite3.h>
 
 #include <fstream>
+#include <random>
 #include <stdexcept>
 
 namespace physiod::test {
@@ -40,11 +41,15 @@ int x_read(sqlite3_file* f, void* buf, int n, sqlite3_int64 off) {
 }
 int x_write(sqlite3_file* f, const void* buf, int n, sqlite3_int64 off) {
   if (!PowerCutVfs::instance().on_write()) return SQLITE_IOERR_WRITE;
-  return shim(f)->real->pMethods->xWrite(shim(f)->real, buf, n, off);
+  const int rc = shim(f)->real->pMethods->xWrite(shim(f)->real, buf, n, off);
+  if (rc == SQLITE_OK && shim(f)->path) PowerCutVfs::instance().record_write(shim(f)->path, off, buf, n);
+  return rc;
 }
 int x_truncate(sqlite3_file* f, sqlite3_int64 size) {
   if (!PowerCutVfs::instance().may_change()) return SQLITE_IOERR_TRUNCATE;
-  return shim(f)->real->pMethods->xTruncate(shim(f)->real, size);
+  const int rc = shim(f)->real->pMethods->xTruncate(shim(f)->real, size);
+  if (rc == SQLITE_OK && shim(f)->path) PowerCutVfs::instance().record_truncate(shim(f)->path, size);
+  return rc;
 }
 int x_sync(sqlite3_file* f, int flags) {
   if (!PowerCutVfs::instance().may_change()) return SQLITE_IOERR_FSYNC;
@@ -154,6 +159,7 @@ PowerCutVfs& PowerCutVfs::instance() {
 void PowerCutVfs::reset() {
   std::lock_guard lk(mutex_);
   synced_.clear();
+  unsynced_.clear();
   main_dbs_.clear();
   writes_ = syncs_ = cut_at_write_ = 0;
   cut_ = false;
@@ -204,21 +210,51 @@ void PowerCutVfs::on_sync(const std::string& path, const std::string& content) {
   std::lock_guard lk(mutex_);
   ++syncs_;
   synced_[path] = content;
+  unsynced_.erase(path);
+}
+
+void PowerCutVfs::record_write(const std::string& path, std::int64_t offset, const void* data, int bytes) {
+  std::lock_guard lk(mutex_);
+  unsynced_[path].push_back(Change{offset, std::string(static_cast<const char*>(data), static_cast<std::size_t>(bytes))});
+}
+
+void PowerCutVfs::record_truncate(const std::string& path, std::int64_t size) {
+  std::lock_guard lk(mutex_);
+  unsynced_[path].push_back(Change{size, std::nullopt});
 }
 
 void PowerCutVfs::on_delete(const std::string& path) {
   std::lock_guard lk(mutex_);
   synced_.erase(path);
+  unsynced_.erase(path);
 }
 
-void PowerCutVfs::restore_synced_images() {
+void PowerCutVfs::restore_synced_images() { restore(nullptr); }
+
+void PowerCutVfs::restore_synced_images(std::mt19937& keep_some_unsynced_writes) { restore(&keep_some_unsynced_writes); }
+
+void PowerCutVfs::restore(std::mt19937* keep) {
   std::lock_guard lk(mutex_);
-  for (const auto& [path, content] : synced_) {
+  std::bernoulli_distribution reached_the_disk(0.5);
+  for (auto [path, content] : synced_) {
+    if (keep) {
+      for (const Change& c : unsynced_[path]) {
+        if (!reached_the_disk(*keep)) continue;
+        const auto at = static_cast<std::size_t>(c.offset_or_size);
+        if (!c.data) {
+          content.resize(at);
+        } else {
+          if (content.size() < at + c.data->size()) content.resize(at + c.data->size(), '\0');
+          content.replace(at, c.data->size(), *c.data);
+        }
+      }
+    }
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     if (!out) throw std::runtime_error("powercut: cannot restore " + path);
   }
   for (const std::string& db : main_dbs_) std::filesystem::remove(db + "-shm");
+  unsynced_.clear();
   cut_ = false;
   cut_at_write_ = 0;
 }

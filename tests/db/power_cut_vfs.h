@@ -7,10 +7,13 @@
 // memory does not survive a power cut), so that the database can be reopened with the
 // normal VFS as after a reboot.
 //
-// The model is "every unsynced write is lost", one of the outcomes a power cut may have
-// (https://sqlite.org/atomiccommit.html#_hardware_assumptions): writes reach the disk in
-// any order, but nothing written before a completed fsync is lost. File deletion is taken
-// as durable at once.
+// Two models of what survives (https://sqlite.org/atomiccommit.html#_hardware_assumptions:
+// writes reach the disk in any order, nothing written before a completed fsync is lost):
+//   - every unsynced write is lost (restore_synced_images()), or
+//   - a random subset of the unsynced writes reached the disk, in any order
+//     (restore_synced_images(rng)): each write since the file's last sync is kept or lost
+//     with probability 1/2, whole (a page, as SQLite writes them).
+// File deletion is taken as durable at once.
 //
 // Registered once, by name, for the life of the test process (sqlite3_vfs_register).
 #pragma once
@@ -19,8 +22,11 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <random>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace physiod::test {
 
@@ -39,21 +45,32 @@ class PowerCutVfs {
   std::uint64_t writes() const;
   std::uint64_t syncs() const;
 
-  // The reboot: every file back to its last synced content, -shm files removed, power on.
+  // The reboot: every file back to its last synced content (plus, with an rng, a random
+  // subset of the writes since), -shm files removed, power on.
   void restore_synced_images();
+  void restore_synced_images(std::mt19937& keep_some_unsynced_writes);
 
   // Called by the VFS methods.
   void on_open(const std::string& path, const std::string& content, bool main_db);
   bool on_write();  // false: the power is cut
+  void record_write(const std::string& path, std::int64_t offset, const void* data, int bytes);
+  void record_truncate(const std::string& path, std::int64_t size);
   bool may_change() const;
   void on_sync(const std::string& path, const std::string& content);
   void on_delete(const std::string& path);
 
  private:
   PowerCutVfs() = default;
+  // One change since a file's last sync: a write, or a truncation (no data).
+  struct Change {
+    std::int64_t offset_or_size = 0;
+    std::optional<std::string> data;
+  };
+  void restore(std::mt19937* keep);
 
   mutable std::mutex mutex_;
   std::map<std::string, std::string> synced_;
+  std::map<std::string, std::vector<Change>> unsynced_;
   std::set<std::string> main_dbs_;
   std::uint64_t writes_ = 0;
   std::uint64_t syncs_ = 0;
