@@ -7,9 +7,11 @@
 // write_bytes: what this process sent to the block layer; ext4's own journal is not in it),
 // and the CPU time per session-second (encoding the chunks, SQLite, the writer thread).
 //
-//   build/release/bench/physiod_store_study [--dir DIR] [--minutes N]
+//   build/release/bench/physiod_store_study [--dir DIR] [--minutes N] [--paced]
 //
 // DIR (default: the current folder) must be on the disk to measure, not a tmpfs.
+// --paced feeds one session-second per wall-clock second, as a session does (the disk's
+// writeback then runs between commits); without it the minute is written flat out.
 #include <sys/statfs.h>
 #include <sys/utsname.h>
 
@@ -38,6 +40,7 @@ constexpr int kBreathEverySeconds = 3;       // ~20 breaths/min
 constexpr int kEventsPerSecond = 2;          // a phase and a stride event
 constexpr int kSnapshotEverySeconds = 5;     // the live model frame period, per output
 constexpr std::size_t kSnapshotJsonBytes = 4096;  // impulse response (n = 150) + sd, as text
+constexpr double kMsPerSecond = 1000.0;
 constexpr long kTmpfsMagic = 0x01021994;     // TMPFS_MAGIC, linux/magic.h
 
 struct IoCounters {
@@ -96,11 +99,12 @@ struct Result {
   double median_commit_ms = 0, p90_commit_ms = 0;
   double write_bytes_per_min = 0, wchar_per_min = 0;
   double cpu_ms_per_session_s = 0;
+  double payload_bytes_per_min = 0;  // blobs and texts handed to the writer
   std::uint64_t wal_bytes = 0, commits = 0, checkpoints = 0;
   std::uintmax_t db_bytes = 0;
 };
 
-Result run(const std::filesystem::path& dir, Synchronous sync, int minutes) {
+Result run(const std::filesystem::path& dir, Synchronous sync, int minutes, bool paced) {
   const auto path = dir / (sync == Synchronous::full ? "store_full.db" : "store_normal.db");
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
   std::int64_t session = 0;
@@ -121,9 +125,14 @@ Result run(const std::filesystem::path& dir, Synchronous sync, int minutes) {
   {
     StoreWriter w(path, options);
     std::int64_t seq = 0;
+    std::size_t payload = 0;
     const int seconds = 60 * minutes;
+    const auto start = std::chrono::steady_clock::now();
     for (int s = 0; s < seconds; ++s) {
-      w.push_imu(imu_chunk(session, ++seq, s));
+      if (paced) std::this_thread::sleep_until(start + std::chrono::seconds{s});
+      StoredImuChunk chunk = imu_chunk(session, ++seq, s);
+      payload += chunk.blob.size();
+      w.push_imu(std::move(chunk));
       if (s % kBreathEverySeconds == 0) {
         StoredBreath b;
         b.session_id = session;
@@ -142,12 +151,14 @@ Result run(const std::filesystem::path& dir, Synchronous sync, int minutes) {
       for (int e = 0; e < kEventsPerSecond; ++e)
         w.push(StoredEvent{session, ++seq, s + 0.4 * e, e == 0 ? "phase" : "stride", R"({"phase":"ascending"})"});
       if (s % kSnapshotEverySeconds == 0) {
+        payload += 2 * snapshot_json.size();
         w.push(StoredSnapshot{session, ++seq, static_cast<double>(s), ModelOutput::vo2, snapshot_json});
         w.push(StoredSnapshot{session, ++seq, static_cast<double>(s), ModelOutput::vco2, snapshot_json});
       }
       if (!w.flush()) throw std::runtime_error("commit failed: " + w.status().last_error);
       commit_ms.push_back(w.status().last_commit_s * 1e3);
     }
+    r.payload_bytes_per_min = static_cast<double>(payload) / minutes;
     w.stop();  // includes the TRUNCATE checkpoint of the session's end
     const auto st = w.status();
     r.wal_bytes = st.wal_bytes_written;
@@ -167,10 +178,12 @@ Result run(const std::filesystem::path& dir, Synchronous sync, int minutes) {
 }
 
 void print(const char* name, const Result& r, int minutes) {
-  std::printf("%-7s commit median %7.3f ms  p90 %7.3f ms | disk %6.2f MB/min (write() %6.2f MB/min, WAL %6.2f MB/min)"
-              " | CPU %6.3f ms per session-s (%.2f %% of a core) | db %.2f MB, %llu commits, %llu checkpoints\n",
+  std::printf("%-7s commit median %7.3f ms  p90 %7.3f ms | disk %6.2f MB/min (write() %6.2f MB/min, WAL %6.2f MB/min,"
+              " payload %5.2f MB/min) | CPU %6.3f ms per session-s (%.2f %% of a core) | db %.2f MB, %llu commits,"
+              " %llu checkpoints\n",
               name, r.median_commit_ms, r.p90_commit_ms, r.write_bytes_per_min / 1e6, r.wchar_per_min / 1e6,
-              static_cast<double>(r.wal_bytes) / 1e6 / minutes, r.cpu_ms_per_session_s, r.cpu_ms_per_session_s / 10.0,
+              static_cast<double>(r.wal_bytes) / 1e6 / minutes, r.payload_bytes_per_min / 1e6, r.cpu_ms_per_session_s,
+              100.0 * r.cpu_ms_per_session_s / kMsPerSecond,
               static_cast<double>(r.db_bytes) / 1e6, static_cast<unsigned long long>(r.commits),
               static_cast<unsigned long long>(r.checkpoints));
 }
@@ -180,14 +193,17 @@ void print(const char* name, const Result& r, int minutes) {
 int main(int argc, char** argv) {
   std::filesystem::path dir = std::filesystem::current_path();
   int minutes = 1;
+  bool paced = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--dir" && i + 1 < argc) {
       dir = argv[++i];
+    } else if (a == "--paced") {
+      paced = true;
     } else if (a == "--minutes" && i + 1 < argc) {
       minutes = std::max(1, std::stoi(argv[++i]));
     } else {
-      std::cerr << "usage: physiod_store_study [--dir DIR] [--minutes N]\n";
+      std::cerr << "usage: physiod_store_study [--dir DIR] [--minutes N] [--paced]\n";
       return 2;
     }
   }
@@ -204,11 +220,11 @@ int main(int argc, char** argv) {
     std::printf("folder: %s (filesystem magic 0x%lx%s)\n", dir.c_str(), static_cast<long>(fs.f_type),
                 fs.f_type == kTmpfsMagic ? ", a tmpfs: fsync is free here, choose another --dir" : "");
     std::printf("session: %d min, IMU %d Hz in 1 chunk/s (%zu bytes), a breath every %d s, %d events/s, "
-                "2 snapshots of %zu bytes every %d s; one commit per session-second\n",
+                "2 snapshots of %zu bytes every %d s; one commit per session-second%s\n",
                 minutes, kImuRateHz, kImuChunkHeaderBytes + kImuRateHz * kImuChunkSampleBytes, kBreathEverySeconds,
-                kEventsPerSecond, kSnapshotJsonBytes, kSnapshotEverySeconds);
-    const Result full = run(dir, Synchronous::full, minutes);
-    const Result normal = run(dir, Synchronous::normal, minutes);
+                kEventsPerSecond, kSnapshotJsonBytes, kSnapshotEverySeconds, paced ? ", paced at real time" : ", flat out");
+    const Result full = run(dir, Synchronous::full, minutes, paced);
+    const Result normal = run(dir, Synchronous::normal, minutes, paced);
     print("FULL", full, minutes);
     print("NORMAL", normal, minutes);
     std::printf("FULL / NORMAL: commit median x%.2f, disk bytes x%.2f, CPU x%.2f\n",

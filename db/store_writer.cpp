@@ -55,13 +55,11 @@ int StoreWriter::on_wal_commit(void* self, sqlite3*, const char*, int frames) {
 }
 
 void StoreWriter::push(StoreRecord record) {
-  {
-    std::lock_guard lk(mutex_);
-    if (stopping_) throw DbError("database " + db_.path().string() + ": the store writer is stopped");
-    records_.push_back(std::move(record));
-    ++submitted_;
-    status_.queued_records = records_.size();
-  }
+  std::lock_guard lk(mutex_);
+  if (stopping_) throw DbError("database " + db_.path().string() + ": the store writer is stopped");
+  records_.push_back(std::move(record));
+  ++submitted_;
+  status_.queued_records = records_.size();
 }
 
 bool StoreWriter::push_imu(StoredImuChunk chunk) {
@@ -160,7 +158,9 @@ void StoreWriter::run() {
       status_.rows += out.rows;
       status_.rejected_rows += out.rejected;
       if (out.max_seq > status_.last_committed_seq) status_.last_committed_seq = out.max_seq;
-      status_.disk_full = false;
+      // The commit went through, but a checkpoint may still have found the disk full
+      // (it grows the database file): report it, the frames stay safe in the WAL.
+      status_.disk_full = checkpoint_disk_full_;
       status_.last_error = checkpoint_error.empty() ? out.rejection : checkpoint_error;
     } else {
       // Back to the head of the lanes, in order, ahead of what came meanwhile.
@@ -259,6 +259,7 @@ std::string StoreWriter::checkpoint(int mode) {
   int checkpointed_frames = 0;
   const int rc = sqlite3_wal_checkpoint_v2(db_.handle(), nullptr, mode, &log_frames, &checkpointed_frames);
   commits_since_checkpoint_ = 0;
+  checkpoint_disk_full_ = (rc & 0xff) == SQLITE_FULL;
   // A complete checkpoint lets the next commit restart the WAL from its beginning.
   if (rc == SQLITE_OK && log_frames == checkpointed_frames) wal_frames_ = 0;
   std::lock_guard lk(mutex_);

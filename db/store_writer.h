@@ -158,6 +158,7 @@ class StoreWriter {
   int wal_frames_ = 0;
   std::uint64_t wal_bytes_ = 0;
   int commits_since_checkpoint_ = 0;
+  bool checkpoint_disk_full_ = false;  // the last checkpoint failed with SQLITE_FULL
 
   std::thread thread_;
 };
