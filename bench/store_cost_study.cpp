@@ -36,12 +36,12 @@ namespace {
 using namespace physiod::db;
 
 constexpr int kImuRateHz = 1125;
-constexpr int kBreathEverySeconds = 3;       // ~20 breaths/min
-constexpr int kEventsPerSecond = 2;          // a phase and a stride event
-constexpr int kSnapshotEverySeconds = 5;     // the live model frame period, per output
+constexpr int kBreathEverySeconds = 3;            // ~20 breaths/min
+constexpr int kEventsPerSecond = 2;               // a phase and a stride event
+constexpr int kSnapshotEverySeconds = 5;          // the live model frame period, per output
 constexpr std::size_t kSnapshotJsonBytes = 4096;  // impulse response (n = 150) + sd, as text
 constexpr double kMsPerSecond = 1000.0;
-constexpr long kTmpfsMagic = 0x01021994;     // TMPFS_MAGIC, linux/magic.h
+constexpr long kTmpfsMagic = 0x01021994;  // TMPFS_MAGIC, linux/magic.h
 
 struct IoCounters {
   long long wchar = 0;        // bytes passed to write()
@@ -91,7 +91,11 @@ StoredImuChunk imu_chunk(std::int64_t session, std::int64_t seq, int second) {
     s.temp_counts = static_cast<std::int16_t>(1200 + i % 3);
     s.mag_fresh = i % 11 == 0;
   }
-  return {session, seq, static_cast<double>(second), kImuChunkFormatVersion, static_cast<std::uint32_t>(kImuRateHz),
+  return {session,
+          seq,
+          static_cast<double>(second),
+          kImuChunkFormatVersion,
+          static_cast<std::uint32_t>(kImuRateHz),
           encode_imu_chunk(c)};
 }
 
@@ -110,8 +114,8 @@ Result run(const std::filesystem::path& dir, Synchronous sync, int minutes, bool
   std::int64_t session = 0;
   {
     Database d = Database::open(path);
-    session = create_session(d, NewSession{std::nullopt, utc_text(std::chrono::system_clock::now()), "{}", "{}",
-                                           "bench", ""});
+    session = create_session(
+        d, NewSession{std::nullopt, utc_text(std::chrono::system_clock::now()), "{}", "{}", "bench", ""});
   }
   StoreWriterOptions options;
   options.commit_interval = std::chrono::hours{24};  // one flush() per session-second
@@ -178,14 +182,14 @@ Result run(const std::filesystem::path& dir, Synchronous sync, int minutes, bool
 }
 
 void print(const char* name, const Result& r, int minutes) {
-  std::printf("%-7s commit median %7.3f ms  p90 %7.3f ms | disk %6.2f MB/min (write() %6.2f MB/min, WAL %6.2f MB/min,"
-              " payload %5.2f MB/min) | CPU %6.3f ms per session-s (%.2f %% of a core) | db %.2f MB, %llu commits,"
-              " %llu checkpoints\n",
-              name, r.median_commit_ms, r.p90_commit_ms, r.write_bytes_per_min / 1e6, r.wchar_per_min / 1e6,
-              static_cast<double>(r.wal_bytes) / 1e6 / minutes, r.payload_bytes_per_min / 1e6, r.cpu_ms_per_session_s,
-              100.0 * r.cpu_ms_per_session_s / kMsPerSecond,
-              static_cast<double>(r.db_bytes) / 1e6, static_cast<unsigned long long>(r.commits),
-              static_cast<unsigned long long>(r.checkpoints));
+  std::printf(
+      "%-7s commit median %7.3f ms  p90 %7.3f ms | disk %6.2f MB/min (write() %6.2f MB/min, WAL %6.2f MB/min,"
+      " payload %5.2f MB/min) | CPU %6.3f ms per session-s (%.2f %% of a core) | db %.2f MB, %llu commits,"
+      " %llu checkpoints\n",
+      name, r.median_commit_ms, r.p90_commit_ms, r.write_bytes_per_min / 1e6, r.wchar_per_min / 1e6,
+      static_cast<double>(r.wal_bytes) / 1e6 / minutes, r.payload_bytes_per_min / 1e6, r.cpu_ms_per_session_s,
+      100.0 * r.cpu_ms_per_session_s / kMsPerSecond, static_cast<double>(r.db_bytes) / 1e6,
+      static_cast<unsigned long long>(r.commits), static_cast<unsigned long long>(r.checkpoints));
 }
 
 }  // namespace
@@ -211,7 +215,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir);
     utsname u{};
     uname(&u);
-    struct statfs fs{};
+    struct statfs fs {};
     statfs(dir.c_str(), &fs);
     std::printf("command: ");
     for (int i = 0; i < argc; ++i) std::printf("%s ", argv[i]);
@@ -219,10 +223,11 @@ int main(int argc, char** argv) {
                 std::thread::hardware_concurrency(), sqlite3_libversion());
     std::printf("folder: %s (filesystem magic 0x%lx%s)\n", dir.c_str(), static_cast<long>(fs.f_type),
                 fs.f_type == kTmpfsMagic ? ", a tmpfs: fsync is free here, choose another --dir" : "");
-    std::printf("session: %d min, IMU %d Hz in 1 chunk/s (%zu bytes), a breath every %d s, %d events/s, "
-                "2 snapshots of %zu bytes every %d s; one commit per session-second%s\n",
-                minutes, kImuRateHz, kImuChunkHeaderBytes + kImuRateHz * kImuChunkSampleBytes, kBreathEverySeconds,
-                kEventsPerSecond, kSnapshotJsonBytes, kSnapshotEverySeconds, paced ? ", paced at real time" : ", flat out");
+    std::printf(
+        "session: %d min, IMU %d Hz in 1 chunk/s (%zu bytes), a breath every %d s, %d events/s, "
+        "2 snapshots of %zu bytes every %d s; one commit per session-second%s\n",
+        minutes, kImuRateHz, kImuChunkHeaderBytes + kImuRateHz * kImuChunkSampleBytes, kBreathEverySeconds,
+        kEventsPerSecond, kSnapshotJsonBytes, kSnapshotEverySeconds, paced ? ", paced at real time" : ", flat out");
     const Result full = run(dir, Synchronous::full, minutes, paced);
     const Result normal = run(dir, Synchronous::normal, minutes, paced);
     print("FULL", full, minutes);

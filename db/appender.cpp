@@ -127,8 +127,8 @@ void Appender::set_state(std::int64_t session_id, SessionState state, const std:
     state_.bind_null(2);
   state_.bind(3, session_id).run();
   if (sqlite3_changes(db_.handle()) != 1)
-    throw DbError("database " + db_.path().string() + ": no session " + std::to_string(session_id) +
-                  " to set to " + to_text(state));
+    throw DbError("database " + db_.path().string() + ": no session " + std::to_string(session_id) + " to set to " +
+                  to_text(state));
 }
 
 void Appender::raise_last_seq(std::int64_t session_id, std::int64_t seq) {

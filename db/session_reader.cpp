@@ -11,8 +11,8 @@ namespace {
 // One read transaction around one SELECT page; a deferred BEGIN takes the read snapshot
 // at the first SELECT and COMMIT releases it (https://sqlite.org/lang_transaction.html).
 template <class Row, class ReadRow>
-std::vector<Row> read_page(const Database& db, const std::string& sql, std::int64_t session_id,
-                           std::int64_t after_seq, std::size_t max_rows, ReadRow&& read_row) {
+std::vector<Row> read_page(const Database& db, const std::string& sql, std::int64_t session_id, std::int64_t after_seq,
+                           std::size_t max_rows, ReadRow&& read_row) {
   std::vector<Row> out;
   if (max_rows == 0) return out;
   Statement begin(db.handle(), "BEGIN");
@@ -44,8 +44,10 @@ ModelOutput output_from_text(const std::string& s, const Database& db) {
 
 template <class Row>
 void for_each(const Database& db, std::size_t rows_per_read,
-              const std::function<std::vector<Row>(std::int64_t after)>& page, const std::function<void(const Row&)>& fn) {
-  if (rows_per_read == 0) throw DbError("database " + db.path().string() + ": a paged read needs at least one row per page");
+              const std::function<std::vector<Row>(std::int64_t after)>& page,
+              const std::function<void(const Row&)>& fn) {
+  if (rows_per_read == 0)
+    throw DbError("database " + db.path().string() + ": a paged read needs at least one row per page");
   std::int64_t after = 0;
   for (;;) {
     const std::vector<Row> rows = page(after);
@@ -133,25 +135,27 @@ std::vector<StoredModel> read_models(const Database& db, std::int64_t session_id
       "SELECT session_id, seq, output, kind, json, options_json FROM models WHERE session_id = ? AND seq > ? "
       "ORDER BY seq LIMIT ?",
       session_id, after_seq, max_rows, [&](const Statement& s) {
-        return StoredModel{s.column_int(0), s.column_int(1), output_from_text(s.column_text(2), db),
+        return StoredModel{s.column_int(0),  s.column_int(1),  output_from_text(s.column_text(2), db),
                            s.column_text(3), s.column_text(4), s.column_text(5)};
       });
 }
 
 void for_each_breath(const Database& db, std::int64_t session_id, const std::function<void(const StoredBreath&)>& fn,
                      std::size_t rows_per_read) {
-  for_each<StoredBreath>(db, rows_per_read, [&](std::int64_t after) { return read_breaths(db, session_id, after, rows_per_read); }, fn);
+  for_each<StoredBreath>(
+      db, rows_per_read, [&](std::int64_t after) { return read_breaths(db, session_id, after, rows_per_read); }, fn);
 }
 
 void for_each_event(const Database& db, std::int64_t session_id, const std::function<void(const StoredEvent&)>& fn,
                     std::size_t rows_per_read) {
-  for_each<StoredEvent>(db, rows_per_read, [&](std::int64_t after) { return read_events(db, session_id, after, rows_per_read); }, fn);
+  for_each<StoredEvent>(
+      db, rows_per_read, [&](std::int64_t after) { return read_events(db, session_id, after, rows_per_read); }, fn);
 }
 
 void for_each_imu_chunk(const Database& db, std::int64_t session_id,
                         const std::function<void(const StoredImuChunk&)>& fn, std::size_t rows_per_read) {
-  for_each<StoredImuChunk>(db, rows_per_read, [&](std::int64_t after) { return read_imu_chunks(db, session_id, after, rows_per_read); },
-                           fn);
+  for_each<StoredImuChunk>(
+      db, rows_per_read, [&](std::int64_t after) { return read_imu_chunks(db, session_id, after, rows_per_read); }, fn);
 }
 
 }  // namespace physiod::db

@@ -89,8 +89,8 @@ std::int64_t create_athlete(Database& db, const NewAthlete& athlete) {
   if (athlete.hr_max_bpm.has_value() != athlete.hr_max_source.has_value())
     throw DbError("database " + db.path().string() + ": athlete '" + athlete.name +
                   "': hr_max_bpm and hr_max_source go together (measured or from age)");
-  auto s = db.prepare(
-      "INSERT INTO athletes (name, age_years, mass_kg, hr_max_bpm, hr_max_source) VALUES (?, ?, ?, ?, ?)");
+  auto s =
+      db.prepare("INSERT INTO athletes (name, age_years, mass_kg, hr_max_bpm, hr_max_source) VALUES (?, ?, ?, ?, ?)");
   s.bind(1, athlete.name).bind(2, athlete.age_years).bind(3, athlete.mass_kg).bind(4, athlete.hr_max_bpm);
   if (athlete.hr_max_source)
     s.bind(5, std::string_view(to_text(*athlete.hr_max_source)));
@@ -121,8 +121,8 @@ std::vector<StoredAthlete> find_athletes_by_name(const Database& db, std::string
 std::int64_t create_session(Database& db, const NewSession& session) {
   return in_transaction(db, [&] {
     if (const auto live = find_live_session(db)) {
-      throw SessionConflict("database " + db.path().string() + ": session " + std::to_string(live->id) +
-                                " (started " + live->session.started_utc + ") is " + to_text(live->state) +
+      throw SessionConflict("database " + db.path().string() + ": session " + std::to_string(live->id) + " (started " +
+                                live->session.started_utc + ") is " + to_text(live->state) +
                                 "; stop it before starting another",
                             live->id);
     }
@@ -167,8 +167,8 @@ void set_session_state(Database& db, std::int64_t session_id, SessionState state
     s.bind_null(2);
   s.bind(3, session_id).run();
   if (sqlite3_changes(db.handle()) != 1)
-    throw DbError("database " + db.path().string() + ": no session " + std::to_string(session_id) +
-                  " to set to " + to_text(state));
+    throw DbError("database " + db.path().string() + ": no session " + std::to_string(session_id) + " to set to " +
+                  to_text(state));
 }
 
 int mark_live_sessions_interrupted(Database& db, const std::string& ended_utc) {
@@ -182,8 +182,7 @@ int mark_live_sessions_interrupted(Database& db, const std::string& ended_utc) {
 std::int64_t last_committed_seq(const Database& db, std::int64_t session_id) {
   auto s = db.prepare("SELECT last_seq FROM sessions WHERE id = ?");
   s.bind(1, session_id);
-  if (!s.step())
-    throw DbError("database " + db.path().string() + ": no session " + std::to_string(session_id));
+  if (!s.step()) throw DbError("database " + db.path().string() + ": no session " + std::to_string(session_id));
   return s.column_int(0);
 }
 

@@ -50,7 +50,8 @@ int StoreWriter::on_wal_commit(void* self, sqlite3*, const char*, int frames) {
   // After a checkpoint the WAL restarts from its beginning: fewer frames than before.
   const int added = frames >= w->wal_frames_ ? frames - w->wal_frames_ : frames;
   w->wal_frames_ = frames;
-  w->wal_bytes_ += static_cast<std::uint64_t>(added) * static_cast<std::uint64_t>(w->page_size_bytes_ + kWalFrameHeaderBytes);
+  w->wal_bytes_ +=
+      static_cast<std::uint64_t>(added) * static_cast<std::uint64_t>(w->page_size_bytes_ + kWalFrameHeaderBytes);
   return SQLITE_OK;
 }
 
@@ -105,8 +106,8 @@ void StoreWriter::stop() {
   stopped_ = true;
   if (!checkpoint_error.empty()) status_.last_error = checkpoint_error;
   if (!records_.empty() || !imu_.empty()) {
-    status_.last_error = "at stop, " + std::to_string(records_.size()) + " records and " +
-                         std::to_string(imu_.size()) + " IMU chunks could not be written: " + status_.last_error;
+    status_.last_error = "at stop, " + std::to_string(records_.size()) + " records and " + std::to_string(imu_.size()) +
+                         " IMU chunks could not be written: " + status_.last_error;
   }
   done_.notify_all();
 }

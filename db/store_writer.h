@@ -145,9 +145,9 @@ class StoreWriter {
   std::condition_variable done_;
   std::deque<StoreRecord> records_;
   std::deque<StoredImuChunk> imu_;
-  std::uint64_t submitted_ = 0;  // tickets: one per accepted push
-  std::uint64_t committed_ = 0;  // highest ticket committed
-  std::uint64_t rounds_started_ = 0;   // writer rounds (take the lanes, write, report)
+  std::uint64_t submitted_ = 0;       // tickets: one per accepted push
+  std::uint64_t committed_ = 0;       // highest ticket committed
+  std::uint64_t rounds_started_ = 0;  // writer rounds (take the lanes, write, report)
   std::uint64_t rounds_finished_ = 0;
   bool flush_requested_ = false;
   bool stopping_ = false;

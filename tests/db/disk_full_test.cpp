@@ -2,9 +2,8 @@
 // root). The writer is fed until SQLite reports SQLITE_FULL; then everything committed is
 // readable and intact, breaths and events wait in memory, and once the filesystem grows
 // (remount with 16 MiB) writing resumes with nothing of them lost.
-#include <sys/mount.h>
-
 #include <gtest/gtest.h>
+#include <sys/mount.h>
 
 #include <cerrno>
 #include <cstring>
@@ -108,7 +107,8 @@ TEST_F(DiskFull, ReportedCommittedRowsIntactAndWritingResumesWhenSpaceComesBack)
   st = w.status();
   EXPECT_TRUE(st.disk_full);
   EXPECT_GT(st.dropped_imu_chunks, 0u);
-  EXPECT_EQ(st.queued_records, static_cast<std::size_t>(sim.breaths - breaths_committed + sim.events - events_committed));
+  EXPECT_EQ(st.queued_records,
+            static_cast<std::size_t>(sim.breaths - breaths_committed + sim.events - events_committed));
 
   // While full, what was committed is all there and intact (a second, read-only connection).
   {
@@ -134,8 +134,9 @@ TEST_F(DiskFull, ReportedCommittedRowsIntactAndWritingResumesWhenSpaceComesBack)
   EXPECT_EQ(d.report().integrity, "ok");
   EXPECT_EQ(count(d.handle(), "SELECT count(*) FROM breaths"), sim.breaths);
   EXPECT_EQ(count(d.handle(), "SELECT count(*) FROM events"), sim.events);
-  EXPECT_EQ(count(d.handle(), "SELECT count(*) FROM imu_chunks") + static_cast<std::int64_t>(w.status().dropped_imu_chunks),
-            sim.imu_accepted + sim.imu_refused);
+  EXPECT_EQ(
+      count(d.handle(), "SELECT count(*) FROM imu_chunks") + static_cast<std::int64_t>(w.status().dropped_imu_chunks),
+      sim.imu_accepted + sim.imu_refused);
   EXPECT_EQ(last_committed_seq(d, session_id), sim.seq);
 }
 

@@ -27,8 +27,9 @@ void write_0_1_0_database(const std::filesystem::path& path) {
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
   exec_raw(raw, "PRAGMA journal_mode = WAL");
-  exec_raw(raw, "CREATE TABLE schema_version (version INTEGER NOT NULL PRIMARY KEY, description TEXT NOT NULL, "
-                "applied_utc TEXT NOT NULL)");
+  exec_raw(raw,
+           "CREATE TABLE schema_version (version INTEGER NOT NULL PRIMARY KEY, description TEXT NOT NULL, "
+           "applied_utc TEXT NOT NULL)");
   ASSERT_EQ(migrations()[0].version, 1);
   exec_raw(raw, std::string(migrations()[0].sql));
   exec_raw(raw, "INSERT INTO schema_version VALUES (1, 'sessions, breaths and events', '2026-01-01T00:00:00Z')");
@@ -48,8 +49,9 @@ void write_0_1_0_database(const std::filesystem::path& path) {
   for (int i = 0; i < 5; ++i)
     exec_raw(raw, "INSERT INTO breaths VALUES (3, " + std::to_string(i * 4.0) + ", 1000, 900, NULL, " +
                       std::to_string(20 + i) + ", NULL, NULL, 0)");
-  exec_raw(raw, "INSERT INTO events VALUES (1, 0.0, 'phase', '{\"phase\":\"rest\"}'), (1, 150.0, 'cue', "
-                "'{\"cue\":\"go_up\"}'), (3, 2.0, 'phase', '{}')");
+  exec_raw(raw,
+           "INSERT INTO events VALUES (1, 0.0, 'phase', '{\"phase\":\"rest\"}'), (1, 150.0, 'cue', "
+           "'{\"cue\":\"go_up\"}'), (3, 2.0, 'phase', '{}')");
   ASSERT_EQ(sqlite3_close(raw), SQLITE_OK);
 }
 
@@ -75,8 +77,9 @@ TEST(Migration, A010DatabaseWithDataKeepsEveryRowAndRfBpmHoldsTheOldValues) {
 
   // Every old value in place, rf_bpm = the old rf_per_min.
   for (int i = 0; i < 40; ++i) {
-    auto s = d.prepare("SELECT rf_bpm, vo2_ml_min, vco2_ml_min, hr_bpm, vt_l, ve_l_min, flags_mask_0_1_0, flags "
-                       "FROM breaths WHERE session_id = 1 AND vo2_ml_min = ?");
+    auto s = d.prepare(
+        "SELECT rf_bpm, vo2_ml_min, vco2_ml_min, hr_bpm, vt_l, ve_l_min, flags_mask_0_1_0, flags "
+        "FROM breaths WHERE session_id = 1 AND vo2_ml_min = ?");
     s.bind(1, 300.0 + i);
     ASSERT_TRUE(s.step()) << i;
     EXPECT_DOUBLE_EQ(s.column_double(0), 12.0 + 0.25 * i);

@@ -57,7 +57,9 @@ int x_sync(sqlite3_file* f, int flags) {
   if (rc == SQLITE_OK && shim(f)->path) PowerCutVfs::instance().on_sync(shim(f)->path, read_all(shim(f)->real));
   return rc;
 }
-int x_file_size(sqlite3_file* f, sqlite3_int64* size) { return shim(f)->real->pMethods->xFileSize(shim(f)->real, size); }
+int x_file_size(sqlite3_file* f, sqlite3_int64* size) {
+  return shim(f)->real->pMethods->xFileSize(shim(f)->real, size);
+}
 int x_lock(sqlite3_file* f, int level) { return shim(f)->real->pMethods->xLock(shim(f)->real, level); }
 int x_unlock(sqlite3_file* f, int level) { return shim(f)->real->pMethods->xUnlock(shim(f)->real, level); }
 int x_check_reserved(sqlite3_file* f, int* out) {
@@ -67,9 +69,7 @@ int x_file_control(sqlite3_file* f, int op, void* arg) {
   return shim(f)->real->pMethods->xFileControl(shim(f)->real, op, arg);
 }
 int x_sector_size(sqlite3_file* f) { return shim(f)->real->pMethods->xSectorSize(shim(f)->real); }
-int x_device_characteristics(sqlite3_file* f) {
-  return shim(f)->real->pMethods->xDeviceCharacteristics(shim(f)->real);
-}
+int x_device_characteristics(sqlite3_file* f) { return shim(f)->real->pMethods->xDeviceCharacteristics(shim(f)->real); }
 int x_shm_map(sqlite3_file* f, int region, int size, int extend, void volatile** out) {
   return shim(f)->real->pMethods->xShmMap(shim(f)->real, region, size, extend, out);
 }
@@ -84,10 +84,25 @@ int x_shm_unmap(sqlite3_file* f, int delete_flag) {
 // Version 2: shared memory, but no memory-mapped I/O (xFetch), so that every write to
 // the database file goes through x_write.
 constexpr int kIoMethodsVersion = 2;
-const sqlite3_io_methods kMethods = {
-    kIoMethodsVersion, x_close, x_read, x_write, x_truncate, x_sync, x_file_size, x_lock, x_unlock,
-    x_check_reserved, x_file_control, x_sector_size, x_device_characteristics, x_shm_map, x_shm_lock,
-    x_shm_barrier, x_shm_unmap, nullptr, nullptr};
+const sqlite3_io_methods kMethods = {kIoMethodsVersion,
+                                     x_close,
+                                     x_read,
+                                     x_write,
+                                     x_truncate,
+                                     x_sync,
+                                     x_file_size,
+                                     x_lock,
+                                     x_unlock,
+                                     x_check_reserved,
+                                     x_file_control,
+                                     x_sector_size,
+                                     x_device_characteristics,
+                                     x_shm_map,
+                                     x_shm_lock,
+                                     x_shm_barrier,
+                                     x_shm_unmap,
+                                     nullptr,
+                                     nullptr};
 
 int v_open(sqlite3_vfs*, sqlite3_filename name, sqlite3_file* f, int flags, int* out_flags) {
   ShimFile* s = shim(f);
@@ -215,7 +230,8 @@ void PowerCutVfs::on_sync(const std::string& path, const std::string& content) {
 
 void PowerCutVfs::record_write(const std::string& path, std::int64_t offset, const void* data, int bytes) {
   std::lock_guard lk(mutex_);
-  unsynced_[path].push_back(Change{offset, std::string(static_cast<const char*>(data), static_cast<std::size_t>(bytes))});
+  unsynced_[path].push_back(
+      Change{offset, std::string(static_cast<const char*>(data), static_cast<std::size_t>(bytes))});
 }
 
 void PowerCutVfs::record_truncate(const std::string& path, std::int64_t size) {
@@ -231,7 +247,9 @@ void PowerCutVfs::on_delete(const std::string& path) {
 
 void PowerCutVfs::restore_synced_images() { restore(nullptr); }
 
-void PowerCutVfs::restore_synced_images(std::mt19937& keep_some_unsynced_writes) { restore(&keep_some_unsynced_writes); }
+void PowerCutVfs::restore_synced_images(std::mt19937& keep_some_unsynced_writes) {
+  restore(&keep_some_unsynced_writes);
+}
 
 void PowerCutVfs::restore(std::mt19937* keep) {
   std::lock_guard lk(mutex_);

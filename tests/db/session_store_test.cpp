@@ -107,10 +107,12 @@ TEST(SessionStore, AppendedRowsReadBackInPagesWithTheLastSeq) {
   }
   EXPECT_EQ(last_committed_seq(d, id), 51);
   std::vector<StoredBreath> got;
-  for_each_breath(d, id, [&](const StoredBreath& b) { got.push_back(b); }, 4);
+  for_each_breath(
+      d, id, [&](const StoredBreath& b) { got.push_back(b); }, 4);
   EXPECT_EQ(got, breaths);
   int events = 0;
-  for_each_event(d, id, [&](const StoredEvent& e) { events += e.event_class == "phase"; }, 7);
+  for_each_event(
+      d, id, [&](const StoredEvent& e) { events += e.event_class == "phase"; }, 7);
   EXPECT_EQ(events, 25);
   EXPECT_EQ(read_breaths(d, id, 40, 100).size(), 5u);  // seq 42..50
   EXPECT_TRUE(read_breaths(d, id + 1, 0, 100).empty());
@@ -146,8 +148,7 @@ TEST(SessionStore, RetentionDeletesOldRawImuOnlyAndKeepsBreathsEventsAndModels) 
   const auto blob = encode_imu_chunk(chunk);
   Appender app(d);
   for (const auto id : {old_id, new_id}) {
-    for (int i = 1; i <= 4; ++i)
-      app.append(StoredImuChunk{id, i, i - 1.0, kImuChunkFormatVersion, 3, blob});
+    for (int i = 1; i <= 4; ++i) app.append(StoredImuChunk{id, i, i - 1.0, kImuChunkFormatVersion, 3, blob});
     StoredBreath breath;
     breath.session_id = id;
     breath.seq = 10;
@@ -197,22 +198,28 @@ TEST(SessionStore, APagedReadDoesNotPinTheWalBetweenPages) {
   Database other = Database::open(path);
   int pages_checkpointed = 0;
   int seen = 0;
-  for_each_event(d, id, [&](const StoredEvent& e) {
-    ++seen;
-    if (e.seq <= 10 && e.seq % 2 == 0) {  // once per 2-row page of the first ten rows
-      int log = -1;
-      int done = -1;
-      other.exec("INSERT INTO events (session_id, seq, t_s, class) VALUES (" + std::to_string(id) + ", " +
-                 std::to_string(100 + e.seq) + ", 0, 'x')");
-      ASSERT_EQ(sqlite3_wal_checkpoint_v2(other.handle(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, &log, &done), SQLITE_OK)
-          << sqlite3_errmsg(other.handle());
-      EXPECT_EQ(std::filesystem::file_size(path.string() + "-wal"), 0u);
-      ++pages_checkpointed;
-    }
-  }, 2);
+  for_each_event(
+      d, id,
+      [&](const StoredEvent& e) {
+        ++seen;
+        if (e.seq <= 10 && e.seq % 2 == 0) {  // once per 2-row page of the first ten rows
+          int log = -1;
+          int done = -1;
+          other.exec("INSERT INTO events (session_id, seq, t_s, class) VALUES (" + std::to_string(id) + ", " +
+                     std::to_string(100 + e.seq) + ", 0, 'x')");
+          ASSERT_EQ(sqlite3_wal_checkpoint_v2(other.handle(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, &log, &done),
+                    SQLITE_OK)
+              << sqlite3_errmsg(other.handle());
+          EXPECT_EQ(std::filesystem::file_size(path.string() + "-wal"), 0u);
+          ++pages_checkpointed;
+        }
+      },
+      2);
   EXPECT_EQ(pages_checkpointed, 5);
   EXPECT_EQ(seen, 15);  // the rows inserted meanwhile (seq 102..110) are read too
-  EXPECT_THROW(for_each_event(d, id, [](const StoredEvent&) {}, 0), DbError);
+  EXPECT_THROW(for_each_event(
+                   d, id, [](const StoredEvent&) {}, 0),
+               DbError);
 }
 
 TEST(SessionStore, AnImuBlobThatDoesNotMatchItsRowIsRefused) {

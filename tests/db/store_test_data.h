@@ -12,7 +12,7 @@
 
 namespace physiod::test {
 
-inline constexpr int kImuRateHz = 1125;  // the ICM-20948 output rate of the pipeline
+inline constexpr int kImuRateHz = 1125;        // the ICM-20948 output rate of the pipeline
 inline constexpr int kBreathEverySeconds = 3;  // ~20 breaths/min
 
 struct SimulatedSession {
@@ -34,8 +34,12 @@ struct SimulatedSession {
       s.accel_counts[2] = static_cast<std::int16_t>(4096 + (i % 50));
       s.gyro_counts[0] = static_cast<std::int16_t>(second - i);
     }
-    return {session_id, ++seq, static_cast<double>(second), db::kImuChunkFormatVersion,
-            static_cast<std::uint32_t>(kImuRateHz), db::encode_imu_chunk(c)};
+    return {session_id,
+            ++seq,
+            static_cast<double>(second),
+            db::kImuChunkFormatVersion,
+            static_cast<std::uint32_t>(kImuRateHz),
+            db::encode_imu_chunk(c)};
   }
 
   // Pushes one second of data; IMU chunks may be refused (counted), the rest never.

@@ -54,12 +54,15 @@ TEST(StoreWriter, TenSecondsOfSessionAreAllPresentAfterStop) {
   EXPECT_EQ(read_breaths(d, sim.session_id, 0, 1000).size(), 4u);  // seconds 0, 3, 6, 9
   EXPECT_EQ(read_events(d, sim.session_id, 0, 1000).size(), 20u);
   int chunks = 0;
-  for_each_imu_chunk(d, sim.session_id, [&](const StoredImuChunk& c) {
-    const ImuChunk decoded = decode_imu_chunk(c.blob);
-    EXPECT_EQ(decoded.samples.size(), 1125u);
-    EXPECT_EQ(decoded.samples.front().t_ns, static_cast<std::int64_t>(c.t_s * 1e9));
-    ++chunks;
-  }, 3);
+  for_each_imu_chunk(
+      d, sim.session_id,
+      [&](const StoredImuChunk& c) {
+        const ImuChunk decoded = decode_imu_chunk(c.blob);
+        EXPECT_EQ(decoded.samples.size(), 1125u);
+        EXPECT_EQ(decoded.samples.front().t_ns, static_cast<std::int64_t>(c.t_s * 1e9));
+        ++chunks;
+      },
+      3);
   EXPECT_EQ(chunks, 10);
   EXPECT_EQ(last_committed_seq(d, sim.session_id), sim.seq);
   EXPECT_EQ(find_session(d, sim.session_id)->state, SessionState::stopped);
@@ -176,7 +179,8 @@ TEST(StoreWriter, CommitsWithoutAFlushOnceTheIntervalHasPassed) {
   sim.push_second(w, 0);
   // Liveness, not speed: the bound is far above the interval.
   constexpr int kPolls = 1000;
-  for (int i = 0; i < kPolls && w.status().commits == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds{10});
+  for (int i = 0; i < kPolls && w.status().commits == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds{10});
   EXPECT_EQ(w.status().commits, 1u);
   EXPECT_EQ(w.status().last_committed_seq, sim.seq);
 }
