@@ -39,7 +39,10 @@ Appender::Appender(const Database& db)
       snapshot_(db.prepare("INSERT INTO model_snapshots (session_id, seq, t_s, output, json) VALUES (?, ?, ?, ?, ?)")),
       model_(db.prepare("INSERT INTO models (session_id, seq, output, kind, json, options_json) "
                         "VALUES (?, ?, ?, ?, ?, ?)")),
-      state_(db.prepare("UPDATE sessions SET state = ?, ended_utc = coalesce(?, ended_utc) WHERE id = ?")),
+      // A finished session (stopped, interrupted) keeps its state: a resumed session is one
+      // that never left running.
+      state_(db.prepare("UPDATE sessions SET state = ?1, ended_utc = coalesce(?2, ended_utc) "
+                        "WHERE id = ?3 AND (state = ?1 OR state IN ('running', 'recovering'))")),
       last_seq_(db.prepare("UPDATE sessions SET last_seq = max(last_seq, ?), "
                            "last_commit_utc = strftime('%Y-%m-%dT%H:%M:%SZ', 'now') WHERE id = ?")) {}
 
@@ -126,9 +129,15 @@ void Appender::set_state(std::int64_t session_id, SessionState state, const std:
   else
     state_.bind_null(2);
   state_.bind(3, session_id).run();
-  if (sqlite3_changes(db_.handle()) != 1)
+  if (sqlite3_changes(db_.handle()) == 1) return;
+  auto now = db_.prepare("SELECT state FROM sessions WHERE id = ?");
+  now.bind(1, session_id);
+  if (!now.step())
     throw DbError("database " + db_.path().string() + ": no session " + std::to_string(session_id) + " to set to " +
                   to_text(state));
+  throw DbError("database " + db_.path().string() + ": session " + std::to_string(session_id) + " is " +
+                    now.column_text(0) + " and cannot become " + to_text(state),
+                SQLITE_CONSTRAINT);
 }
 
 void Appender::raise_last_seq(std::int64_t session_id, std::int64_t seq) {

@@ -23,7 +23,8 @@ class Appender {
   void append(const StoredImuChunk& c);
   void append(const StoredSnapshot& s);
   void append(const StoredModel& m);
-  // Sets a session's state (ended_utc when given) in the same batch as its rows.
+  // Sets a session's state (ended_utc when given) in the same batch as its rows; a
+  // finished session (stopped, interrupted) cannot change state (DbError, SQLITE_CONSTRAINT).
   void set_state(std::int64_t session_id, SessionState state, const std::optional<std::string>& ended_utc);
   // Raises sessions.last_seq to seq (never lowers it) and stamps last_commit_utc with now.
   void raise_last_seq(std::int64_t session_id, std::int64_t seq);

@@ -54,7 +54,8 @@ CREATE TABLE athletes (
   mass_kg          REAL,
   hr_max_bpm       REAL,
   hr_max_source    TEXT CHECK (hr_max_source IN ('measured', 'age')),
-  created_utc      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))
+  created_utc      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+  CHECK ((hr_max_bpm IS NULL) = (hr_max_source IS NULL))
 );
 CREATE INDEX athletes_by_name ON athletes(name);
 

@@ -3,6 +3,8 @@
 
 #include <ctime>
 
+#include "db/appender.h"
+
 namespace physiod::db {
 namespace {
 
@@ -159,16 +161,7 @@ std::optional<StoredSession> find_live_session(const Database& db) {
 
 void set_session_state(Database& db, std::int64_t session_id, SessionState state,
                        std::optional<std::string> ended_utc) {
-  auto s = db.prepare("UPDATE sessions SET state = ?, ended_utc = coalesce(?, ended_utc) WHERE id = ?");
-  s.bind(1, std::string_view(to_text(state)));
-  if (ended_utc)
-    s.bind(2, *ended_utc);
-  else
-    s.bind_null(2);
-  s.bind(3, session_id).run();
-  if (sqlite3_changes(db.handle()) != 1)
-    throw DbError("database " + db.path().string() + ": no session " + std::to_string(session_id) + " to set to " +
-                  to_text(state));
+  Appender(db).set_state(session_id, state, ended_utc);
 }
 
 int mark_live_sessions_interrupted(Database& db, const std::string& ended_utc) {

@@ -40,8 +40,9 @@ std::int64_t create_session(Database& db, const NewSession& session);
 std::optional<StoredSession> find_session(const Database& db, std::int64_t id);
 // The running or recovering session, if any.
 std::optional<StoredSession> find_live_session(const Database& db);
-// Sets the state; ended_utc is written when given (stopped, interrupted).
-// Throws DbError if there is no such session.
+// Sets the state; ended_utc is written when given (stopped, interrupted). Throws DbError
+// if there is no such session, or if it is finished (stopped or interrupted) and state
+// is another one.
 void set_session_state(Database& db, std::int64_t session_id, SessionState state,
                        std::optional<std::string> ended_utc = std::nullopt);
 // Marks every running or recovering session interrupted (at start-up, when a session is

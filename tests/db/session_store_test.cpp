@@ -38,6 +38,7 @@ TEST(SessionStore, AthleteRoundTripsAndNeedsANameAndAConsistentHrMax) {
   EXPECT_FALSE(find_athlete(d, id + 1));
   EXPECT_THROW(create_athlete(d, {"", 31.0, 58.5, std::nullopt, std::nullopt}), DbError);
   EXPECT_THROW(create_athlete(d, {"Bob", 31.0, 58.5, 190.0, std::nullopt}), DbError);
+  EXPECT_THROW(d.exec("INSERT INTO athletes (name, hr_max_source) VALUES ('Eve', 'age')"), DbError);
 }
 
 TEST(SessionStore, ASecondRunningSessionIsRefusedNamingTheRunningOne) {
@@ -65,6 +66,13 @@ TEST(SessionStore, ASecondRunningSessionIsRefusedNamingTheRunningOne) {
   EXPECT_EQ(s->session.protocol_json, R"({"duration_s":720})");
   EXPECT_EQ(s->session.software_version, "0.2.0");
   EXPECT_THROW(set_session_state(d, 999, SessionState::stopped), DbError);
+  set_session_state(d, first, SessionState::stopped);  // the same state again: no change
+  try {
+    set_session_state(d, first, SessionState::running);
+    FAIL() << "a stopped session became running";
+  } catch (const DbError& e) {
+    EXPECT_NE(std::string(e.what()).find("is stopped and cannot become running"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SessionStore, LiveSessionsAreMarkedInterrupted) {
