@@ -168,9 +168,10 @@ void StoreWriter::run() {
       records_.insert(records_.begin(), std::make_move_iterator(batch.records.begin()),
                       std::make_move_iterator(batch.records.end()));
       imu_.insert(imu_.begin(), std::make_move_iterator(batch.imu.begin()), std::make_move_iterator(batch.imu.end()));
-      // Over the limit, the oldest chunks go: the newest are the ones a live view still needs.
+      // Over the limit, the newest chunks go, as push_imu refuses the newest: what is kept
+      // stays one contiguous run from the last commit on, and a replay sees one gap.
       while (imu_.size() > options_.imu_queue_limit) {
-        imu_.pop_front();
+        imu_.pop_back();
         ++status_.dropped_imu_chunks;
       }
       status_.disk_full = out.disk_full;

@@ -138,6 +138,14 @@ TEST_F(DiskFull, ReportedCommittedRowsIntactAndWritingResumesWhenSpaceComesBack)
       count(d.handle(), "SELECT count(*) FROM imu_chunks") + static_cast<std::int64_t>(w.status().dropped_imu_chunks),
       sim.imu_accepted + sim.imu_refused);
   EXPECT_EQ(last_committed_seq(d, session_id), sim.seq);
+  // The raw IMU kept is contiguous up to where the lane overflowed: one gap, not many.
+  int gaps = 0;
+  double previous_t_s = -1.0;
+  for_each_imu_chunk(d, session_id, [&](const StoredImuChunk& c) {
+    if (previous_t_s >= 0.0 && c.t_s != previous_t_s + 1.0) ++gaps;
+    previous_t_s = c.t_s;
+  });
+  EXPECT_EQ(gaps, 1);
 }
 
 }  // namespace
