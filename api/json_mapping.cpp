@@ -5,7 +5,8 @@ namespace physiod::api {
 
 nlohmann::json to_json(const HealthReport& h) {
   nlohmann::json devices = nlohmann::json::array();
-  bool all_ok = h.database.state == "open" && h.database.integrity == "ok";
+  // "checking": the start-up quick_check still runs (daemon/integrity_check.h).
+  bool all_ok = h.database.state == "open" && (h.database.integrity == "ok" || h.database.integrity == "checking");
   for (const DeviceHealth& d : h.devices) {
     devices.push_back({{"name", d.name}, {"source", d.source}, {"state", d.state}, {"detail", d.detail}});
     if (d.state == "failed") all_ok = false;

@@ -16,6 +16,7 @@
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
 #include "daemon/gas_service.h"
+#include "daemon/integrity_check.h"
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
 #include "daemon/session/session_pipeline.h"
@@ -127,7 +128,8 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
   std::optional<db::Database> database;
   try {
-    database.emplace(db::Database::open(db_path));
+    // Checked once serving (IntegrityCheck below), not here: a large file must not delay it.
+    database.emplace(db::Database::open(db_path, db::OpenOptions{db::CheckKind::none, db::Synchronous::full, ""}));
   } catch (const db::DbError& e) {
     log.error(std::string("physiod: ") + e.what());
     return 1;
@@ -135,8 +137,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
   const db::OpenReport& report = database->report();
   log.info("physiod " + std::string(kVersion) + ": database " + db_path.string() + " schema " +
            std::to_string(report.schema_version) + " (was " + std::to_string(report.found_schema_version) +
-           "), integrity " + report.integrity);
-  if (report.integrity != "ok") log.error("physiod: database integrity check failed: " + report.integrity);
+           ")");
 
   // The WebSocket watch: before the services that publish to it and the io_context whose
   // sessions hold it, so it outlives them all.
@@ -160,8 +161,10 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
   imu_service_options.pipeline = &pipeline->input();
   auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log, *faults);
+  std::optional<IntegrityCheck> integrity;  // started once the socket is open (below)
   DaemonBackend backend(
       *database,
+      [&integrity] { return integrity ? integrity->result() : std::string(IntegrityCheck::kChecking); },
       [&imu, &gas, &pipeline] {
         drivers::DeviceStatus imu_status = imu->status();
         const session::PipelineStatus p = pipeline->status();
@@ -187,6 +190,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
     return 1;
   }
   listener->start();
+  integrity.emplace(*database, log);
   const std::string url = url_for(listener->local_endpoint());
   log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") + "; dashboard at " + url);
 
@@ -231,6 +235,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
     }
   }
   listener.reset();
+  integrity.reset();  // waits for the check, which reads the database
   imu.reset();
   gas.reset();
   pipeline.reset();  // after the services that feed it

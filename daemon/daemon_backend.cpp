@@ -5,15 +5,16 @@
 
 namespace physiod::daemon {
 
-DaemonBackend::DaemonBackend(const db::Database& database, DeviceStates devices, const api::FaultCounters& faults)
-    : database_(database), devices_(std::move(devices)), faults_(faults) {}
+DaemonBackend::DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
+                             const api::FaultCounters& faults)
+    : database_(database), integrity_(std::move(integrity)), devices_(std::move(devices)), faults_(faults) {}
 
 api::HealthReport DaemonBackend::health() const {
   api::HealthReport h;
   h.version = kVersion;
   h.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   const db::OpenReport& r = database_.report();
-  h.database = {database_.path().string(), "open", r.schema_version, r.journal_mode, r.foreign_keys, r.integrity};
+  h.database = {database_.path().string(), "open", r.schema_version, r.journal_mode, r.foreign_keys, integrity_()};
   for (const drivers::DeviceStatus& d : devices_()) {
     h.devices.push_back({d.name, std::string(to_string(d.source)), std::string(to_string(d.state)), d.detail});
   }

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "api/backend.h"
@@ -16,11 +17,15 @@ class DaemonBackend final : public api::Backend {
   // `devices` is asked for the device states on every health request (from the server's
   // thread; it must be thread-safe).
   using DeviceStates = std::function<std::vector<drivers::DeviceStatus>()>;
-  DaemonBackend(const db::Database& database, DeviceStates devices, const api::FaultCounters& faults);
+  // `integrity` gives the start-up check's result (daemon/integrity_check.h), asked the same way.
+  using IntegrityResult = std::function<std::string()>;
+  DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
+                const api::FaultCounters& faults);
   api::HealthReport health() const override;
 
  private:
   const db::Database& database_;
+  IntegrityResult integrity_;
   DeviceStates devices_;
   const api::FaultCounters& faults_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();

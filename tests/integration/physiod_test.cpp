@@ -8,8 +8,11 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <thread>
+
 #include <nlohmann/json.hpp>
 
+#include "db/schema.h"
 #include "tests/support/process.h"
 #include "tests/support/raw_http.h"
 #include "tests/support/temp_dir.h"
@@ -73,10 +76,14 @@ TEST(Physiod, ServesStopsCleanlyAndLeavesAMigratedDatabase) {
   ASSERT_GT(port, 0) << *line;
   EXPECT_NE(line->find("<6>"), std::string::npos) << "info lines carry the syslog priority";
 
-  // Health.
+  // Health. The start-up quick_check runs while serving: "checking" first, then "ok".
   RawReply r = raw_get(port, "/api/v1/health");
   ASSERT_EQ(r.status, 200) << r.headers;
-  const auto health = nlohmann::json::parse(r.body);
+  nlohmann::json health = nlohmann::json::parse(r.body);
+  for (int i = 0; i < 100 && health["database"]["integrity"] == "checking"; ++i) {
+    std::this_thread::sleep_for(50ms);
+    health = nlohmann::json::parse(raw_get(port, "/api/v1/health").body);
+  }
   EXPECT_EQ(health["database"]["state"], "open");
   EXPECT_EQ(health["database"]["integrity"], "ok");
   EXPECT_EQ(health["database"]["journal_mode"], "wal");
@@ -192,7 +199,7 @@ TEST(Physio, HealthQueriesARunningDaemon) {
   const int port = port_from(*line);
   RunResult r = run({PHYSIO_BIN, "health", "--url", "http://127.0.0.1:" + std::to_string(port)});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["database"]["schema_version"], 1);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["database"]["schema_version"], physiod::db::latest_schema_version());
   p.signal(SIGTERM);
   EXPECT_EQ(p.wait(2s), 0);
   r = run({PHYSIO_BIN, "health", "--url", "http://127.0.0.1:" + std::to_string(port)});

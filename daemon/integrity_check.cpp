@@ -1,0 +1,29 @@
+// The database's start-up check (see integrity_check.h).
+#include "daemon/integrity_check.h"
+
+namespace physiod::daemon {
+
+IntegrityCheck::IntegrityCheck(const db::Database& database, Logger& log)
+    : thread_([this, &database, &log] {
+        std::string r;
+        try {
+          r = db::check_integrity(database, db::CheckKind::quick);
+        } catch (const std::exception& e) {
+          r = e.what();
+        }
+        if (r == "ok") log.info("physiod: database " + database.path().string() + " quick_check ok");
+        else log.error("physiod: database " + database.path().string() + " quick_check failed: " + r);
+        std::lock_guard lock(mutex_);
+        result_ = std::move(r);
+      }) {}
+
+IntegrityCheck::~IntegrityCheck() {
+  if (thread_.joinable()) thread_.join();
+}
+
+std::string IntegrityCheck::result() const {
+  std::lock_guard lock(mutex_);
+  return result_;
+}
+
+}  // namespace physiod::daemon
