@@ -2,6 +2,8 @@
 // tests implement it with fixed values. Calls come from the server's thread.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,10 +35,46 @@ struct HealthReport {
   FaultReport faults;         // what the boundaries caught (fault_counters.h)
 };
 
+// POST /api/v1/sessions: who climbs (the protocol's parameters are METHOD.md's defaults).
+struct SessionStart {
+  std::string athlete;                  // name, 1..200 bytes of UTF-8
+  std::optional<double> age_years;      // 10..100; gives HRmax by seed eq. 5.1 when none is measured
+  std::optional<double> mass_kg;        // 20..300; models per kg when given
+  std::optional<double> hr_max_bpm;     // measured HRmax, 100..240
+};
+
+struct SessionView {
+  std::int64_t id = 0;
+  std::string state;                    // running, recovering, stopped, interrupted
+  std::string started_utc;
+  std::optional<std::string> ended_utc;
+  std::string athlete;
+  std::optional<double> age_years, mass_kg, hr_max_bpm;
+  std::string hr_max_source;            // "measured", "age" or "" (neither given)
+  std::string software_version;
+  std::int64_t breaths = 0;             // stored so far (committed)
+  double vo2_sum_ml_min = 0.0;          // sum of the stored breaths' VO2 (a check total)
+  std::int64_t events = 0;
+  std::int64_t last_seq = 0;            // the last committed sequence number
+};
+
+// How a session request ended: ok, or the HTTP status and a message that says why.
+enum class SessionOutcome { ok, created, bad_request, not_found, conflict };
+struct SessionReply {
+  SessionOutcome outcome = SessionOutcome::ok;
+  std::string message;
+  std::optional<SessionView> session;
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
   virtual HealthReport health() const = 0;
+  // Starts a session (created), or says why not (bad_request, conflict: one is running).
+  virtual SessionReply start_session(const SessionStart& request) = 0;
+  // Stops the running session `id` (ok), or not_found / conflict (it is not running).
+  virtual SessionReply stop_session(std::int64_t id) = 0;
+  virtual SessionReply session(std::int64_t id) const = 0;
 };
 
 }  // namespace physiod::api

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "api/json_mapping.h"
+#include "api/session_json.h"
 #include "api/target.h"
 
 namespace physiod::api {
@@ -43,6 +44,41 @@ Response serve_file(const Request& req, const StaticFiles& files, const std::str
   return res;
 }
 
+http::status status_of(SessionOutcome o) {
+  switch (o) {
+    case SessionOutcome::ok: return http::status::ok;
+    case SessionOutcome::created: return http::status::created;
+    case SessionOutcome::bad_request: return http::status::bad_request;
+    case SessionOutcome::not_found: return http::status::not_found;
+    case SessionOutcome::conflict: return http::status::conflict;
+  }
+  return http::status::internal_server_error;
+}
+
+Response session_response(const Request& req, const SessionReply& r) {
+  if (!r.session) return error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
+  return json_response(status_of(r.outcome), to_json(*r.session), req.version(), req.keep_alive());
+}
+
+// POST /api/v1/sessions, POST /api/v1/sessions/{id}/stop, GET /api/v1/sessions/{id}.
+std::optional<Response> route_sessions(const Request& req, const std::string& path, Backend& backend) {
+  if (path == kSessionsPath) {
+    if (req.method() != http::verb::post) return method_not_allowed(req, "POST");
+    const auto parsed = parse_session_start(req.body());
+    if (const std::string* error = std::get_if<std::string>(&parsed))
+      return error_response(http::status::bad_request, *error, req.version(), req.keep_alive());
+    return session_response(req, backend.start_session(std::get<SessionStart>(parsed)));
+  }
+  const std::optional<SessionPath> p = parse_session_path(path);
+  if (!p) return std::nullopt;
+  if (p->stop) {
+    if (req.method() != http::verb::post) return method_not_allowed(req, "POST");
+    return session_response(req, backend.stop_session(p->id));
+  }
+  if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
+  return session_response(req, backend.session(p->id));
+}
+
 }  // namespace
 
 bool is_watch_upgrade(const Request& req) {
@@ -71,6 +107,7 @@ Response route(const Request& req, const RouteContext& ctx) {
       r.set(http::field::upgrade, "websocket");
       return r;
     }
+    if (std::optional<Response> r = route_sessions(req, path, ctx.backend)) return std::move(*r);
     if (path.starts_with(kApiPrefix))
       return error_response(http::status::not_found, "no such endpoint: " + path, req.version(), req.keep_alive());
     if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");

@@ -11,7 +11,7 @@ namespace physiod::api {
 class WatchHub;
 
 struct RouteContext {
-  const Backend& backend;
+  Backend& backend;  // called from the server's thread only
   const StaticFiles& files;
   WatchHub* watch = nullptr;  // the WebSocket watch (watch_hub.h); none: the watch answers 503
 };

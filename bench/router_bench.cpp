@@ -12,6 +12,9 @@ using namespace physiod::api;
 class StubBackend final : public Backend {
  public:
   HealthReport health() const override { return {"0", 1.0, {"db", "open", 1, "wal", true, "ok"}, {}}; }
+  SessionReply start_session(const SessionStart&) override { return {SessionOutcome::conflict, "none here", {}}; }
+  SessionReply stop_session(std::int64_t) override { return {SessionOutcome::not_found, "none here", {}}; }
+  SessionReply session(std::int64_t) const override { return {SessionOutcome::not_found, "none here", {}}; }
 };
 
 void BM_RouteHealth(benchmark::State& state) {

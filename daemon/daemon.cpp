@@ -19,9 +19,13 @@
 #include "daemon/integrity_check.h"
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
+#include "daemon/session/fan_out_sink.h"
+#include "daemon/session/session_manager.h"
 #include "daemon/session/session_pipeline.h"
+#include "daemon/session/store_sink.h"
 #include "daemon/session/watch_sink.h"
 #include "db/database.h"
+#include "db/store_writer.h"
 #include "drivers/gpio/gpiod_line.h"
 #include "drivers/imu/imu_stream.h"
 #include "drivers/serial/termios_port.h"
@@ -147,10 +151,24 @@ int run_daemon(const CommandLine& args, Logger& log) {
   const auto faults = std::make_shared<api::FaultCounters>();
   // The session pipeline, before the services that feed it (and after the watch its sink
   // publishes to): the session clock starts here until sessions exist.
+  // Its writer has a connection of its own (the daemon's serves the API's reads).
+  std::optional<db::StoreWriter> writer;
+  try {
+    writer.emplace(db_path, db::StoreWriterOptions{});
+  } catch (const db::DbError& e) {
+    log.error(std::string("physiod: ") + e.what());
+    return 1;
+  }
   session::WatchSink watch_sink(watch);
+  session::StoreSink store_sink(*writer);
+  session::FanOutSink sinks({&watch_sink, &store_sink});
   session::SessionPipelineOptions pipeline_options;
   pipeline_options.t0_ns = drivers::imu::monotonic_now_ns();
-  auto pipeline = std::make_unique<session::SessionPipeline>(pipeline_options, watch_sink, log, *faults);
+  auto pipeline = std::make_unique<session::SessionPipeline>(pipeline_options, sinks, log, *faults);
+  session::SessionManager sessions(*database, pipeline->input(), kVersion);
+  if (sessions.interrupted_at_start() > 0)
+    log.warning("physiod: " + std::to_string(sessions.interrupted_at_start()) +
+                " session(s) left running by an unclean stop marked interrupted");
   std::string gas_error;
   std::unique_ptr<GasService> gas = GasService::create(
       gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, *faults,
@@ -172,7 +190,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
                                           text::fixed(p.phase_confidence, 2) + ")";
         return std::vector<drivers::DeviceStatus>{imu_status, gas->status()};
       },
-      *faults);
+      *faults, sessions);
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files, &watch};
@@ -239,6 +257,8 @@ int run_daemon(const CommandLine& args, Logger& log) {
   imu.reset();
   gas.reset();
   pipeline.reset();  // after the services that feed it
+  writer->stop();    // commits what the pipeline queued last
+  writer.reset();
   database.reset();
   log.info("physiod: stopped, database closed");
   return 0;

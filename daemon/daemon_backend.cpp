@@ -6,8 +6,12 @@
 namespace physiod::daemon {
 
 DaemonBackend::DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
-                             const api::FaultCounters& faults)
-    : database_(database), integrity_(std::move(integrity)), devices_(std::move(devices)), faults_(faults) {}
+                             const api::FaultCounters& faults, session::SessionManager& sessions)
+    : database_(database),
+      integrity_(std::move(integrity)),
+      devices_(std::move(devices)),
+      faults_(faults),
+      sessions_(sessions) {}
 
 api::HealthReport DaemonBackend::health() const {
   api::HealthReport h;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "api/backend.h"
+#include "daemon/session/session_manager.h"
 #include "db/database.h"
 #include "drivers/device_state.h"
 
@@ -20,14 +21,18 @@ class DaemonBackend final : public api::Backend {
   // `integrity` gives the start-up check's result (daemon/integrity_check.h), asked the same way.
   using IntegrityResult = std::function<std::string()>;
   DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
-                const api::FaultCounters& faults);
+                const api::FaultCounters& faults, session::SessionManager& sessions);
   api::HealthReport health() const override;
+  api::SessionReply start_session(const api::SessionStart& request) override { return sessions_.start(request); }
+  api::SessionReply stop_session(std::int64_t id) override { return sessions_.stop(id); }
+  api::SessionReply session(std::int64_t id) const override { return sessions_.view(id); }
 
  private:
   const db::Database& database_;
   IntegrityResult integrity_;
   DeviceStates devices_;
   const api::FaultCounters& faults_;
+  session::SessionManager& sessions_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 

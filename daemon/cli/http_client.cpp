@@ -1,4 +1,4 @@
-// Synchronous GET over Boost.Beast.
+// Synchronous GET and POST over Boost.Beast.
 #include "daemon/cli/http_client.h"
 
 #include <boost/asio/connect.hpp>
@@ -33,7 +33,10 @@ Url parse_url(const std::string& url) {
   return u;
 }
 
-HttpReply http_get(const Url& url, int timeout_s) {
+namespace {
+
+template <class Body>
+HttpReply exchange(const Url& url, http::request<Body>& req, int timeout_s) {
   boost::asio::io_context ioc;
   beast::tcp_stream stream(ioc);
   beast::error_code ec;
@@ -43,7 +46,6 @@ HttpReply http_get(const Url& url, int timeout_s) {
   stream.expires_after(std::chrono::seconds(timeout_s));
   stream.connect(results, ec);
   if (ec) throw std::runtime_error("cannot connect to " + url.host + ":" + url.port + ": " + ec.message());
-  http::request<http::empty_body> req{http::verb::get, url.path, 11};
   req.set(http::field::host, url.host);
   req.set(http::field::user_agent, "physio");
   http::write(stream, req, ec);
@@ -54,6 +56,21 @@ HttpReply http_get(const Url& url, int timeout_s) {
   if (ec) throw std::runtime_error("no valid reply from " + url.host + ":" + url.port + ": " + ec.message());
   stream.socket().shutdown(boost::asio::ip::tcp::socket::shutdown_both, ec);
   return {res.result_int(), std::string(res[http::field::content_type]), std::move(res.body())};
+}
+
+}  // namespace
+
+HttpReply http_get(const Url& url, int timeout_s) {
+  http::request<http::empty_body> req{http::verb::get, url.path, 11};
+  return exchange(url, req, timeout_s);
+}
+
+HttpReply http_post(const Url& url, const std::string& json_body, int timeout_s) {
+  http::request<http::string_body> req{http::verb::post, url.path, 11};
+  req.set(http::field::content_type, "application/json");
+  req.body() = json_body;
+  req.prepare_payload();
+  return exchange(url, req, timeout_s);
 }
 
 }  // namespace physiod::cli

@@ -22,5 +22,7 @@ struct HttpReply {
 
 // Throws std::runtime_error with a clear message (connection refused, timeout, ...).
 HttpReply http_get(const Url& url, int timeout_s = 5);
+// POST with a JSON body (may be empty); errors as http_get.
+HttpReply http_post(const Url& url, const std::string& json_body, int timeout_s = 5);
 
 }  // namespace physiod::cli

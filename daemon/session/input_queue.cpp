@@ -21,6 +21,7 @@ bool InputQueue::push(ImuBatch batch) {
 
 void InputQueue::push(BreathInput breath) { push_event(std::move(breath)); }
 void InputQueue::push(DeviceStatusInput status) { push_event(std::move(status)); }
+void InputQueue::push(SessionControl control) { push_event(std::move(control)); }
 
 void InputQueue::push_event(SessionInput e) {
   {

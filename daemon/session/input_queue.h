@@ -1,5 +1,5 @@
 // The bounded hand-over from the device threads to the session pipeline's thread.
-// Breaths and device statuses are never dropped (about one every 3 s, so their lane
+// Breaths, device statuses and session controls are never dropped (about one every 3 s, so their lane
 // cannot grow while the pipeline runs); IMU batches are dropped, newest first, once
 // `imu_capacity` of them wait, and counted: a stalled pipeline then loses raw samples
 // (the phase detector treats the hole as a gap) instead of memory without bound.
@@ -27,6 +27,7 @@ class InputQueue {
   bool push(ImuBatch batch);
   void push(BreathInput breath);
   void push(DeviceStatusInput status);
+  void push(SessionControl control);
 
   // Moves everything queued into `out` (appended, in push order) once there is
   // something, or `wait` has passed, or a stop was requested.

@@ -3,6 +3,9 @@
 // session clock. An implementation must not block for long (it holds up the pipeline).
 #pragma once
 
+#include <cstdint>
+#include <string>
+
 #include "daemon/session/session_input.h"
 #include "model/phase/phase_detector.h"
 
@@ -16,6 +19,9 @@ class PipelineSink {
   virtual void phase_change(const phase::PhaseChange& change) = 0;
   virtual void breath(double t_s, const signal::BreathRecord& breath) = 0;
   virtual void device_status(double t_s, const DeviceStatusInput& status) = 0;
+  // A session began (its clock's 0 is now) or ended at t_s.
+  virtual void session_started(std::int64_t session_id) = 0;
+  virtual void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) = 0;
 };
 
 }  // namespace physiod::daemon::session

@@ -33,6 +33,16 @@ struct DeviceStatusInput {
   std::int64_t t_ns = 0;  // when the service saw it
 };
 
-using SessionInput = std::variant<ImuBatch, BreathInput, DeviceStatusInput>;
+// A session starts or stops (session_manager.h). It travels the same queue and merge as
+// the data, so every stage sees it at one defined point of the stream.
+struct SessionControl {
+  enum class Kind { start, stop };
+  Kind kind = Kind::start;
+  std::int64_t session_id = 0;
+  std::int64_t t_ns = 0;   // when it was asked (CLOCK_MONOTONIC); a start is the new session clock's 0
+  std::string ended_utc;   // stop: the wall-clock end, as stored
+};
+
+using SessionInput = std::variant<ImuBatch, BreathInput, DeviceStatusInput, SessionControl>;
 
 }  // namespace physiod::daemon::session

@@ -26,6 +26,7 @@ SessionPipeline::SessionPipeline(SessionPipelineOptions options, PipelineSink& s
       log_(log),
       faults_(faults),
       queue_(options_.imu_queue_batches),
+      t0_ns_(options_.t0_ns),
       merge_(std::chrono::nanoseconds(options_.watermark).count()),
       detector_(make_detector(options_.imu_rate_hz)),
       thread_([this](std::stop_token stop) { run(stop); }) {}
@@ -76,8 +77,26 @@ void SessionPipeline::process(const MergedInput& m) {
   } else if (const auto* b = std::get_if<signal::BreathRecord>(&m.item)) {
     sink_.breath(t_s, *b);
     ++breaths_;
+  } else if (const auto* st = std::get_if<DeviceStatusInput>(&m.item)) {
+    sink_.device_status(t_s, *st);
   } else {
-    sink_.device_status(t_s, std::get<DeviceStatusInput>(m.item));
+    control(std::get<SessionControl>(m.item), m.t_ns);
+  }
+}
+
+void SessionPipeline::control(const SessionControl& c, std::int64_t t_ns) {
+  if (c.kind == SessionControl::Kind::start) {
+    // The session clock restarts at the start, and the athlete starts at rest: a new
+    // detector, so nothing of the time before (a warm-up walk) carries into the session.
+    t0_ns_ = t_ns;
+    detector_ = make_detector(detector_.options().rate_hz);
+    session_id_ = c.session_id;
+    log_.info("physiod: session " + std::to_string(c.session_id) + " started");
+    sink_.session_started(c.session_id);
+  } else if (session_id_ == c.session_id) {
+    sink_.session_stopped(c.session_id, session_time_s(t_ns), c.ended_utc);
+    log_.info("physiod: session " + std::to_string(c.session_id) + " stopped");
+    session_id_.reset();
   }
 }
 

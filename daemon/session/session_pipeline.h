@@ -2,7 +2,7 @@
 // inputs through a bounded queue (input_queue.h), merges them in time order behind a
 // watermark (time_merge.h), puts them on the session clock (t_s = seconds since t0_ns)
 // and runs the stages, publishing each result to a sink (pipeline_sink.h). Today's
-// stages: the stair phase detector (model/phase/phase_detector.h), which lives here and
+// stages: session start and stop (the clock restarts at a start), the stair phase detector (model/phase/phase_detector.h), which lives here and
 // not on the IMU thread, so that a bus drop and the stream's reopening do not reset the
 // phase. It knows neither Beast nor SQLite. An exception in a stage is caught at the
 // thread's boundary (device_thread.h), logged, counted, and the loop goes on.
@@ -54,7 +54,6 @@ class SessionPipeline {
   // Where the device services push (thread-safe).
   InputQueue& input() { return queue_; }
   PipelineStatus status() const;
-  double session_time_s(std::int64_t t_ns) const { return static_cast<double>(t_ns - options_.t0_ns) * 1e-9; }
 
   static constexpr std::chrono::milliseconds kPollWait{20};
 
@@ -63,6 +62,9 @@ class SessionPipeline {
   void step(std::stop_token stop);
   void process(const MergedInput& m);
   void feed_imu(double t_s, const drivers::imu::ImuSample& s);
+  void control(const SessionControl& c, std::int64_t t_ns);
+  // Seconds on the session clock (from the session's start; before any, the daemon's).
+  double session_time_s(std::int64_t t_ns) const { return static_cast<double>(t_ns - t0_ns_) * 1e-9; }
 
   const SessionPipelineOptions options_;
   PipelineSink& sink_;
@@ -70,6 +72,8 @@ class SessionPipeline {
   api::FaultCounters& faults_;
   InputQueue queue_;
   // The thread's own.
+  std::int64_t t0_ns_;
+  std::optional<std::int64_t> session_id_;
   TimeMerge merge_;
   phase::PhaseDetector detector_;
   std::vector<SessionInput> inputs_;

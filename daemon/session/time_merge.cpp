@@ -14,10 +14,13 @@ void TimeMerge::add(SessionInput input) {
   } else if (auto* br = std::get_if<BreathInput>(&input)) {
     note(br->breath.received_ns);
     breaths_.push_back(std::move(br->breath));
+  } else if (auto* st = std::get_if<DeviceStatusInput>(&input)) {
+    note(st->t_ns);
+    statuses_.push_back(std::move(*st));
   } else {
-    DeviceStatusInput& st = std::get<DeviceStatusInput>(input);
-    note(st.t_ns);
-    statuses_.push_back(std::move(st));
+    SessionControl& c = std::get<SessionControl>(input);
+    note(c.t_ns);
+    controls_.push_back(std::move(c));
   }
 }
 

@@ -19,7 +19,7 @@ namespace physiod::daemon::session {
 
 struct MergedInput {
   std::int64_t t_ns = 0;  // CLOCK_MONOTONIC; never less than the previous release's
-  std::variant<drivers::imu::ImuSample, signal::BreathRecord, DeviceStatusInput> item;
+  std::variant<drivers::imu::ImuSample, signal::BreathRecord, DeviceStatusInput, SessionControl> item;
 };
 
 class TimeMerge {
@@ -29,7 +29,7 @@ class TimeMerge {
   void add(SessionInput input);
 
   // Calls f(const MergedInput&) for every item at or before now_ns - watermark, in time
-  // order (ties: IMU, breath, status). release_all() empties the merge.
+  // order (ties: IMU, breath, status, session control). release_all() empties the merge.
   template <class F>
   void release(std::int64_t now_ns, F&& f) {
     release_until(now_ns - watermark_ns_, f);
@@ -49,7 +49,8 @@ class TimeMerge {
       const std::int64_t ti = imu_.empty() ? INT64_MAX : imu_.front().t_ns;
       const std::int64_t tb = breaths_.empty() ? INT64_MAX : breaths_.front().received_ns;
       const std::int64_t tst = statuses_.empty() ? INT64_MAX : statuses_.front().t_ns;
-      const std::int64_t t = std::min(ti, std::min(tb, tst));
+      const std::int64_t tc = controls_.empty() ? INT64_MAX : controls_.front().t_ns;
+      const std::int64_t t = std::min({ti, tb, tst, tc});
       if (t == INT64_MAX || t > limit_ns) return;
       MergedInput m;
       m.t_ns = t < last_ns_ ? last_ns_ : t;
@@ -59,9 +60,12 @@ class TimeMerge {
       } else if (tb == t) {
         m.item = std::move(breaths_.front());
         breaths_.pop_front();
-      } else {
+      } else if (tst == t) {
         m.item = std::move(statuses_.front());
         statuses_.pop_front();
+      } else {
+        m.item = std::move(controls_.front());
+        controls_.pop_front();
       }
       last_ns_ = m.t_ns;
       f(static_cast<const MergedInput&>(m));
@@ -75,6 +79,7 @@ class TimeMerge {
   std::deque<drivers::imu::ImuSample> imu_;
   std::deque<signal::BreathRecord> breaths_;
   std::deque<DeviceStatusInput> statuses_;
+  std::deque<SessionControl> controls_;
   std::int64_t last_ns_ = INT64_MIN;
   std::uint64_t late_ = 0;
 };

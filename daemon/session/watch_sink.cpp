@@ -4,6 +4,7 @@
 #include "api/breath_json.h"
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
+#include "daemon/session/session_json.h"
 
 namespace physiod::daemon::session {
 
@@ -20,7 +21,16 @@ void WatchSink::phase_change(const phase::PhaseChange& c) {
 }
 
 void WatchSink::breath(double t_s, const signal::BreathRecord& breath) {
-  hub_.publish(api::json_text(api::breath_json(breath, t_s)));
+  hub_.publish(api::json_text(api::breath_frame_json(breath, t_s)));
+}
+
+void WatchSink::session_started(std::int64_t session_id) {
+  next_imu_frame_s_ = -1e300;  // the clock restarted
+  hub_.publish(api::json_text(session_json(session_id, "running", 0.0)));
+}
+
+void WatchSink::session_stopped(std::int64_t session_id, double t_s, const std::string&) {
+  hub_.publish(api::json_text(session_json(session_id, "stopped", t_s)));
 }
 
 void WatchSink::device_status(double, const DeviceStatusInput& status) {

@@ -25,6 +25,9 @@ namespace {
 class ThrowingBackend final : public Backend {
  public:
   HealthReport health() const override { throw std::runtime_error("backend bug"); }
+  SessionReply start_session(const SessionStart&) override { throw std::runtime_error("backend bug"); }
+  SessionReply stop_session(std::int64_t) override { throw std::runtime_error("backend bug"); }
+  SessionReply session(std::int64_t) const override { throw std::runtime_error("backend bug"); }
 };
 
 class Server {

@@ -25,6 +25,32 @@ class FixedBackend final : public Backend {
     h.devices = {{"imu", "simulated", "streaming", ""}, {"gas", "hardware", "reconnecting", "EIO"}};
     return h;
   }
+  // One session at a time, as the daemon: the routes' statuses are tested against it.
+  SessionReply start_session(const SessionStart& r) override {
+    if (running_) return {SessionOutcome::conflict, "session " + std::to_string(running_->id) + " is running", {}};
+    running_ = SessionView{};
+    running_->id = ++last_id_;
+    running_->state = "running";
+    running_->athlete = r.athlete;
+    running_->age_years = r.age_years;
+    return {SessionOutcome::created, "", running_};
+  }
+  SessionReply stop_session(std::int64_t id) override {
+    if (id > last_id_) return {SessionOutcome::not_found, "no session " + std::to_string(id), {}};
+    if (!running_ || running_->id != id) return {SessionOutcome::conflict, "session " + std::to_string(id) + " is not running", {}};
+    SessionView v = *running_;
+    v.state = "stopped";
+    running_.reset();
+    return {SessionOutcome::ok, "", v};
+  }
+  SessionReply session(std::int64_t id) const override {
+    if (running_ && running_->id == id) return {SessionOutcome::ok, "", running_};
+    return {SessionOutcome::not_found, "no session " + std::to_string(id), {}};
+  }
+
+ private:
+  std::optional<SessionView> running_;
+  std::int64_t last_id_ = 0;
 };
 
 class RouterTest : public ::testing::Test {
@@ -56,6 +82,52 @@ TEST_F(RouterTest, HealthIsJson) {
   EXPECT_EQ(j["database"]["journal_mode"], "wal");
   EXPECT_EQ(j["devices"][1]["state"], "reconnecting");
   EXPECT_EQ(j["status"], "ok");
+}
+
+TEST_F(RouterTest, SessionRoutesStartStopAndRefuseWithReasons) {
+  const auto post = [&](const std::string& target, const std::string& body) {
+    Request req{http::verb::post, target, 11};
+    req.body() = body;
+    req.prepare_payload();
+    return route(req, RouteContext{backend_, files_});
+  };
+  const std::string ann = R"({"athlete":{"name":"Ann","age_years":30}})";
+  Response r = post("/api/v1/sessions", ann);
+  ASSERT_EQ(r.result(), http::status::created) << r.body();
+  EXPECT_EQ(nlohmann::json::parse(r.body())["id"], 1);
+  EXPECT_EQ(nlohmann::json::parse(r.body())["athlete"]["age_years"], 30.0);
+  // One at a time: the second start names the running one.
+  r = post("/api/v1/sessions", ann);
+  EXPECT_EQ(r.result(), http::status::conflict);
+  EXPECT_NE(r.body().find("session 1 is running"), std::string::npos) << r.body();
+  EXPECT_EQ(get("/api/v1/sessions/1").result(), http::status::ok);
+  EXPECT_EQ(get("/api/v1/sessions/7").result(), http::status::not_found);
+  EXPECT_EQ(get("/api/v1/sessions/1/stop").result(), http::status::method_not_allowed);
+  EXPECT_EQ(post("/api/v1/sessions/9/stop", "").result(), http::status::not_found);
+  r = post("/api/v1/sessions/1/stop", "");
+  ASSERT_EQ(r.result(), http::status::ok) << r.body();
+  EXPECT_EQ(nlohmann::json::parse(r.body())["state"], "stopped");
+  // Stop without a running session.
+  r = post("/api/v1/sessions/1/stop", "");
+  EXPECT_EQ(r.result(), http::status::conflict);
+  EXPECT_NE(r.body().find("not running"), std::string::npos) << r.body();
+  // Bad bodies: each says which member and why.
+  for (const auto& [body, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"not json", "JSON object"},
+           {R"({"athlete":{"age_years":30}})", "athlete.name"},
+           {R"({"athlete":{"name":"Ann"}})", "age_years or athlete.hr_max_bpm"},
+           {R"({"athlete":{"name":"Ann","age_years":300}})", "athlete.age_years must lie in [10, 100] (got 300)"},
+           {R"({"athlete":{"name":"Ann","age_years":30,"mass_kg":"heavy"}})", "athlete.mass_kg must be a number"},
+           {"{\"athlete\":{\"name\":\"\xff\",\"age_years\":30}}", "JSON object"},
+       }) {
+    SCOPED_TRACE(body);
+    r = post("/api/v1/sessions", body);
+    EXPECT_EQ(r.result(), http::status::bad_request);
+    EXPECT_NE(r.body().find(needle), std::string::npos) << r.body();
+  }
+  EXPECT_EQ(get("/api/v1/sessions").result(), http::status::method_not_allowed);
+  EXPECT_EQ(get("/api/v1/sessions/0").result(), http::status::not_found);
+  EXPECT_EQ(get("/api/v1/sessions/x1").result(), http::status::not_found);
 }
 
 TEST_F(RouterTest, TheWatchIsAWebSocketEndpoint) {

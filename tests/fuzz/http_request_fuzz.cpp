@@ -70,6 +70,18 @@ class EchoBackend final : public api::Backend {
     h.devices.push_back({"gas", "simulated", "streaming", echo});
     return h;
   }
+  // Echoes the athlete's name back, so a fuzzed name travels through the JSON writer.
+  api::SessionReply start_session(const api::SessionStart& r) override {
+    api::SessionView v;
+    v.athlete = r.athlete + echo;
+    return {api::SessionOutcome::created, "", v};
+  }
+  api::SessionReply stop_session(std::int64_t id) override {
+    return {api::SessionOutcome::not_found, "no session " + std::to_string(id), {}};
+  }
+  api::SessionReply session(std::int64_t id) const override {
+    return {api::SessionOutcome::not_found, "no session " + std::to_string(id) + echo, {}};
+  }
   std::string echo;
 };
 

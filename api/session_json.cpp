@@ -1,0 +1,93 @@
+// The session routes' wire form (see session_json.h).
+#include "api/session_json.h"
+
+#include <charconv>
+#include <cmath>
+
+#include "model/text/number_format.h"
+#include "model/text/utf8.h"
+
+namespace physiod::api {
+namespace {
+
+// The plausible ranges of the athlete's numbers (the protocol controller's own checks,
+// model/protocol/controller.h, refuse the same ones later; refusing here names the member).
+struct Range {
+  const char* member;
+  double lo, hi;
+};
+constexpr Range kAge{"age_years", 10.0, 100.0};
+constexpr Range kMass{"mass_kg", 20.0, 300.0};
+constexpr Range kHrMax{"hr_max_bpm", 100.0, 240.0};
+constexpr std::size_t kMaxNameBytes = 200;
+
+std::string read_number(const nlohmann::json& athlete, const Range& r, std::optional<double>& out) {
+  const auto it = athlete.find(r.member);
+  if (it == athlete.end() || it->is_null()) return {};
+  if (!it->is_number()) return std::string("athlete.") + r.member + " must be a number";
+  const double v = it->get<double>();
+  if (!std::isfinite(v) || v < r.lo || v > r.hi)
+    return std::string("athlete.") + r.member + " must lie in [" + text::shortest(r.lo) + ", " +
+           text::shortest(r.hi) + "] (got " + text::shortest(v) + ")";
+  out = v;
+  return {};
+}
+
+}  // namespace
+
+std::variant<SessionStart, std::string> parse_session_start(std::string_view body) {
+  const nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return std::string("the body must be a JSON object");
+  const auto a = j.find("athlete");
+  if (a == j.end() || !a->is_object()) return std::string("athlete must be an object");
+  SessionStart s;
+  const auto name = a->find("name");
+  if (name == a->end() || !name->is_string()) return std::string("athlete.name must be a string");
+  s.athlete = name->get<std::string>();
+  if (s.athlete.empty() || s.athlete.size() > kMaxNameBytes || !text::is_valid_utf8(s.athlete))
+    return "athlete.name must be 1 to " + std::to_string(kMaxNameBytes) + " bytes of UTF-8";
+  for (const auto& [range, out] : {std::pair{&kAge, &s.age_years}, std::pair{&kMass, &s.mass_kg},
+                                   std::pair{&kHrMax, &s.hr_max_bpm}})
+    if (std::string e = read_number(*a, *range, *out); !e.empty()) return e;
+  if (!s.age_years && !s.hr_max_bpm)
+    return std::string("athlete.age_years or athlete.hr_max_bpm is needed: the zone is a fraction of HRmax");
+  return s;
+}
+
+nlohmann::json to_json(const SessionView& s) {
+  const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  return {{"id", s.id},
+          {"state", s.state},
+          {"started_utc", s.started_utc},
+          {"ended_utc", s.ended_utc ? nlohmann::json(*s.ended_utc) : nlohmann::json(nullptr)},
+          {"athlete",
+           {{"name", s.athlete},
+            {"age_years", opt(s.age_years)},
+            {"mass_kg", opt(s.mass_kg)},
+            {"hr_max_bpm", opt(s.hr_max_bpm)},
+            {"hr_max_source", s.hr_max_source}}},
+          {"software_version", s.software_version},
+          {"stored", {{"breaths", s.breaths}, {"vo2_sum_ml_min", s.vo2_sum_ml_min}, {"events", s.events},
+                      {"last_seq", s.last_seq}}}};
+}
+
+std::optional<SessionPath> parse_session_path(std::string_view path) {
+  constexpr std::size_t kMaxIdDigits = 18;  // below 2^63
+  std::string_view prefix = kSessionsPath;
+  if (!path.starts_with(prefix) || path.size() <= prefix.size() || path[prefix.size()] != '/') return std::nullopt;
+  std::string_view rest = path.substr(prefix.size() + 1);
+  SessionPath p;
+  constexpr std::string_view kStop = "/stop";
+  if (rest.ends_with(kStop)) {
+    p.stop = true;
+    rest.remove_suffix(kStop.size());
+  }
+  if (rest.empty() || rest.size() > kMaxIdDigits) return std::nullopt;
+  for (char c : rest)
+    if (c < '0' || c > '9') return std::nullopt;
+  std::from_chars(rest.data(), rest.data() + rest.size(), p.id);
+  if (p.id <= 0) return std::nullopt;
+  return p;
+}
+
+}  // namespace physiod::api

@@ -1,0 +1,31 @@
+// The wire form of the session routes: the POST /api/v1/sessions body read into a
+// SessionStart (every field checked, the message naming it), and a SessionView as JSON.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "api/backend.h"
+
+namespace physiod::api {
+
+// {"athlete": {"name": TEXT, "age_years": N, "mass_kg": N, "hr_max_bpm": N}}: name
+// required; age or a measured HRmax required (the protocol's zone is a fraction of
+// HRmax). The error text says which member is wrong and why.
+std::variant<SessionStart, std::string> parse_session_start(std::string_view body);
+
+nlohmann::json to_json(const SessionView& s);
+
+// "/api/v1/sessions/ID" and "/api/v1/sessions/ID/stop" -> ID; nullopt for any other path
+// (an ID is 1..18 decimal digits).
+struct SessionPath {
+  std::int64_t id = 0;
+  bool stop = false;
+};
+std::optional<SessionPath> parse_session_path(std::string_view path);
+
+inline constexpr std::string_view kSessionsPath = "/api/v1/sessions";
+
+}  // namespace physiod::api

@@ -1,0 +1,90 @@
+// physio session: start, stop and query a stair session on a running physiod, over its
+// REST API (POST /api/v1/sessions, POST /api/v1/sessions/{id}/stop,
+// GET /api/v1/sessions/{id}). Prints the session's JSON; exit 1 with the daemon's reason
+// when it refuses (a session already running, no such session, a bad athlete).
+#include <nlohmann/json.hpp>
+
+#include "api/json_text.h"
+#include "daemon/cli/command.h"
+#include "daemon/cli/http_client.h"
+#include "daemon/cli/numbers.h"
+#include "daemon/cli/options.h"
+
+namespace physiod::cli {
+namespace {
+
+constexpr std::string_view kUsage =
+    "start --name NAME (--age Y | --hr-max BPM) [--mass-kg M] [--url http://HOST:PORT]\n"
+    "       physio session stop ID [--url ...]\n"
+    "       physio session status ID [--url ...]\n"
+    "  start: a session for the athlete (HRmax measured with --hr-max, else from --age by\n"
+    "  seed eq. 5.1); one at a time. stop: ends session ID. status: what the store holds.\n"
+    "  Prints the session as JSON. --url defaults to http://127.0.0.1:8080";
+
+int usage(Io& io, const std::string& m) { return usage_failure(io, "session", m); }
+
+int reply_of(Io& io, const HttpReply& r, unsigned expected) {
+  const nlohmann::json body = nlohmann::json::parse(r.body, nullptr, false);
+  if (r.status != expected || body.is_discarded()) {
+    // The API's error body: {"error": {"status", "reason", "message"}} (api/http_types.h).
+    const nlohmann::json* message = nullptr;
+    if (!body.is_discarded() && body.contains("error") && body["error"].contains("message"))
+      message = &body["error"]["message"];
+    const std::string why = message && message->is_string() ? message->get<std::string>() : r.body;
+    return report_failure(io, "physio session", "the daemon answered " + std::to_string(r.status) + ": " + why);
+  }
+  io.out << api::json_text(body, 2) << '\n';
+  return kExitOk;
+}
+
+int run(const Args& args, Io& io) {
+  if (args.empty()) return usage(io, "a subcommand is needed: start, stop or status");
+  const std::string verb = args.front();
+  const Args rest(args.begin() + 1, args.end());
+  static constexpr OptionSpec kStart[] = {{"--name"}, {"--age"}, {"--hr-max"}, {"--mass-kg"}, {"--url"}};
+  static constexpr OptionSpec kOther[] = {{"--url"}};
+  std::string url = "http://127.0.0.1:8080";
+  nlohmann::json athlete = nlohmann::json::object();
+  std::string id;
+  try {
+    if (verb == "start") {
+      for (const ParsedOption& o : parse_options(rest, kStart).options) {
+        if (o.name == "--url") {
+          url = o.value;
+        } else if (o.name == "--name") {
+          athlete["name"] = o.value;
+        } else {
+          const std::optional<double> v = to_double(o.value);
+          if (!v) return usage(io, "option " + std::string(o.name) + " takes a number (got '" + o.value + "')");
+          athlete[o.name == "--age" ? "age_years" : o.name == "--hr-max" ? "hr_max_bpm" : "mass_kg"] = *v;
+        }
+      }
+      if (!athlete.contains("name")) return usage(io, "start needs --name");
+    } else if (verb == "stop" || verb == "status") {
+      const ParsedArgs p = parse_options(rest, kOther, 1);
+      for (const ParsedOption& o : p.options) url = o.value;
+      if (p.positional.empty()) return usage(io, verb + " needs the session ID");
+      id = p.positional.front();
+      if (!to_int(id) || *to_int(id) <= 0) return usage(io, "the session ID is a positive integer (got '" + id + "')");
+    } else {
+      return usage(io, "unknown subcommand '" + verb + "' (start, stop or status)");
+    }
+  } catch (const UsageError& e) {
+    return usage(io, e.message);
+  }
+  while (!url.empty() && url.back() == '/') url.pop_back();
+  try {
+    if (verb == "start")
+      return reply_of(io, http_post(parse_url(url + "/api/v1/sessions"), api::json_text(nlohmann::json{{"athlete", athlete}})),
+                      201);
+    if (verb == "stop") return reply_of(io, http_post(parse_url(url + "/api/v1/sessions/" + id + "/stop"), ""), 200);
+    return reply_of(io, http_get(parse_url(url + "/api/v1/sessions/" + id)), 200);
+  } catch (const std::exception& e) {
+    return report_failure(io, "physio session", e.what());
+  }
+}
+
+const Registration kReg{{"session", "start, stop or query a stair session on a running physiod", kUsage, run}};
+
+}  // namespace
+}  // namespace physiod::cli

@@ -1,0 +1,33 @@
+// One result to every sink, in the order given (gpsd's all_reports): the pipeline has
+// one sink, the daemon hands it this with the watch and the store behind.
+#pragma once
+
+#include <vector>
+
+#include "daemon/session/pipeline_sink.h"
+
+namespace physiod::daemon::session {
+
+class FanOutSink final : public PipelineSink {
+ public:
+  explicit FanOutSink(std::vector<PipelineSink*> sinks) : sinks_(std::move(sinks)) {}
+
+  void imu_sample(double t_s, const drivers::imu::ImuSample& s) override { each(&PipelineSink::imu_sample, t_s, s); }
+  void stride(const phase::StrideEvent& s) override { each(&PipelineSink::stride, s); }
+  void phase_change(const phase::PhaseChange& c) override { each(&PipelineSink::phase_change, c); }
+  void breath(double t_s, const signal::BreathRecord& b) override { each(&PipelineSink::breath, t_s, b); }
+  void device_status(double t_s, const DeviceStatusInput& s) override { each(&PipelineSink::device_status, t_s, s); }
+  void session_started(std::int64_t id) override { each(&PipelineSink::session_started, id); }
+  void session_stopped(std::int64_t id, double t_s, const std::string& ended_utc) override {
+    each(&PipelineSink::session_stopped, id, t_s, ended_utc);
+  }
+
+ private:
+  template <class F, class... A>
+  void each(F f, const A&... a) {
+    for (PipelineSink* s : sinks_) (s->*f)(a...);
+  }
+  std::vector<PipelineSink*> sinks_;
+};
+
+}  // namespace physiod::daemon::session

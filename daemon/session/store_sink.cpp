@@ -1,0 +1,63 @@
+// The pipeline's results into the store (see store_sink.h).
+#include "daemon/session/store_sink.h"
+
+#include "api/json_text.h"
+#include "daemon/imu_json.h"
+#include "daemon/session/session_json.h"
+
+namespace physiod::daemon::session {
+
+void StoreSink::imu_sample(double, const drivers::imu::ImuSample&) {}
+
+void StoreSink::stride(const phase::StrideEvent& s) { event(s.t_end_s, "stride", api::json_text(stride_json(s))); }
+
+void StoreSink::phase_change(const phase::PhaseChange& c) {
+  event(c.t_s, "phase", api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
+}
+
+void StoreSink::breath(double t_s, const signal::BreathRecord& b) {
+  if (!session_id_) return;
+  db::StoredBreath r;
+  r.session_id = *session_id_;
+  r.seq = ++seq_;
+  r.t_s = t_s;
+  r.analyser_t_s = b.t_s;
+  r.vo2_ml_min = b.vo2_ml_min;
+  r.vco2_ml_min = b.vco2_ml_min;
+  r.hr_bpm = b.hr_bpm;
+  r.rf_bpm = b.rf_bpm;
+  r.vt_l = b.vt_l;
+  r.ve_l_min = b.ve_l_min;
+  r.rer = b.rer;
+  r.feo2_pct = b.feo2_pct;
+  r.feco2_pct = b.feco2_pct;
+  r.flags = b.flags;
+  // A breath the driver flagged (a value outside its plausible range) is stored as such;
+  // the online cleaning's verdict comes with the cleaning stage.
+  r.verdict = b.flags.empty() ? db::BreathVerdict::kept : db::BreathVerdict::invalid;
+  writer_.push(std::move(r));
+}
+
+void StoreSink::device_status(double t_s, const DeviceStatusInput& s) {
+  event(t_s, "device", api::json_text(device_status_json(s.device, s.state, s.detail)));
+}
+
+void StoreSink::session_started(std::int64_t session_id) {
+  session_id_ = session_id;
+  seq_ = 0;
+  event(0.0, "session", api::json_text(session_json(session_id, "running", 0.0)));
+}
+
+void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) {
+  if (session_id_ != session_id) return;
+  event(t_s, "session", api::json_text(session_json(session_id, "stopped", t_s)));
+  writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped, ended_utc});
+  session_id_.reset();
+}
+
+void StoreSink::event(double t_s, std::string event_class, std::string payload_json) {
+  if (!session_id_) return;
+  writer_.push(db::StoredEvent{*session_id_, ++seq_, t_s, std::move(event_class), std::move(payload_json)});
+}
+
+}  // namespace physiod::daemon::session

@@ -1,0 +1,39 @@
+// The session pipeline's results into the session store (db/store_writer.h): while a
+// session runs, every breath (raw values, flags, and its receive time on the session
+// clock beside the analyser's) and every event (phase, stride, device status, the
+// session's start and stop) is queued for the writer with the session's next sequence
+// number; the stop queues the state change behind the session's last rows. Outside a
+// session nothing is stored. The raw IMU is not stored yet (imu_chunker.h will).
+// Called on the pipeline's thread only.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "daemon/session/pipeline_sink.h"
+#include "db/store_writer.h"
+
+namespace physiod::daemon::session {
+
+class StoreSink final : public PipelineSink {
+ public:
+  explicit StoreSink(db::StoreWriter& writer) : writer_(writer) {}
+
+  void imu_sample(double t_s, const drivers::imu::ImuSample& sample) override;
+  void stride(const phase::StrideEvent& stride) override;
+  void phase_change(const phase::PhaseChange& change) override;
+  void breath(double t_s, const signal::BreathRecord& breath) override;
+  void device_status(double t_s, const DeviceStatusInput& status) override;
+  void session_started(std::int64_t session_id) override;
+  void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
+
+ private:
+  void event(double t_s, std::string event_class, std::string payload_json);
+
+  db::StoreWriter& writer_;
+  std::optional<std::int64_t> session_id_;
+  std::int64_t seq_ = 0;  // the last sequence number given in this session
+};
+
+}  // namespace physiod::daemon::session

@@ -1,0 +1,135 @@
+// Sessions on the real physiod --simulate, driven with the real `physio session` client
+// (issue 14): a start, a refused second start, a stop without that session, breaths
+// stored while it runs (the store's count and VO2 sum checked against the SQLite file
+// itself), the stop stored behind the last rows, a repeated stop refused; then a session
+// cut by kill -9 is found interrupted by the next start, with every breath committed
+// before the kill still there and the file's integrity intact.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "tests/support/daemon.h"
+#include "tests/support/process.h"
+#include "tests/support/temp_dir.h"
+
+namespace physiod::test {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+nlohmann::json session_json(const RunResult& r) {
+  const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+  return j.is_discarded() ? nlohmann::json() : j;
+}
+
+// physio session status ID every 200 ms until `done` holds or `timeout` passes.
+nlohmann::json wait_for_session(const std::string& url, int id, std::chrono::milliseconds timeout,
+                                const std::function<bool(const nlohmann::json&)>& done) {
+  nlohmann::json j;
+  for (auto end = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < end;) {
+    j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url}));
+    if (!j.is_null() && done(j)) return j;
+    std::this_thread::sleep_for(200ms);
+  }
+  return j;
+}
+
+// One SQL query's first row, as text columns ("" for NULL), on a read-only connection.
+std::vector<std::string> query(const fs::path& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  std::vector<std::string> row;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+      for (int i = 0; i < sqlite3_column_count(st); ++i) {
+        const unsigned char* t = sqlite3_column_text(st, i);
+        row.emplace_back(t ? reinterpret_cast<const char*>(t) : "");
+      }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(h);
+  return row;
+}
+
+TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
+  TempDir dir;
+  const fs::path db = dir.path() / "s.db";
+  const std::vector<std::string> argv{PHYSIOD_BIN, "--simulate", "--db", db.string(), "--listen", "127.0.0.1:0"};
+  auto daemon = std::make_unique<Process>(argv);
+  std::string url = daemon_url(*daemon);
+  ASSERT_FALSE(url.empty()) << daemon->output();
+  url.pop_back();  // no trailing '/'
+
+  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--mass-kg", "62", "--url", url});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json s = session_json(r);
+  EXPECT_EQ(s["id"], 1);
+  EXPECT_EQ(s["state"], "running");
+  EXPECT_EQ(s["athlete"]["hr_max_source"], "age");
+  EXPECT_NEAR(s["athlete"]["hr_max_bpm"].get<double>(), 205.8 - 0.685 * 30.0, 1e-9);  // seed eq. 5.1
+
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--hr-max", "190", "--url", url});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("session 1 (started "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is running"), std::string::npos) << r.err;
+  r = run({PHYSIO_BIN, "session", "stop", "7", "--url", url});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no session 7"), std::string::npos) << r.err;
+
+  // The simulated analyser breathes every 2 to 4 s; the store commits each second.
+  s = wait_for_session(url, 1, 20s, [](const nlohmann::json& j) { return j["stored"]["breaths"] >= 3; });
+  ASSERT_GE(s["stored"]["breaths"], 3) << s.dump();
+
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(session_json(r)["state"], "stopped");
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is not running"), std::string::npos) << r.err;
+
+  s = wait_for_session(url, 1, 5s, [](const nlohmann::json& j) { return j["state"] == "stopped"; });
+  ASSERT_EQ(s["state"], "stopped") << s.dump();
+  // What the API says the store holds is what the file holds.
+  const auto counts = query(db, "SELECT COUNT(*), TOTAL(vo2_ml_min), MIN(t_s) >= 0 FROM breaths WHERE session_id = 1");
+  ASSERT_EQ(counts.size(), 3u);
+  EXPECT_EQ(std::stoll(counts[0]), s["stored"]["breaths"].get<long long>());
+  EXPECT_NEAR(std::stod(counts[1]), s["stored"]["vo2_sum_ml_min"].get<double>(), 1e-6);
+  EXPECT_EQ(counts[2], "1");
+  // The stop is the session's last row.
+  EXPECT_EQ(query(db, "SELECT class, json_extract(payload_json, '$.state') FROM events WHERE session_id = 1 "
+                      "ORDER BY seq DESC LIMIT 1"),
+            (std::vector<std::string>{"session", "stopped"}));
+
+  // Session 2, cut by kill -9 once breaths are committed.
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--hr-max", "190", "--url", url});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(session_json(r)["id"], 2);
+  s = wait_for_session(url, 2, 20s, [](const nlohmann::json& j) { return j["stored"]["breaths"] >= 2; });
+  const long long committed = s["stored"]["breaths"].get<long long>();
+  ASSERT_GE(committed, 2) << s.dump();
+  daemon->signal(SIGKILL);
+  ASSERT_TRUE(daemon->wait(5s));
+  daemon = std::make_unique<Process>(argv);
+  url = daemon_url(*daemon);
+  ASSERT_FALSE(url.empty()) << daemon->output();
+  url.pop_back();
+  EXPECT_NE(daemon->output().find("1 session(s) left running by an unclean stop marked interrupted"),
+            std::string::npos)
+      << daemon->output();
+  s = session_json(run({PHYSIO_BIN, "session", "status", "2", "--url", url}));
+  EXPECT_EQ(s["state"], "interrupted") << s.dump();
+  EXPECT_GE(s["stored"]["breaths"].get<long long>(), committed);
+  EXPECT_EQ(query(db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
+  // And a new session can start.
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Cy", "--age", "25", "--url", url});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(session_json(r)["id"], 3);
+}
+
+}  // namespace
+}  // namespace physiod::test
