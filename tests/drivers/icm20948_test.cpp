@@ -369,6 +369,52 @@ TEST(Icm20948Driver, ConvertsEveryFullScaleWithinOneLsb) {
   }
 }
 
+// The SI members are to_si() of the counts and scale the sample carries, bit for bit (a
+// replay from stored counts recomputes them exactly), and the scale is the datasheet's
+// for the configured full scales, in both read modes.
+TEST(Icm20948Driver, SiValuesAreToSiOfTheCountsExactly) {
+  const Eigen::Vector3d field_uT(22.53, -7.41, -41.27);
+  for (const double rate : {100.0, 1125.0}) {
+    for (int fs = 0; fs < 4; ++fs) {
+      const Eigen::Vector3d f_mps2 = Eigen::Vector3d(0.3137, -0.7071, 0.9123) * kAccelRangeG[fs] * kG;
+      const Eigen::Vector3d w_rps = Eigen::Vector3d(-0.8765, 0.3333, 0.6789) * kGyroRangeDps[fs] * kDegToRad;
+      Icm20948Config c = config_at(rate);
+      c.accel_fs = static_cast<icm20948::AccelFs>(fs);
+      c.gyro_fs = static_cast<icm20948::GyroFs>(3 - fs);  // the two ranges independent
+      const Eigen::Vector3d w_in_range = w_rps * kGyroRangeDps[3 - fs] / kGyroRangeDps[fs];
+      Rig rig(constant_motion(f_mps2, w_in_range, field_uT, 31.7), c);
+      ASSERT_TRUE(rig.run_until_streaming()) << rig.driver.status_message();
+      rig.run_for(100 * kMs);
+      rig.flush();
+      ASSERT_GE(rig.samples.size(), 8u);
+      const ImuSample& s = rig.samples.back();
+      EXPECT_EQ(s.scale.accel_fs_code, fs);
+      EXPECT_EQ(s.scale.gyro_fs_code, 3 - fs);
+      EXPECT_EQ(s.scale.accel_mps2_per_count, kG / kAccelLsbPerG[fs]);
+      EXPECT_EQ(s.scale.gyro_rps_per_count, kDegToRad / kGyroLsbPerDps[3 - fs]);
+      EXPECT_EQ(s.scale.mag_uT_per_count, 0.15);
+      EXPECT_EQ(s.scale.temp_c_per_count, 1.0 / 333.87);
+      EXPECT_EQ(s.scale.temp_offset_c, 21.0);
+      EXPECT_EQ(rig.driver.scale(), s.scale);
+      // The counts are the model's quantisation of the motion (within half an LSB), with
+      // the magnetometer's y and z turned onto the ICM's axes.
+      EXPECT_NEAR(s.counts.accel[0], f_mps2.x() / (kG / kAccelLsbPerG[fs]), 0.5);
+      EXPECT_NEAR(s.counts.mag[1], field_uT.y() / 0.15, 0.5);
+      EXPECT_NEAR(s.counts.mag[2], field_uT.z() / 0.15, 0.5);
+      for (const ImuSample& x : rig.samples) {
+        const ImuSi si = to_si(x.counts, x.scale);
+        EXPECT_EQ(x.scale, s.scale);
+        for (int i = 0; i < 3; ++i) {
+          EXPECT_EQ(x.accel_mps2[i], si.accel_mps2[i]) << rate << " Hz, FS " << fs << ", axis " << i;
+          EXPECT_EQ(x.gyro_rps[i], si.gyro_rps[i]) << rate << " Hz, FS " << fs << ", axis " << i;
+          EXPECT_EQ(x.mag_uT[i], si.mag_uT[i]) << rate << " Hz, FS " << fs << ", axis " << i;
+        }
+        EXPECT_EQ(x.temp_c, si.temp_c);
+      }
+    }
+  }
+}
+
 TEST(Icm20948Driver, SaturatesAtFullScale) {
   // 20 g and 3000 dps on x: beyond the 16 g / 2000 dps ranges.
   const Eigen::Vector3d f_mps2(20 * kG, 0, kG);

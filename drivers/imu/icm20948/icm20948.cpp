@@ -80,6 +80,31 @@ std::string ms_text(std::int64_t ns) {
 std::int16_t be16(const std::uint8_t* p) { return static_cast<std::int16_t>((p[0] << 8) | p[1]); }
 std::int16_t le16(const std::uint8_t* p) { return static_cast<std::int16_t>((p[1] << 8) | p[0]); }
 
+// An AK09916 count on the ICM's axis i (kAxisSignInIcmFrame). Its output range is
+// -32752..32752 (AK09916 table 5), so the sign turn is exact for every measurement;
+// -32768, which it never outputs, is clamped rather than overflowing.
+std::int16_t mag_count_on_icm_axis(std::int16_t ak_count, std::size_t i) {
+  const int turned = ak::kAxisSignInIcmFrame[i] * static_cast<int>(ak_count);
+  return static_cast<std::int16_t>(std::clamp<int>(turned, std::numeric_limits<std::int16_t>::min(),
+                                                   std::numeric_limits<std::int16_t>::max()));
+}
+
+// The scale of the samples at these full scales: accelerometer g/LSB in standard gravity,
+// gyroscope dps/LSB in rad/s (DS-000189 section 3.1/3.2 sensitivity tables), temperature
+// (TEMP_OUT - RoomTemp_Offset) / Temp_Sensitivity + 21 degC (TEMP_OUT's description),
+// magnetometer 0.15 uT/LSB (AK09916 table 5).
+ImuScale sample_scale(reg::AccelFs accel_fs, reg::GyroFs gyro_fs) {
+  ImuScale sc;
+  sc.accel_fs_code = value(accel_fs);
+  sc.gyro_fs_code = value(gyro_fs);
+  sc.accel_mps2_per_count = kStandardGravity_mps2 / reg::accel_sensitivity_lsb_per_g(accel_fs);
+  sc.gyro_rps_per_count = kRadPerDeg / reg::gyro_sensitivity_lsb_per_dps(gyro_fs);
+  sc.mag_uT_per_count = ak::kScale_uT_per_lsb;
+  sc.temp_c_per_count = 1.0 / reg::kTempSensitivityLsbPerDegC;
+  sc.temp_offset_c = reg::kTempReference_c - reg::kTempRoomOffsetLsb / reg::kTempSensitivityLsbPerDegC;
+  return sc;
+}
+
 std::uint8_t rate_divider(double rate_hz) {
   const double div = std::round(reg::kBaseOdr_hz / rate_hz - 1.0);
   return static_cast<std::uint8_t>(std::clamp(div, 0.0, 255.0));
@@ -150,8 +175,7 @@ Icm20948::Icm20948(i2c::I2cBus& bus, Icm20948Config config)
                (config_.read_mode == Icm20948ReadMode::automatic &&
                 (odr_hz_ > config_.fifo_above_hz || !config_.edges_are_samples));
   mag_mode_ = mag_mode_for(odr_hz_);
-  accel_mps2_per_lsb_ = kStandardGravity_mps2 / reg::accel_sensitivity_lsb_per_g(config_.accel_fs);
-  gyro_rps_per_lsb_ = (kRadPerDeg) / reg::gyro_sensitivity_lsb_per_dps(config_.gyro_fs);
+  scale_ = sample_scale(config_.accel_fs, config_.gyro_fs);
   build_program();
 }
 
@@ -845,22 +869,23 @@ ImuSample Icm20948::decode(const std::uint8_t* f, std::int64_t t_ns) {
   ImuSample s;
   s.t_ns = t_ns;
   s.sequence = next_sequence(t_ns);
-  for (int i = 0; i < 3; ++i) {
-    s.accel_mps2[i] = be16(f + kAccelOffset + 2 * i) * accel_mps2_per_lsb_;
-    s.gyro_rps[i] = be16(f + kGyroOffset + 2 * i) * gyro_rps_per_lsb_;
+  s.scale = scale_;
+  for (std::size_t i = 0; i < 3; ++i) {
+    s.counts.accel[i] = be16(f + kAccelOffset + 2 * i);
+    s.counts.gyro[i] = be16(f + kGyroOffset + 2 * i);
   }
-  s.temp_c = reg::temperature_c(be16(f + kTempOffset));
+  s.counts.temp = be16(f + kTempOffset);
   if (mag_active_) {
     const std::uint8_t st1 = f[kSt1Offset];
     const std::uint8_t st2 = f[kSt2Offset];
-    for (int i = 0; i < 3; ++i)
-      s.mag_uT[i] = ak::kAxisSignInIcmFrame[i] * le16(f + kHxOffset + 2 * i) * ak::kScale_uT_per_lsb;
+    for (std::size_t i = 0; i < 3; ++i) s.counts.mag[i] = mag_count_on_icm_axis(le16(f + kHxOffset + 2 * i), i);
     s.mag_fresh = (st1 & ak::value(ak::St1::DRDY)) != 0;
     s.mag_overflow = (st2 & ak::value(ak::St2::HOFL)) != 0;
     if (s.mag_fresh) ++counters_.mag_samples;
     if (s.mag_fresh && s.mag_overflow) ++counters_.mag_overflows;
     if ((st1 & ak::value(ak::St1::DOR)) != 0) ++counters_.mag_overruns;
   }
+  set_si_from_counts(s);
   ++counters_.samples;
   return s;
 }

@@ -174,6 +174,7 @@ class Icm20948 {
   // The latest time poll() wants to be called (INT64_MAX when failed).
   std::int64_t next_poll_ns() const;
   double odr_hz() const { return odr_hz_; }     // the chip's output data rate, Hz
+  const ImuScale& scale() const { return scale_; }  // what every sample's counts are converted with
   bool fifo_mode() const { return fifo_mode_; }
   bool magnetometer_active() const { return mag_active_; }
   // What a timer line should tick at when the INT pin is not wired (FIFO reads per second).
@@ -245,8 +246,7 @@ class Icm20948 {
   ak09916::Mode mag_mode_ = ak09916::Mode::CONTINUOUS_100HZ;
   std::size_t frame_bytes_ = 0;
   std::uint64_t frames_per_read_ = 1;
-  double accel_mps2_per_lsb_ = 0.0;
-  double gyro_rps_per_lsb_ = 0.0;
+  ImuScale scale_;  // every sample's, from the full scales
   std::vector<Icm20948Setting> settings_;
   std::vector<Step> program_;
 
