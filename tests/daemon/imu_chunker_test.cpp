@@ -17,6 +17,7 @@
 #include "drivers/imu/icm20948/icm20948.h"
 #include "drivers/imu/icm20948/icm20948_model.h"
 #include "drivers/imu/motion.h"
+#include "model/common/units.h"
 
 namespace physiod::daemon::session {
 namespace {
@@ -125,8 +126,9 @@ imu::ImuScale scale_at(std::uint8_t accel_fs_code) {
   imu::ImuScale sc;
   sc.accel_fs_code = accel_fs_code;
   sc.gyro_fs_code = 3;
-  sc.accel_mps2_per_count = 9.80665 / (16384.0 / (1 << accel_fs_code));
-  sc.gyro_rps_per_count = 0.001064225;
+  // The ICM-20948's factors (16384 LSB/g at +-2 g, halved per code; 16.4 LSB/dps).
+  sc.accel_mps2_per_count = kStandardGravity_mps2 / (16384.0 / (1 << accel_fs_code));
+  sc.gyro_rps_per_count = kRadPerDeg / 16.4;
   sc.mag_uT_per_count = 0.15;
   sc.temp_c_per_count = 1.0 / 333.87;
   sc.temp_offset_c = 21.0;

@@ -1,20 +1,15 @@
-// The ICM-20948 driver (see icm20948.h). Register facts: icm20948_registers.h and
-// ak09916_registers.h (ICM-20948 datasheet DS-000189 rev 1.3: register map and user
-// bank register descriptions; AK09916 datasheet section 9). Conversions: accelerometer
-// LSB/g and gyroscope LSB/dps from the datasheet's sensitivity tables (g = standard
-// gravity 9.80665 m/s^2), temperature (TEMP_OUT - 0) / 333.87 + 21 degC (TEMP_OUT's
-// description), magnetometer 0.15 uT/LSB (AK09916 table 5) with its y and z axes turned
-// onto the ICM's (ICM-20948 datasheet, "orientation of axes of sensitivity").
+// The ICM-20948 driver's state machine and bus access (see icm20948.h): probe, reset,
+// the configuration program (icm20948_config.h), streaming with its re-checks, backoff;
+// the direct and FIFO reads, whose frames icm20948_samples.h parses. Register facts:
+// icm20948_registers.h and ak09916_registers.h (ICM-20948 datasheet DS-000189 rev 1.3:
+// register map and user bank register descriptions; AK09916 datasheet section 9).
 #include "drivers/imu/icm20948/icm20948.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <numbers>
 #include <utility>
-
-#include "model/common/units.h"
 
 namespace physiod::drivers::imu {
 
@@ -22,39 +17,10 @@ namespace reg = icm20948;
 namespace ak = ak09916;
 using reg::Bank;
 using reg::Bank0;
-using reg::Bank2;
 using reg::Bank3;
-using reg::bits;
 using reg::value;
 
 namespace {
-
-// The data record, in register order from ACCEL_XOUT_H: the direct burst and a FIFO
-// frame share it (the FIFO writes its sources in register order: datasheet FIFO_EN_1/2).
-constexpr int kAccelOffset = 0;
-constexpr int kGyroOffset = value(Bank0::GYRO_XOUT_H) - value(Bank0::ACCEL_XOUT_H);
-constexpr int kTempOffset = value(Bank0::TEMP_OUT_H) - value(Bank0::ACCEL_XOUT_H);
-constexpr int kExtOffset = value(Bank0::EXT_SLV_SENS_DATA_00) - value(Bank0::ACCEL_XOUT_H);
-constexpr std::size_t kSensorBytes = kExtOffset;  // 14: accel, gyro, temperature
-// Slave 0 reads the AK09916 from ST1 through ST2 (9 bytes): reading ST2 ends the
-// AK09916's data protection, so a measurement that completed meanwhile is released.
-constexpr std::size_t kMagBytes = ak::value(ak::Register::ST2) - ak::value(ak::Register::ST1) + 1;
-constexpr int kSt1Offset = kExtOffset;
-constexpr int kHxOffset = kExtOffset + ak::value(ak::Register::HXL) - ak::value(ak::Register::ST1);
-constexpr int kSt2Offset = kExtOffset + ak::value(ak::Register::ST2) - ak::value(ak::Register::ST1);
-static_assert(kSensorBytes + kMagBytes == 23, "ACCEL_XOUT_H..EXT_SLV_SENS_DATA_08 is 0x2D..0x43");
-static_assert(kMagBytes <= value(reg::I2cSlvCtrl::I2C_SLV_LENG_MASK), "slave 0 reads at most 15 bytes");
-
-// FIFO_EN_2 for the record above (accelerometer, the three gyro axes, temperature).
-constexpr std::uint8_t kFifoEn2Sensors = bits(reg::FifoEn2::ACCEL_FIFO_EN, reg::FifoEn2::GYRO_X_FIFO_EN,
-                                             reg::FifoEn2::GYRO_Y_FIFO_EN, reg::FifoEn2::GYRO_Z_FIFO_EN,
-                                             reg::FifoEn2::TEMP_FIFO_EN);
-static_assert(reg::fifo_sensor_bytes(kFifoEn2Sensors) == static_cast<int>(kSensorBytes));
-
-// The datasheet's 3 dB bandwidths per DLPFCFG (GYRO_CONFIG_1 and ACCEL_CONFIG tables), Hz.
-constexpr double kGyroDlpfBandwidth_hz[8] = {196.6, 151.8, 119.5, 51.2, 23.9, 11.6, 5.7, 361.4};
-constexpr double kAccelDlpfBandwidth_hz[8] = {246.0, 246.0, 111.4, 50.4, 23.9, 11.5, 5.7, 473.0};
-constexpr std::uint8_t kDlpfcfgMax = 7;
 
 // Waits and limits of the state machine (ours, not the datasheet's).
 constexpr std::int64_t kResetPollInterval_ns = 10'000'000;     // re-read PWR_MGMT_1 while the reset runs
@@ -65,92 +31,13 @@ constexpr int kStallPeriods = 20;
 constexpr int kMaxConfigureAttempts = 3;
 constexpr std::int64_t kConfigureRetry_ns = 10'000'000;
 
-std::string hex(unsigned v) {
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "0x%02X", v & 0xFFu);
-  return buf;
-}
-
 std::string ms_text(std::int64_t ns) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.0f ms", static_cast<double>(ns) / 1e6);
   return buf;
 }
 
-std::int16_t be16(const std::uint8_t* p) { return static_cast<std::int16_t>((p[0] << 8) | p[1]); }
-std::int16_t le16(const std::uint8_t* p) { return static_cast<std::int16_t>((p[1] << 8) | p[0]); }
-
-// An AK09916 count on the ICM's axis i (kAxisSignInIcmFrame). Its output range is
-// -32752..32752 (AK09916 table 5), so the sign turn is exact for every measurement;
-// -32768, which it never outputs, is clamped rather than overflowing.
-std::int16_t mag_count_on_icm_axis(std::int16_t ak_count, std::size_t i) {
-  const int turned = ak::kAxisSignInIcmFrame[i] * static_cast<int>(ak_count);
-  return static_cast<std::int16_t>(std::clamp<int>(turned, std::numeric_limits<std::int16_t>::min(),
-                                                   std::numeric_limits<std::int16_t>::max()));
-}
-
-// The scale of the samples at these full scales: accelerometer g/LSB in standard gravity,
-// gyroscope dps/LSB in rad/s (DS-000189 section 3.1/3.2 sensitivity tables), temperature
-// (TEMP_OUT - RoomTemp_Offset) / Temp_Sensitivity + 21 degC (TEMP_OUT's description),
-// magnetometer 0.15 uT/LSB (AK09916 table 5).
-ImuScale sample_scale(reg::AccelFs accel_fs, reg::GyroFs gyro_fs) {
-  ImuScale sc;
-  sc.accel_fs_code = value(accel_fs);
-  sc.gyro_fs_code = value(gyro_fs);
-  sc.accel_mps2_per_count = kStandardGravity_mps2 / reg::accel_sensitivity_lsb_per_g(accel_fs);
-  sc.gyro_rps_per_count = kRadPerDeg / reg::gyro_sensitivity_lsb_per_dps(gyro_fs);
-  sc.mag_uT_per_count = ak::kScale_uT_per_lsb;
-  sc.temp_c_per_count = 1.0 / reg::kTempSensitivityLsbPerDegC;
-  sc.temp_offset_c = reg::kTempReference_c - reg::kTempRoomOffsetLsb / reg::kTempSensitivityLsbPerDegC;
-  return sc;
-}
-
-std::uint8_t rate_divider(double rate_hz) {
-  const double div = std::round(reg::kBaseOdr_hz / rate_hz - 1.0);
-  return static_cast<std::uint8_t>(std::clamp(div, 0.0, 255.0));
-}
-
-// The fastest continuous mode not faster than the ODR (so slave 0, reading once per
-// sample, sees every measurement: no data overrun), 10 Hz at the slowest.
-ak::Mode mag_mode_for(double odr_hz) {
-  for (const ak::Mode m : {ak::Mode::CONTINUOUS_100HZ, ak::Mode::CONTINUOUS_50HZ, ak::Mode::CONTINUOUS_20HZ})
-    if (odr_hz * static_cast<double>(ak::continuous_period_ns(m)) >= 1e9) return m;
-  return ak::Mode::CONTINUOUS_10HZ;
-}
-
-std::uint8_t dlpfcfg_for(const double (&bandwidth_hz)[8], double odr_hz) {
-  std::uint8_t best = 6;  // the narrowest: 5.7 Hz
-  for (std::uint8_t c = 0; c <= kDlpfcfgMax; ++c)
-    if (bandwidth_hz[c] <= odr_hz / 4.0 && bandwidth_hz[c] > bandwidth_hz[best]) best = c;
-  return best;
-}
-
 }  // namespace
-
-std::uint8_t gyro_dlpfcfg_for(double odr_hz) { return dlpfcfg_for(kGyroDlpfBandwidth_hz, odr_hz); }
-std::uint8_t accel_dlpfcfg_for(double odr_hz) { return dlpfcfg_for(kAccelDlpfBandwidth_hz, odr_hz); }
-
-std::string check_config(const Icm20948Config& c) {
-  const double min_rate_hz = reg::kBaseOdr_hz / 256.0;
-  if (!(c.rate_hz >= min_rate_hz * 0.999 && c.rate_hz <= reg::kBaseOdr_hz * 1.001)) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "rate %g Hz is outside %.2f..%g Hz (1125 / (1 + div))", c.rate_hz, min_rate_hz,
-                  reg::kBaseOdr_hz);
-    return buf;
-  }
-  if (!i2c::is_device_address(c.address)) return "address " + hex(c.address) + " is not a 7-bit device address";
-  if (c.gyro_dlpfcfg && *c.gyro_dlpfcfg > kDlpfcfgMax) return "gyro DLPFCFG must be 0..7";
-  if (c.accel_dlpfcfg && *c.accel_dlpfcfg > kDlpfcfgMax) return "accel DLPFCFG must be 0..7";
-  if (c.read_mode == Icm20948ReadMode::direct && !c.edges_are_samples)
-    return "direct reads need the INT pin's edges (a timer's ticks are not samples): use the FIFO";
-  if (!(c.fifo_read_hz > 0)) return "fifo_read_hz must be positive";
-  if (c.fifo_size_bytes < static_cast<int>(2 * (kSensorBytes + kMagBytes)) || c.fifo_size_bytes > reg::kFifoCountMax)
-    return "fifo_size_bytes must hold at least two frames and fit FIFO_CNT";
-  if (c.max_consecutive_errors < 1) return "max_consecutive_errors must be at least 1";
-  if (c.first_backoff_ns <= 0 || c.max_backoff_ns < c.first_backoff_ns) return "bad backoff times";
-  if (c.check_interval_ns < 0 || c.checks_per_call < 1) return "bad configuration check cadence";
-  return {};
-}
 
 std::string_view to_string(Icm20948::State s) {
   switch (s) {
@@ -167,19 +54,12 @@ std::string_view to_string(Icm20948::State s) {
 Icm20948::Icm20948(i2c::I2cBus& bus, Icm20948Config config)
     : bus_(bus), config_(std::move(config)), config_error_(check_config(config_)) {
   if (!config_error_.empty()) return;
-  rate_div_ = rate_divider(config_.rate_hz);
-  odr_hz_ = reg::gyro_odr_hz(rate_div_);
-  exact_period_ns_ = 1e9 / odr_hz_;
-  period_ns_ = std::llround(exact_period_ns_);
-  fifo_mode_ = config_.read_mode == Icm20948ReadMode::fifo ||
-               (config_.read_mode == Icm20948ReadMode::automatic &&
-                (odr_hz_ > config_.fifo_above_hz || !config_.edges_are_samples));
-  mag_mode_ = mag_mode_for(odr_hz_);
+  rates_ = icm20948_rates(config_);
   scale_ = sample_scale(config_.accel_fs, config_.gyro_fs);
   build_program();
 }
 
-std::string Icm20948::where() const { return hex(config_.address) + " on " + std::string(bus_.name()); }
+std::string Icm20948::where() const { return hex_byte(config_.address) + " on " + std::string(bus_.name()); }
 
 DeviceState Icm20948::device_state() const {
   switch (state_) {
@@ -194,7 +74,7 @@ DeviceState Icm20948::device_state() const {
 }
 
 double Icm20948::read_rate_hz() const {
-  return fifo_mode_ ? odr_hz_ / static_cast<double>(frames_per_read_) : odr_hz_;
+  return rates_.fifo_mode ? rates_.odr_hz / static_cast<double>(frames_per_read_) : rates_.odr_hz;
 }
 
 std::int64_t Icm20948::next_poll_ns() const {
@@ -204,7 +84,7 @@ std::int64_t Icm20948::next_poll_ns() const {
     case State::configuring:
     case State::backoff: return due_ns_;
     case State::streaming: {
-      const std::int64_t stall_ns = std::max<std::int64_t>(kStallMin_ns, kStallPeriods * period_ns_);
+      const std::int64_t stall_ns = std::max<std::int64_t>(kStallMin_ns, kStallPeriods * rates_.period_ns);
       return std::min(next_check_ns_, last_data_ns_ + stall_ns);
     }
     case State::failed: return std::numeric_limits<std::int64_t>::max();
@@ -239,7 +119,7 @@ bool Icm20948::read_regs(Bank bank, std::uint8_t r, std::span<std::uint8_t> into
   const std::uint8_t out[1] = {r};
   ++counters_.transfers;
   const i2c::I2cStatus st = bus_.write_read(config_.address, out, into);
-  if (!st) return transfer_failed(st, "read of " + hex(r));
+  if (!st) return transfer_failed(st, "read of " + hex_byte(r));
   consecutive_errors_ = 0;
   return true;
 }
@@ -249,7 +129,7 @@ bool Icm20948::write_reg(Bank bank, std::uint8_t r, std::uint8_t v) {
   const std::uint8_t out[2] = {r, v};
   ++counters_.transfers;
   const i2c::I2cStatus st = bus_.write(config_.address, out);
-  if (!st) return transfer_failed(st, "write of " + hex(r));
+  if (!st) return transfer_failed(st, "write of " + hex_byte(r));
   consecutive_errors_ = 0;
   return true;
 }
@@ -258,151 +138,11 @@ bool Icm20948::write_reg(Bank bank, std::uint8_t r, std::uint8_t v) {
 
 void Icm20948::build_program() {
   mag_active_ = config_.magnetometer && !mag_failed_;
-  frame_bytes_ = kSensorBytes + (mag_active_ ? kMagBytes : 0);
-  const std::size_t frames_in_fifo = static_cast<std::size_t>(config_.fifo_size_bytes) / frame_bytes_;
-  // At most half the FIFO per read, so a read that comes a read period late still fits.
-  frames_per_read_ = std::clamp<std::uint64_t>(static_cast<std::uint64_t>(odr_hz_ / config_.fifo_read_hz), 1,
-                                               std::max<std::size_t>(1, frames_in_fifo / 2));
-  settings_.clear();
-  program_.clear();
-  const auto setting = [this](Bank bank, std::uint8_t r, std::uint8_t v, std::uint8_t mask, std::string_view name) {
-    settings_.push_back({bank, r, static_cast<std::uint8_t>(v & mask), mask, name});
-    Step s;
-    s.kind = Step::Kind::setting;
-    s.index = settings_.size() - 1;
-    s.what = name;
-    program_.push_back(s);
-  };
-  const auto action = [this](Bank bank, std::uint8_t r, std::uint8_t v, std::string_view what) {
-    Step s;
-    s.kind = Step::Kind::write;
-    s.bank = bank;
-    s.reg = r;
-    s.value = v;
-    s.what = what;
-    program_.push_back(s);
-  };
-  const auto wait = [this](std::int64_t ns, std::string_view what) {
-    Step s;
-    s.kind = Step::Kind::wait;
-    s.wait_ns = ns;
-    s.what = what;
-    program_.push_back(s);
-  };
-  const auto slv4 = [this](Step::Kind kind, ak::Register r, std::uint8_t v, std::uint8_t mask, std::string_view what) {
-    Step s;
-    s.kind = kind;
-    s.reg = ak::value(r);
-    s.value = v;
-    s.mask = mask;
-    s.what = what;
-    program_.push_back(s);
-  };
-  const std::uint8_t gyro_dlpf = config_.gyro_dlpfcfg.value_or(gyro_dlpfcfg_for(odr_hz_));
-  const std::uint8_t accel_dlpf = config_.accel_dlpfcfg.value_or(accel_dlpfcfg_for(odr_hz_));
-
-  // Wake: out of sleep, clock auto-select (the PLL once it runs), every sensor on; the
-  // I2C master clocked by the sample rate, not duty-cycled (LP_CONFIG resets to
-  // I2C_MST_CYCLE), so slave 0 reads the magnetometer at each sample.
-  setting(Bank::USER_BANK_0, value(Bank0::PWR_MGMT_1), value(reg::PwrMgmt1::CLKSEL_AUTO),
-          bits(reg::PwrMgmt1::SLEEP, reg::PwrMgmt1::LP_EN, reg::PwrMgmt1::TEMP_DIS, reg::PwrMgmt1::CLKSEL_MASK),
-          "PWR_MGMT_1");
-  setting(Bank::USER_BANK_0, value(Bank0::PWR_MGMT_2), 0,
-          bits(reg::PwrMgmt2::DISABLE_ACCEL, reg::PwrMgmt2::DISABLE_GYRO), "PWR_MGMT_2");
-  setting(Bank::USER_BANK_0, value(Bank0::LP_CONFIG), 0,
-          bits(reg::LpConfig::I2C_MST_CYCLE, reg::LpConfig::ACCEL_CYCLE, reg::LpConfig::GYRO_CYCLE), "LP_CONFIG");
-  // FIFO and I2C master off while the rest is set up (a reconfigure may find them on).
-  action(Bank::USER_BANK_0, value(Bank0::USER_CTRL), 0, "USER_CTRL (FIFO and I2C master off)");
-
-  // Rate, full scale, DLPF (FCHOICE = 1: the dividers only apply with the DLPF on). The
-  // accelerometer's 12-bit divider gets the gyro's value: both at the same ODR, aligned.
-  setting(Bank::USER_BANK_2, value(Bank2::GYRO_SMPLRT_DIV), rate_div_, 0xFF, "GYRO_SMPLRT_DIV");
-  setting(Bank::USER_BANK_2, value(Bank2::GYRO_CONFIG_1), reg::gyro_config_1(config_.gyro_fs, gyro_dlpf, true),
-          bits(reg::GyroConfig1::GYRO_DLPFCFG_MASK, reg::GyroConfig1::GYRO_FS_SEL_MASK, reg::GyroConfig1::GYRO_FCHOICE),
-          "GYRO_CONFIG_1");
-  setting(Bank::USER_BANK_2, value(Bank2::ACCEL_SMPLRT_DIV_1), reg::accel_smplrt_div_1(rate_div_),
-          reg::kAccelSmplrtDiv1Mask, "ACCEL_SMPLRT_DIV_1");
-  setting(Bank::USER_BANK_2, value(Bank2::ACCEL_SMPLRT_DIV_2), reg::accel_smplrt_div_2(rate_div_), 0xFF,
-          "ACCEL_SMPLRT_DIV_2");
-  setting(Bank::USER_BANK_2, value(Bank2::ACCEL_CONFIG), reg::accel_config(config_.accel_fs, accel_dlpf, true),
-          bits(reg::AccelConfig::ACCEL_DLPFCFG_MASK, reg::AccelConfig::ACCEL_FS_SEL_MASK,
-               reg::AccelConfig::ACCEL_FCHOICE),
-          "ACCEL_CONFIG");
-  setting(Bank::USER_BANK_2, value(Bank2::ODR_ALIGN_EN), value(reg::OdrAlignEn::ODR_ALIGN_EN),
-          value(reg::OdrAlignEn::ODR_ALIGN_EN), "ODR_ALIGN_EN");
-
-  // INT1: active high, push-pull, a 50 us pulse per sample (see icm20948.h), no bypass.
-  setting(Bank::USER_BANK_0, value(Bank0::INT_PIN_CFG), 0,
-          bits(reg::IntPinCfg::INT1_ACTL, reg::IntPinCfg::INT1_OPEN, reg::IntPinCfg::INT1_LATCH__EN,
-               reg::IntPinCfg::INT_ANYRD_2CLEAR, reg::IntPinCfg::ACTL_FSYNC, reg::IntPinCfg::FSYNC_INT_MODE_EN,
-               reg::IntPinCfg::BYPASS_EN),
-          "INT_PIN_CFG");
-  setting(Bank::USER_BANK_0, value(Bank0::INT_ENABLE_1), value(reg::IntEnable1::RAW_DATA_0_RDY_EN),
-          value(reg::IntEnable1::RAW_DATA_0_RDY_EN), "INT_ENABLE_1");
-
-  if (mag_active_) {
-    // The auxiliary master at the datasheet's recommended ~345.6 kHz, a STOP between
-    // slave reads; external sensor data shadowed only once every slave has been read,
-    // so a sample's ST1..ST2 bytes come from one transaction.
-    setting(Bank::USER_BANK_3, value(Bank3::I2C_MST_CTRL),
-            bits(reg::I2cMstCtrl::I2C_MST_P_NSR, reg::I2cMstCtrl::I2C_MST_CLK_400_KHZ),
-            bits(reg::I2cMstCtrl::MULT_MST_EN, reg::I2cMstCtrl::I2C_MST_P_NSR, reg::I2cMstCtrl::I2C_MST_CLK_MASK),
-            "I2C_MST_CTRL");
-    setting(Bank::USER_BANK_3, value(Bank3::I2C_MST_DELAY_CTRL), value(reg::I2cMstDelayCtrl::DELAY_ES_SHADOW),
-            bits(reg::I2cMstDelayCtrl::DELAY_ES_SHADOW, reg::I2cMstDelayCtrl::I2C_SLV4_DELAY_EN,
-                 reg::I2cMstDelayCtrl::I2C_SLV3_DELAY_EN, reg::I2cMstDelayCtrl::I2C_SLV2_DELAY_EN,
-                 reg::I2cMstDelayCtrl::I2C_SLV1_DELAY_EN, reg::I2cMstDelayCtrl::I2C_SLV0_DELAY_EN),
-            "I2C_MST_DELAY_CTRL");
-    action(Bank::USER_BANK_3, value(Bank3::I2C_SLV0_CTRL), 0, "I2C_SLV0_CTRL (off while slave 4 works)");
-    action(Bank::USER_BANK_0, value(Bank0::USER_CTRL),
-           bits(reg::UserCtrl::I2C_MST_EN, reg::UserCtrl::I2C_MST_RST), "USER_CTRL (I2C master reset and on)");
-    wait(reg::kI2cMasterResetWait_ns, "I2C master reset");
-    // The AK09916 through slave 4: soft reset, identity, continuous mode.
-    slv4(Step::Kind::slv4_write, ak::Register::CNTL3, ak::value(ak::Cntl3::SRST), 0xFF, "AK09916 CNTL3 (SRST)");
-    wait(ak::kResetWait_ns, "AK09916 reset");
-    slv4(Step::Kind::slv4_read, ak::Register::WIA1, ak::kCompanyId, 0xFF, "AK09916 WIA1");
-    slv4(Step::Kind::slv4_read, ak::Register::WIA2, ak::kDeviceId, 0xFF, "AK09916 WIA2");
-    slv4(Step::Kind::slv4_write, ak::Register::CNTL2, ak::value(mag_mode_), 0xFF, "AK09916 CNTL2 (mode)");
-    wait(ak::kModeTransitionWait_ns, "AK09916 mode change");
-    slv4(Step::Kind::slv4_read, ak::Register::CNTL2, ak::value(mag_mode_), ak::kModeMask, "AK09916 CNTL2");
-    // Slave 0: ST1..ST2 at every sample into EXT_SLV_SENS_DATA_00..08.
-    setting(Bank::USER_BANK_3, value(Bank3::I2C_SLV0_ADDR), value(reg::I2cSlvAddr::I2C_SLV_RNW) | ak::kI2cAddress,
-            0xFF, "I2C_SLV0_ADDR");
-    setting(Bank::USER_BANK_3, value(Bank3::I2C_SLV0_REG), ak::value(ak::Register::ST1), 0xFF, "I2C_SLV0_REG");
-    setting(Bank::USER_BANK_3, value(Bank3::I2C_SLV0_CTRL),
-            value(reg::I2cSlvCtrl::I2C_SLV_EN) | static_cast<std::uint8_t>(kMagBytes), 0xFF, "I2C_SLV0_CTRL");
-  }
-
-  // The FIFO: the same record per sample; snapshot mode (a full FIFO drops new bytes and
-  // keeps its frames aligned, where stream mode would overwrite the oldest bytes and
-  // misalign every frame); FIFO_CFG = 1 as several sources write it.
-  setting(Bank::USER_BANK_0, value(Bank0::FIFO_EN_1),
-          fifo_mode_ && mag_active_ ? value(reg::FifoEn1::SLV_0_FIFO_EN) : 0,
-          bits(reg::FifoEn1::SLV_0_FIFO_EN, reg::FifoEn1::SLV_1_FIFO_EN, reg::FifoEn1::SLV_2_FIFO_EN,
-               reg::FifoEn1::SLV_3_FIFO_EN),
-          "FIFO_EN_1");
-  setting(Bank::USER_BANK_0, value(Bank0::FIFO_EN_2), fifo_mode_ ? kFifoEn2Sensors : 0,
-          bits(reg::FifoEn2::ACCEL_FIFO_EN, reg::FifoEn2::GYRO_X_FIFO_EN, reg::FifoEn2::GYRO_Y_FIFO_EN,
-               reg::FifoEn2::GYRO_Z_FIFO_EN, reg::FifoEn2::TEMP_FIFO_EN),
-          "FIFO_EN_2");
-  setting(Bank::USER_BANK_0, value(Bank0::FIFO_MODE), value(reg::FifoMode::SNAPSHOT), value(reg::FifoMode::SNAPSHOT),
-          "FIFO_MODE");
-  setting(Bank::USER_BANK_0, value(Bank0::FIFO_CFG), fifo_mode_ ? value(reg::FifoCfg::FIFO_CFG) : 0,
-          value(reg::FifoCfg::FIFO_CFG), "FIFO_CFG");
-  setting(Bank::USER_BANK_0, value(Bank0::USER_CTRL),
-          static_cast<std::uint8_t>((mag_active_ ? value(reg::UserCtrl::I2C_MST_EN) : 0) |
-                                    (fifo_mode_ ? value(reg::UserCtrl::FIFO_EN) : 0)),
-          bits(reg::UserCtrl::DMP_EN, reg::UserCtrl::FIFO_EN, reg::UserCtrl::I2C_MST_EN, reg::UserCtrl::I2C_IF_DIS),
-          "USER_CTRL");
-
-  // Let the gyro start (35 ms from sleep) and the magnetometer make a first measurement
-  // that slave 0 copies, so the first sample carries real data.
-  const std::int64_t mag_wait_ns = mag_active_ ? ak::continuous_period_ns(mag_mode_) + 2 * period_ns_ : 0;
-  wait(std::max(reg::kGyroStartup_ns, mag_wait_ns), "sensor start-up");
-  Step verify;
-  verify.kind = Step::Kind::verify;
-  verify.what = "read-back";
-  program_.push_back(verify);
+  Icm20948Program p = configuration_program(config_, rates_, mag_active_);
+  frame_bytes_ = p.frame_bytes;
+  frames_per_read_ = p.frames_per_read;
+  settings_ = std::move(p.settings);
+  program_ = std::move(p.steps);
 }
 
 // ---- The state machine -----------------------------------------------------------------
@@ -419,7 +159,7 @@ void Icm20948::poll(std::int64_t now_ns) {
     case State::waiting_reset: wait_reset(now_ns); break;
     case State::configuring: configure(now_ns); break;
     case State::streaming: {
-      const std::int64_t stall_ns = std::max<std::int64_t>(kStallMin_ns, kStallPeriods * period_ns_);
+      const std::int64_t stall_ns = std::max<std::int64_t>(kStallMin_ns, kStallPeriods * rates_.period_ns);
       if (now_ns - last_data_ns_ > stall_ns) {
         const std::string why = "no samples for " + ms_text(now_ns - last_data_ns_);
         if (samples_since_configure_) {
@@ -483,7 +223,7 @@ void Icm20948::start(std::int64_t now_ns) {
   std::uint8_t who = 0;
   if (!probe_read(Bank0::WHO_AM_I, "reading WHO_AM_I", who)) return;
   if (who != reg::kWhoAmI) {
-    refuse("WHO_AM_I " + hex(who) + " at " + where() + ": not an ICM-20948 (want " + hex(reg::kWhoAmI) + ")");
+    refuse("WHO_AM_I " + hex_byte(who) + " at " + where() + ": not an ICM-20948 (want " + hex_byte(reg::kWhoAmI) + ")");
     return;
   }
   if (!write_reg(Bank::USER_BANK_0, value(Bank0::PWR_MGMT_1), value(reg::PwrMgmt1::DEVICE_RESET))) {
@@ -507,12 +247,12 @@ void Icm20948::wait_reset(std::int64_t now_ns) {
     return;
   }
   if (who != reg::kWhoAmI) {
-    lose(now_ns, "WHO_AM_I " + hex(who) + " at " + where() + " after reset (want " + hex(reg::kWhoAmI) + ")");
+    lose(now_ns, "WHO_AM_I " + hex_byte(who) + " at " + where() + " after reset (want " + hex_byte(reg::kWhoAmI) + ")");
     return;
   }
   if (pwr != reg::kResetPwrMgmt1) {
     if (now_ns - reset_at_ns_ > kResetGiveUp_ns) {
-      lose(now_ns, "reset of " + where() + " did not complete: PWR_MGMT_1 reads " + hex(pwr));
+      lose(now_ns, "reset of " + where() + " did not complete: PWR_MGMT_1 reads " + hex_byte(pwr));
       return;
     }
     due_ns_ = now_ns + kResetPollInterval_ns;
@@ -616,7 +356,7 @@ Icm20948::StepResult Icm20948::run_step(const Step& s, std::int64_t now_ns) {
       if (!read_regs(Bank::USER_BANK_3, value(Bank3::I2C_SLV4_DI), std::span<std::uint8_t>(&di, 1)))
         return StepResult::failed;
       if ((di & s.mask) != (s.value & s.mask)) {
-        message_ = std::string(s.what) + " reads " + hex(di) + " (want " + hex(s.value) + ")";
+        message_ = std::string(s.what) + " reads " + hex_byte(di) + " (want " + hex_byte(s.value) + ")";
         return StepResult::failed;
       }
       return StepResult::done;
@@ -626,8 +366,8 @@ Icm20948::StepResult Icm20948::run_step(const Step& s, std::int64_t now_ns) {
         std::uint8_t v = 0;
         if (!read_regs(e.bank, e.reg, std::span<std::uint8_t>(&v, 1))) return StepResult::failed;
         if ((v & e.mask) != e.value) {
-          message_ = std::string(e.name) + " reads " + hex(v) + " after configuring, wrote " + hex(e.value) +
-                     " (mask " + hex(e.mask) + ")";
+          message_ = std::string(e.name) + " reads " + hex_byte(v) + " after configuring, wrote " + hex_byte(e.value) +
+                     " (mask " + hex_byte(e.mask) + ")";
           return StepResult::failed;
         }
       }
@@ -637,7 +377,7 @@ Icm20948::StepResult Icm20948::run_step(const Step& s, std::int64_t now_ns) {
 }
 
 std::int64_t Icm20948::slave4_timeout_ns() const {
-  return std::max<std::int64_t>(kSlave4MinTimeout_ns, 3 * period_ns_);
+  return std::max<std::int64_t>(kSlave4MinTimeout_ns, 3 * rates_.period_ns);
 }
 
 bool Icm20948::reset_fifo() {
@@ -654,7 +394,7 @@ void Icm20948::restart_fifo(std::int64_t now_ns) {
 }
 
 void Icm20948::start_streaming(std::int64_t now_ns) {
-  if (fifo_mode_ && !reset_fifo()) {
+  if (rates_.fifo_mode && !reset_fifo()) {
     due_ns_ = now_ns + kConfigureRetry_ns;
     return;  // still configuring: the next poll() tries again (or gives up after a burst)
   }
@@ -673,7 +413,7 @@ void Icm20948::start_streaming(std::int64_t now_ns) {
   pending_frames_ = 0;
   reported_missed_credit_ = 0;
   char buf[160];
-  std::snprintf(buf, sizeof buf, "streaming at %.1f Hz (%s, %s) from %s%s", odr_hz_, fifo_mode_ ? "FIFO" : "direct",
+  std::snprintf(buf, sizeof buf, "streaming at %.1f Hz (%s, %s) from %s%s", rates_.odr_hz, rates_.fifo_mode ? "FIFO" : "direct",
                 config_.edges_are_samples ? "data-ready" : "timer", where().c_str(),
                 config_.magnetometer && !mag_active_ ? ", magnetometer not answering" : "");
   message_ = buf;
@@ -689,7 +429,7 @@ void Icm20948::check_configuration(std::int64_t now_ns) {
     if (k == settings_.size()) {
       if (!read_regs(Bank::USER_BANK_0, value(Bank0::WHO_AM_I), std::span<std::uint8_t>(&v, 1))) return;
       if (v != reg::kWhoAmI) {
-        lose(now_ns, "WHO_AM_I at " + where() + " changed to " + hex(v));
+        lose(now_ns, "WHO_AM_I at " + where() + " changed to " + hex_byte(v));
         return;
       }
       continue;
@@ -697,7 +437,7 @@ void Icm20948::check_configuration(std::int64_t now_ns) {
     const Icm20948Setting& e = settings_[k];
     if (!read_regs(e.bank, e.reg, std::span<std::uint8_t>(&v, 1))) return;
     if ((v & e.mask) != e.value) {
-      reconfigure(now_ns, std::string(e.name) + " reads " + hex(v) + ", configured " + hex(e.value));
+      reconfigure(now_ns, std::string(e.name) + " reads " + hex_byte(v) + ", configured " + hex_byte(e.value));
       return;
     }
   }
@@ -745,7 +485,7 @@ std::size_t Icm20948::on_data_ready(std::span<const gpio::Edge> edges, std::uint
   // Edges from before the stream began belong to samples the configuration (or the FIFO
   // reset) discarded.
   while (!edges.empty() && edges.front().timestamp_ns <= stream_start_ns_) edges = edges.subspan(1);
-  const std::size_t n = fifo_mode_ ? read_fifo(edges, line_missed, now_ns, out) : read_direct(edges, line_missed, out);
+  const std::size_t n = rates_.fifo_mode ? read_fifo(edges, line_missed, now_ns, out) : read_direct(edges, line_missed, out);
   if (n > 0) {
     last_data_ns_ = now_ns;
     samples_since_configure_ = true;
@@ -765,8 +505,8 @@ std::uint64_t Icm20948::count_gaps(std::span<const gpio::Edge> edges, std::uint6
   for (const gpio::Edge& e : edges) {
     if (last_edge_ns_) {
       const std::int64_t dt = e.timestamp_ns - *last_edge_ns_;
-      if (2 * dt > 3 * period_ns_)
-        gaps += static_cast<std::uint64_t>(std::llround(static_cast<double>(dt) / exact_period_ns_)) - 1;
+      if (2 * dt > 3 * rates_.period_ns)
+        gaps += static_cast<std::uint64_t>(std::llround(static_cast<double>(dt) / rates_.exact_period_ns)) - 1;
     }
     last_edge_ns_ = e.timestamp_ns;
   }
@@ -781,7 +521,7 @@ std::uint64_t Icm20948::next_sequence(std::int64_t t_ns) {
   if (sequence_resync_ && last_sample_ns_) {
     // After a restart or a FIFO reset the chip's sample count is lost: continue from the
     // time gap since the last sample delivered.
-    const double periods = static_cast<double>(t_ns - *last_sample_ns_) / exact_period_ns_;
+    const double periods = static_cast<double>(t_ns - *last_sample_ns_) / rates_.exact_period_ns;
     seq = last_sequence_ + static_cast<std::uint64_t>(std::max<long long>(1, std::llround(periods)));
   }
   sequence_resync_ = false;
@@ -802,18 +542,18 @@ std::size_t Icm20948::read_direct(std::span<const gpio::Edge> edges, std::uint64
   const std::uint64_t lost = (edges.size() - 1) + gaps;
   counters_.skipped_samples += lost;
   next_sequence_ += lost;
-  std::uint8_t frame[kSensorBytes + kMagBytes];
+  std::uint8_t frame[kFrameSensorBytes + kFrameMagBytes];
   if (!read_regs(Bank::USER_BANK_0, value(Bank0::ACCEL_XOUT_H), std::span<std::uint8_t>(frame, frame_bytes_))) {
     ++next_sequence_;  // this one is lost too
     return 0;
   }
-  out.push_back(decode(frame, edges.back().timestamp_ns));
+  out.push_back(decode(std::span<const std::uint8_t>(frame, frame_bytes_), edges.back().timestamp_ns));
   return 1;
 }
 
 std::size_t Icm20948::read_fifo(std::span<const gpio::Edge> edges, std::uint64_t line_missed, std::int64_t now_ns,
                                 std::vector<ImuSample>& out) {
-  const std::int64_t read_interval_ns = static_cast<std::int64_t>(frames_per_read_) * period_ns_;
+  const std::int64_t read_interval_ns = static_cast<std::int64_t>(frames_per_read_) * rates_.period_ns;
   std::int64_t newest_ns = 0;
   if (config_.edges_are_samples) {
     // Every edge is a frame in the FIFO, a lost edge's too: count them all as pending.
@@ -828,7 +568,7 @@ std::size_t Icm20948::read_fifo(std::span<const gpio::Edge> edges, std::uint64_t
     if (edges.empty() && now_ns - last_read_ns_ < read_interval_ns) return 0;
     // A tick says nothing about when the newest frame was made: within the last period,
     // so take the middle of it (an error of at most half a period).
-    newest_ns = (edges.empty() ? now_ns : edges.back().timestamp_ns) - period_ns_ / 2;
+    newest_ns = (edges.empty() ? now_ns : edges.back().timestamp_ns) - rates_.period_ns / 2;
   }
   last_read_ns_ = now_ns;
 
@@ -858,36 +598,20 @@ std::size_t Icm20948::read_fifo(std::span<const gpio::Edge> edges, std::uint64_t
     return 0;
   }
   for (std::size_t i = 0; i < k; ++i) {
-    std::int64_t t = newest_ns - std::llround(static_cast<double>(k - 1 - i) * exact_period_ns_);
+    std::int64_t t = newest_ns - std::llround(static_cast<double>(k - 1 - i) * rates_.exact_period_ns);
     if (last_sample_ns_ && t <= *last_sample_ns_) t = *last_sample_ns_ + 1;  // timer estimates: stay monotonic
-    out.push_back(decode(buffer_.data() + i * frame_bytes_, t));
+    out.push_back(decode(std::span<const std::uint8_t>(buffer_).subspan(i * frame_bytes_, frame_bytes_), t));
   }
   return k;
 }
 
-ImuSample Icm20948::decode(const std::uint8_t* f, std::int64_t t_ns) {
-  ImuSample s;
-  s.t_ns = t_ns;
-  s.sequence = next_sequence(t_ns);
-  s.scale = scale_;
-  for (std::size_t i = 0; i < 3; ++i) {
-    s.counts.accel[i] = be16(f + kAccelOffset + 2 * i);
-    s.counts.gyro[i] = be16(f + kGyroOffset + 2 * i);
-  }
-  s.counts.temp = be16(f + kTempOffset);
-  if (mag_active_) {
-    const std::uint8_t st1 = f[kSt1Offset];
-    const std::uint8_t st2 = f[kSt2Offset];
-    for (std::size_t i = 0; i < 3; ++i) s.counts.mag[i] = mag_count_on_icm_axis(le16(f + kHxOffset + 2 * i), i);
-    s.mag_fresh = (st1 & ak::value(ak::St1::DRDY)) != 0;
-    s.mag_overflow = (st2 & ak::value(ak::St2::HOFL)) != 0;
-    if (s.mag_fresh) ++counters_.mag_samples;
-    if (s.mag_fresh && s.mag_overflow) ++counters_.mag_overflows;
-    if ((st1 & ak::value(ak::St1::DOR)) != 0) ++counters_.mag_overruns;
-  }
-  set_si_from_counts(s);
+ImuSample Icm20948::decode(std::span<const std::uint8_t> frame, std::int64_t t_ns) {
+  const Icm20948Frame f = parse_frame(frame);
+  if (f.mag_fresh) ++counters_.mag_samples;
+  if (f.mag_fresh && f.mag_overflow) ++counters_.mag_overflows;
+  if (f.mag_overrun) ++counters_.mag_overruns;
   ++counters_.samples;
-  return s;
+  return make_sample(f, t_ns, next_sequence(t_ns), scale_);
 }
 
 }  // namespace physiod::drivers::imu
