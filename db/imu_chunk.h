@@ -20,7 +20,7 @@
 //                   8   8  u64 sequence (the driver's sample counter)
 //                   16  6  i16 accel x, y, z (counts)
 //                   22  6  i16 gyro x, y, z (counts)
-//                   28  6  i16 mag x, y, z (counts, AK09916 axes as the driver delivers)
+//                   28  6  i16 mag x, y, z (counts, on the ICM-20948 axes: the driver turns the AK09916 counts)
 //                   34  2  i16 temperature (counts)
 //                   36  1  u8 flags: bit 0 mag fresh, bit 1 mag overflow; others zero
 //

@@ -19,8 +19,8 @@ class PipelineSink {
   virtual void phase_change(const phase::PhaseChange& change) = 0;
   virtual void breath(double t_s, const signal::BreathRecord& breath) = 0;
   virtual void device_status(double t_s, const DeviceStatusInput& status) = 0;
-  // A session began (its clock's 0 is now) or ended at t_s.
-  virtual void session_started(std::int64_t session_id) = 0;
+  // A session began, its clock's 0 at t0_ns (CLOCK_MONOTONIC), or ended at t_s.
+  virtual void session_started(std::int64_t session_id, std::int64_t t0_ns) = 0;
   virtual void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) = 0;
 };
 

@@ -92,7 +92,7 @@ void SessionPipeline::control(const SessionControl& c, std::int64_t t_ns) {
     detector_ = make_detector(detector_.options().rate_hz);
     session_id_ = c.session_id;
     log_.info("physiod: session " + std::to_string(c.session_id) + " started");
-    sink_.session_started(c.session_id);
+    sink_.session_started(c.session_id, t0_ns_);
   } else if (session_id_ == c.session_id) {
     sink_.session_stopped(c.session_id, session_time_s(t_ns), c.ended_utc);
     log_.info("physiod: session " + std::to_string(c.session_id) + " stopped");

@@ -7,7 +7,15 @@
 
 namespace physiod::daemon::session {
 
-void StoreSink::imu_sample(double, const drivers::imu::ImuSample&) {}
+void StoreSink::imu_sample(double, const drivers::imu::ImuSample& sample) {
+  if (!chunker_) return;
+  // The sample's own t_ns, not the merge's (which may restamp a late item).
+  if (const std::optional<db::ImuChunk> c = chunker_->add(sample)) store_chunk(*c);
+}
+
+void StoreSink::store_chunk(const db::ImuChunk& chunk) {
+  if (session_id_) writer_.push_imu(stored_imu_chunk(chunk, *session_id_, ++seq_));
+}
 
 void StoreSink::stride(const phase::StrideEvent& s) { event(s.t_end_s, "stride", api::json_text(stride_json(s))); }
 
@@ -42,14 +50,17 @@ void StoreSink::device_status(double t_s, const DeviceStatusInput& s) {
   event(t_s, "device", api::json_text(device_status_json(s.device, s.state, s.detail)));
 }
 
-void StoreSink::session_started(std::int64_t session_id) {
+void StoreSink::session_started(std::int64_t session_id, std::int64_t t0_ns) {
   session_id_ = session_id;
   seq_ = 0;
+  chunker_.emplace(t0_ns);
   event(0.0, "session", api::json_text(session_json(session_id, "running", 0.0)));
 }
 
 void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) {
   if (session_id_ != session_id) return;
+  if (const std::optional<db::ImuChunk> c = chunker_->flush()) store_chunk(*c);
+  chunker_.reset();
   event(t_s, "session", api::json_text(session_json(session_id, "stopped", t_s)));
   writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped, ended_utc});
   session_id_.reset();

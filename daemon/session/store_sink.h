@@ -3,7 +3,9 @@
 // clock beside the analyser's) and every event (phase, stride, device status, the
 // session's start and stop) is queued for the writer with the session's next sequence
 // number; the stop queues the state change behind the session's last rows. Outside a
-// session nothing is stored. The raw IMU is not stored yet (imu_chunker.h will).
+// session nothing is stored. The raw IMU goes in one-second chunks of the chip's counts
+// (imu_chunker.h), offered to the writer's bounded IMU lane (dropped first and counted
+// when the disk is slower than the data).
 // Called on the pipeline's thread only.
 #pragma once
 
@@ -11,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "daemon/session/imu_chunker.h"
 #include "daemon/session/pipeline_sink.h"
 #include "db/store_writer.h"
 
@@ -25,14 +28,16 @@ class StoreSink final : public PipelineSink {
   void phase_change(const phase::PhaseChange& change) override;
   void breath(double t_s, const signal::BreathRecord& breath) override;
   void device_status(double t_s, const DeviceStatusInput& status) override;
-  void session_started(std::int64_t session_id) override;
+  void session_started(std::int64_t session_id, std::int64_t t0_ns) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
 
  private:
   void event(double t_s, std::string event_class, std::string payload_json);
+  void store_chunk(const db::ImuChunk& chunk);
 
   db::StoreWriter& writer_;
   std::optional<std::int64_t> session_id_;
+  std::optional<ImuChunker> chunker_;  // while a session runs
   std::int64_t seq_ = 0;  // the last sequence number given in this session
 };
 

@@ -24,7 +24,7 @@ void WatchSink::breath(double t_s, const signal::BreathRecord& breath) {
   hub_.publish(api::json_text(api::breath_frame_json(breath, t_s)));
 }
 
-void WatchSink::session_started(std::int64_t session_id) {
+void WatchSink::session_started(std::int64_t session_id, std::int64_t) {
   next_imu_frame_s_ = -1e300;  // the clock restarted
   hub_.publish(api::json_text(session_json(session_id, "running", 0.0)));
 }

@@ -18,7 +18,7 @@ class WatchSink final : public PipelineSink {
   void phase_change(const phase::PhaseChange& change) override;
   void breath(double t_s, const signal::BreathRecord& breath) override;
   void device_status(double t_s, const DeviceStatusInput& status) override;
-  void session_started(std::int64_t session_id) override;
+  void session_started(std::int64_t session_id, std::int64_t t0_ns) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
 
   static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone

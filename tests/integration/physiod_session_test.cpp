@@ -1,7 +1,7 @@
 // Sessions on the real physiod --simulate, driven with the real `physio session` client
 // (issue 14): a start, a refused second start, a stop without that session, breaths
 // stored while it runs (the store's count and VO2 sum checked against the SQLite file
-// itself), the stop stored behind the last rows, a repeated stop refused; then a session
+// itself), the raw IMU stored in one-second chunks, the stop stored behind the last rows, a repeated stop refused; then a session
 // cut by kill -9 is found interrupted by the next start, with every breath committed
 // before the kill still there and the file's integrity intact.
 #include <gtest/gtest.h>
@@ -100,6 +100,12 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_EQ(std::stoll(counts[0]), s["stored"]["breaths"].get<long long>());
   EXPECT_NEAR(std::stod(counts[1]), s["stored"]["vo2_sum_ml_min"].get<double>(), 1e-6);
   EXPECT_EQ(counts[2], "1");
+  // The raw IMU, one chunk per session second, each of the chip's samples of that second.
+  const auto imu = query(db, "SELECT COUNT(*), MIN(sample_count), MAX(t_s) FROM imu_chunks WHERE session_id = 1");
+  ASSERT_EQ(imu.size(), 3u);
+  EXPECT_GE(std::stoll(imu[0]), 5) << "chunks";
+  EXPECT_GT(std::stoll(imu[1]), 0) << "samples in the smallest chunk";
+  EXPECT_GE(std::stod(imu[2]), 4.0) << "the last chunk's start, s";
   // The stop is the session's last row.
   EXPECT_EQ(query(db, "SELECT class, json_extract(payload_json, '$.state') FROM events WHERE session_id = 1 "
                       "ORDER BY seq DESC LIMIT 1"),
