@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace physiod::phase {
@@ -33,11 +34,17 @@ bool finite(const ImuSample& s) {
   return std::isfinite(s.t_s) && s.accel_mps2.allFinite() && s.gyro_rads.allFinite();
 }
 
-// The attitude advanced by the body-frame rotation of rate w over dt (exp(w dt / 2)).
-void rotate_body(Eigen::Quaterniond& q, const Eigen::Vector3d& w_rads, double dt_s) {
-  const double angle = w_rads.norm() * dt_s;
+// The attitude advanced over one sample interval by the body rotation vector of two rate
+// samples w0, w1 taken as linear in time: phi = (w0 + w1) dt / 2 + (w0 x w1) dt^2 / 12, the
+// Bortz equation's first noncommutativity (coning) term integrated over the interval
+// (Savage 1998, "Strapdown inertial navigation integration algorithm design, part 1",
+// J. Guidance 21(1), section on the attitude update; Titterton and Weston 2004, ch. 11).
+// At 40 Hz a foot turns up to ~0.25 rad per sample in the swing, where the term matters.
+void rotate_body(Eigen::Quaterniond& q, const Eigen::Vector3d& w0_rads, const Eigen::Vector3d& w1_rads, double dt_s) {
+  const Eigen::Vector3d phi = 0.5 * (w0_rads + w1_rads) * dt_s + (dt_s * dt_s / 12.0) * w0_rads.cross(w1_rads);
+  const double angle = phi.norm();
   if (angle > 0.0) {
-    q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, w_rads.normalized()));
+    q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, phi / angle));
     q.normalize();
   }
 }
@@ -55,7 +62,9 @@ Eigen::Quaterniond tilt_to_up(const Eigen::Vector3d& f) {
 }  // namespace
 
 std::string validate(const PhaseDetectorOptions& o) {
-  if (!(o.rate_hz >= 1.0 && std::isfinite(o.rate_hz))) return "rate_hz must be at least 1 and finite";
+  if (!(o.rate_hz >= kMinRateHz && std::isfinite(o.rate_hz)))
+    return "rate_hz must be at least 40 Hz and finite: below it the 50 ms stance window is under two samples and "
+           "a swinging foot turns over 0.25 rad between samples, too coarse for the stride height";
   if (!positive(o.gravity_mps2)) return "gravity_mps2 must be positive";
   if (!positive(o.window_s)) return "window_s must be positive";
   if (!positive(o.gyro_threshold_rads)) return "gyro_threshold_rads must be positive";
@@ -65,7 +74,7 @@ std::string validate(const PhaseDetectorOptions& o) {
   if (!(positive(o.max_swing_s) && o.max_swing_s > o.min_swing_s)) return "max_swing_s must exceed min_swing_s";
   if (!(o.min_stride_s >= 0.0 && std::isfinite(o.min_stride_s))) return "min_stride_s must be >= 0";
   if (!positive(o.max_gap_s)) return "max_gap_s must be positive";
-  if (!positive(o.tilt_time_constant_s)) return "tilt_time_constant_s must be positive";
+  if (!positive(o.zupt_search_s)) return "zupt_search_s must be positive";
   if (!positive(o.class_threshold_m)) return "class_threshold_m must be positive";
   if (!positive(o.standing_after_s)) return "standing_after_s must be positive";
   if (o.strides_to_change < 1) return "strides_to_change must be at least 1";
@@ -98,6 +107,12 @@ bool PhaseDetector::passes(const ImuSample& s) const {
          std::abs(s.accel_mps2.norm() - options_.gravity_mps2) < options_.accel_tolerance_mps2;
 }
 
+double PhaseDetector::stillness(const ImuSample& s) const {
+  const double w = s.gyro_rads.norm() / options_.gyro_threshold_rads;
+  const double a = (s.accel_mps2.norm() - options_.gravity_mps2) / options_.accel_tolerance_mps2;
+  return w * w + a * a;
+}
+
 FeedResult PhaseDetector::feed(const ImuSample& s) {
   ++counters_.samples_fed;
   FeedResult r;
@@ -110,24 +125,38 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
   if (dt > options_.max_gap_s) {
     // Samples were lost: the integration cannot bridge them; start again from a stance.
     ++counters_.gaps;
-    if (state_ == DetectorState::swing) ++counters_.strides_discarded;
+    if (state_ == DetectorState::swing || pending_) ++counters_.strides_discarded;
+    pending_.reset();
     state_ = DetectorState::initialising;
     passes_.clear();
     times_.clear();
+    stillness_.clear();
+    accel_window_.clear();
+    accel_window_sum_.setZero();
     passing_ = 0;
+    stillness_sum_ = 0.0;
     flagged_run_ = 0;
     dt = 0.0;
   }
 
-  // The stance window.
+  // The stance window: pass flags, times and stillness statistics of the last window_n_ samples.
   const bool pass = passes(s);
+  const double stat = stillness(s);
   passes_.push_back(pass);
   times_.push_back(s.t_s);
+  stillness_.push_back(stat);
+  accel_window_.push_back(s.accel_mps2);
   passing_ += pass ? 1 : 0;
+  stillness_sum_ += stat;
+  accel_window_sum_ += s.accel_mps2;
   if (static_cast<int>(passes_.size()) > window_n_) {
     passing_ -= passes_.front() ? 1 : 0;
+    stillness_sum_ -= stillness_.front();
+    accel_window_sum_ -= accel_window_.front();
+    accel_window_.pop_front();
     passes_.pop_front();
     times_.pop_front();
+    stillness_.pop_front();
   }
   const bool still = static_cast<int>(passes_.size()) == window_n_ && passing_ == window_n_;
   if (still) {
@@ -138,45 +167,51 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
     flagged_run_ = 0;
   }
 
-  switch (state_) {
-    case DetectorState::initialising:
-      if (still && flagged_run_ >= confirm_n_) {
-        // Roll and pitch in full from the mean specific force of the still run; yaw 0.
-        q_ = tilt_to_up(accel_run_sum_);
-        f_nav_prev_ = q_ * s.accel_mps2;
-        v_.setZero();
-        p_ = p_stance_;
-        stance_start_s_ = times_.front();
-        state_ = DetectorState::stance;
-        ++counters_.stances;
+  if (state_ == DetectorState::initialising) {
+    if (still && flagged_run_ >= confirm_n_) {
+      // Roll and pitch in full from the mean specific force of the still run; yaw 0.
+      q_ = tilt_to_up(accel_run_sum_);
+      f_nav_prev_ = q_ * s.accel_mps2;
+      v_.setZero();
+      p_ = p_anchor_;
+      t_anchor_s_ = s.t_s;
+      stance_start_s_ = times_.front();
+      start_search(s.t_s);
+      state_ = DetectorState::stance;
+      ++counters_.stances;
+    }
+  } else {
+    integrate(s, dt);
+    if (still) {
+      // A new still run in a swing starts a new search for the stillest sample.
+      if (state_ == DetectorState::swing && flagged_run_ == 1) {
+        start_search(times_.front());
+        candidate_t_s_ = times_.front();
       }
-      break;
-    case DetectorState::stance:
-      if (still) {
-        stance_step(s, dt);
-      } else {
+      const double mean_stat = stillness_sum_ / static_cast<double>(window_n_);
+      if (mean_stat < best_stat_) {
+        best_stat_ = mean_stat;
+        best_t_s_ = s.t_s;
+        best_p_ = p_;
+        best_v_ = v_;
+        best_q_ = q_;
+        best_f_body_ = accel_window_sum_ / static_cast<double>(window_n_);
+      }
+    }
+    if (state_ == DetectorState::stance) {
+      if (!still) {
+        if (std::isfinite(best_stat_)) r.stride = anchor(s.t_s);
         swing_start_s_ = previous_.t_s;
         state_ = DetectorState::swing;
-        swing_step(s, dt);
+      } else if (s.t_s - search_start_s_ >= options_.zupt_search_s) {
+        r.stride = anchor(s.t_s);
+        start_search(s.t_s);
       }
-      break;
-    case DetectorState::swing:
-      swing_step(s, dt);
-      if (still && flagged_run_ == 1) {
-        // The candidate stance began with the window's first sample; the state is taken here.
-        candidate_t_s_ = times_.front();
-        candidate_flag_t_s_ = s.t_s;
-        candidate_p_ = p_;
-        candidate_v_ = v_;
-      }
-      if (still && flagged_run_ >= confirm_n_) {
-        state_ = DetectorState::stance;
-        if (auto e = end_swing()) {
-          r.stride = e;
-          r.change = classify(*e, s.t_s);
-        }
-      }
-      break;
+    } else if (still && flagged_run_ >= confirm_n_) {
+      end_swing();
+      state_ = DetectorState::stance;
+    }
+    if (r.stride) r.change = classify(*r.stride, s.t_s);
   }
 
   if (!r.change && phase_ != ExercisePhase::rest && last_stride_end_s_ &&
@@ -189,26 +224,13 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
   return r;
 }
 
-void PhaseDetector::stance_step(const ImuSample& s, double dt_s) {
-  rotate_body(q_, 0.5 * (previous_.gyro_rads + s.gyro_rads), dt_s);
-  // Gravity pull: rotate (in the navigation frame) the measured specific force towards +z
-  // by the fraction dt / tau of the angle between them.
-  const Eigen::Vector3d f = (q_ * s.accel_mps2).normalized();
-  const Eigen::Vector3d axis = f.cross(Eigen::Vector3d::UnitZ());
-  const double sin_angle = axis.norm();
-  if (sin_angle > 1e-12) {
-    const double angle = std::atan2(sin_angle, f.z());
-    const double k = std::min(1.0, dt_s / options_.tilt_time_constant_s);
-    q_ = Eigen::Quaterniond(Eigen::AngleAxisd(k * angle, axis / sin_angle)) * q_;
-    q_.normalize();
-  }
-  f_nav_prev_ = q_ * s.accel_mps2;
-  v_.setZero();
-  p_ = p_stance_;
+void PhaseDetector::start_search(double t_s) {
+  search_start_s_ = t_s;
+  best_stat_ = std::numeric_limits<double>::infinity();
 }
 
-void PhaseDetector::swing_step(const ImuSample& s, double dt_s) {
-  rotate_body(q_, 0.5 * (previous_.gyro_rads + s.gyro_rads), dt_s);
+void PhaseDetector::integrate(const ImuSample& s, double dt_s) {
+  rotate_body(q_, previous_.gyro_rads, s.gyro_rads, dt_s);
   const Eigen::Vector3d f_nav = q_ * s.accel_mps2;
   const Eigen::Vector3d a = 0.5 * (f_nav_prev_ + f_nav) - Eigen::Vector3d(0.0, 0.0, options_.gravity_mps2);
   const Eigen::Vector3d v_next = v_ + a * dt_s;
@@ -217,32 +239,56 @@ void PhaseDetector::swing_step(const ImuSample& s, double dt_s) {
   f_nav_prev_ = f_nav;
 }
 
-std::optional<StrideEvent> PhaseDetector::end_swing() {
+void PhaseDetector::end_swing() {
   const double swing_s = candidate_t_s_ - swing_start_s_;
   if (swing_s < options_.min_swing_s) {
-    // Bridged: the stance before goes on, its position and start kept.
+    // Bridged: the stance before goes on (its start kept); the search restarted with the run.
     ++counters_.swings_bridged;
-    v_.setZero();
-    p_ = p_stance_;
-    return std::nullopt;
+    return;
   }
   ++counters_.stances;
-  const double stride_s = candidate_t_s_ - stance_start_s_;
+  Pending p;
+  p.t_start_s = swing_start_s_;
+  p.t_end_s = candidate_t_s_;
+  p.discard = swing_s > options_.max_swing_s || candidate_t_s_ - stance_start_s_ < options_.min_stride_s;
   stance_start_s_ = candidate_t_s_;
-  // Linear velocity drift from 0 at the swing start to candidate_v_ at the capture: its
-  // integral, candidate_v_ T / 2, comes off the position (Foxlin 2005; x-io de-drifting).
-  const double T = candidate_flag_t_s_ - swing_start_s_;
-  const Eigen::Vector3d d = candidate_p_ - 0.5 * T * candidate_v_ - p_stance_;
-  p_stance_ += d;
-  p_ = p_stance_;
-  v_.setZero();
-  if (swing_s > options_.max_swing_s || stride_s < options_.min_stride_s) {
+  pending_ = p;
+}
+
+std::optional<StrideEvent> PhaseDetector::anchor(double t_now_s) {
+  // Zero velocity at the stillest sample since the last anchor: the velocity there, best_v_,
+  // is the integration's error. It is taken to have grown linearly from 0 at the last anchor
+  // (a constant attitude or bias error), so its integral, best_v_ T / 2, comes off the
+  // position (Foxlin 2005; x-io de-drifting); after the anchor the error is held at best_v_.
+  const double T = best_t_s_ - t_anchor_s_;
+  const Eigen::Vector3d anchor_p = best_p_ - 0.5 * T * best_v_;
+  const Eigen::Vector3d d = anchor_p - p_anchor_;
+  // Roll and pitch from gravity at the anchor: the navigation-frame rotation that takes the
+  // window-mean specific force there to +z corrects the attitude of that sample, and, being
+  // applied on the navigation side, every later attitude propagated from it by the gyro.
+  // Only the stillest window is used: anywhere else in a stance (heel strike, heel rise) the
+  // foot accelerates and the accelerometer is not gravity alone; a pitch error delta at
+  // toe-off turns into a height error of about delta x the stride length (1.3 m: 3 degrees
+  // give 7 cm), the level-walk bias this replaced.
+  const Eigen::Quaterniond correction = tilt_to_up(best_q_ * best_f_body_);
+  q_ = correction * q_;
+  q_.normalize();
+  f_nav_prev_ = correction * f_nav_prev_;
+  p_ = anchor_p + correction * ((p_ - best_p_) - (t_now_s - best_t_s_) * best_v_);
+  v_ = correction * (v_ - best_v_);
+  p_anchor_ = anchor_p;
+  t_anchor_s_ = best_t_s_;
+  best_stat_ = std::numeric_limits<double>::infinity();
+  if (!pending_) return std::nullopt;
+  const Pending pending = *pending_;
+  pending_.reset();
+  if (pending.discard) {
     ++counters_.strides_discarded;
     return std::nullopt;
   }
   StrideEvent e;
-  e.t_start_s = swing_start_s_;
-  e.t_end_s = candidate_t_s_;
+  e.t_start_s = pending.t_start_s;
+  e.t_end_s = pending.t_end_s;
   e.dz_m = d.z();
   e.length_m = std::hypot(d.x(), d.y());
   const double thr = options_.class_threshold_m;

@@ -7,34 +7,41 @@
 //     magnitude tests that the SHOE detector combines into one statistic (Skog, Handel,
 //     Nilsson and Rantakokko 2010, "Zero-velocity detection: an algorithm evaluation",
 //     IEEE TBME 57(11), eqs. 10-15, and their angular-rate energy detector, eq. 17). The
-//     detector's sample flag is "all of the last window_s passed". On the ankle the shank
-//     rolls over the planted foot at about 1 rad/s during stance, so the gyro threshold is
-//     looser than a foot-mounted one (Skog et al. tune 0.1-0.5 rad/s equivalents; METHOD.md
+//     detector's sample flag is "all of the last window_s passed". This test only segments
+//     the strides (stance / swing); the zero-velocity update itself is at the stillest
+//     sample of the stance (4.), so the thresholds are loose. On the ankle the shank rolls
+//     over the planted foot at about 1 rad/s during stance, so the gyro threshold is looser
+//     than a foot-mounted one (Skog et al. tune 0.1-0.5 rad/s equivalents; METHOD.md
 //     section 3), and a still period must last min_stance_s (counted with the window) to
 //     be a stance: the swing passes through zero angular rate twice, for a few ms, and the
-//     accelerometer test and the duration refuse those. The default 1.1 rad/s is a trade:
-//     the simulated ankle turns at ~0.7-0.9 rad/s in stance, while on the foot-mounted x-io
-//     recordings every 0.1 rad/s more ends the swing earlier, before the foot is flat, and
-//     adds ~1 cm of positive height bias per stride (1.6 rad/s: up to 0.18 m, an "ascent").
+//     accelerometer test and the duration refuse those. gyro 1.1 rad/s: the simulated ankle
+//     turns at ~0.7-0.9 rad/s in stance. accel 2.0 m/s^2 (was 1.0; the real data moved it):
+//     on stair descent the foot lands on the forefoot and its flat phase is short, and at
+//     40 Hz an anti-alias filter (the chip's or a decimator's) spreads the heel-strike
+//     impact (10-16 g on the gaitmap feet) over the neighbouring samples; with 1.0 the
+//     gaitmap right foot decimated to 40 Hz lost 10 of its 19 stances down the stairs.
 //  2. Stride segmentation, stance to stance: a swing is the time between two stances. A
 //     swing shorter than min_swing_s is bridged (the stance goes on: a shuffle, or noise);
 //     one longer than max_swing_s, a gap in the timestamps over max_gap_s during it, or a
 //     stance-to-stance time under min_stride_s, gives no stride (counted as discarded).
-//  3. Strapdown integration of each swing (Titterton and Weston 2004, Strapdown Inertial
-//     Navigation Technology, ch. 3 and 11): attitude quaternion q (body to navigation,
-//     z up) advanced by the body increment exp(omega dt / 2) with the mean rate of two
-//     samples; specific force rotated to the navigation frame, gravity (0, 0, g) removed,
-//     velocity and position by the trapezoid rule.
-//  4. Zero-velocity update at stance (Foxlin 2005, "Pedestrian tracking with shoe-mounted
-//     inertial sensors", IEEE CG&A 25(6)): velocity is reset to 0 and, because the velocity
-//     error of the swing grows about linearly with time (a constant attitude or bias error),
-//     the position at the end of the swing is corrected by the integral of that linear
-//     drift, -v_end T / 2 (the linear de-drifting of x-io's Gait-Tracking). During stance
-//     the attitude still follows the gyro (the shank rotates) and its roll and pitch are
-//     pulled towards gravity as seen by the accelerometer, a first-order complementary
-//     correction with time constant tilt_time_constant_s (Mahony, Hamel and Pflimlin 2008,
-//     IEEE TAC 53(5), the accelerometer term only); yaw is free (it does not enter the
-//     height). The first stance aligns roll and pitch in full.
+//  3. Strapdown integration, continuous from the first stance on (Titterton and Weston
+//     2004, Strapdown Inertial Navigation Technology, ch. 3 and 11): attitude quaternion q
+//     (body to navigation, z up) advanced by the rotation vector of two samples with its
+//     coning term (see rotate_body in the .cpp); specific force rotated to the navigation
+//     frame, gravity (0, 0, g) removed, velocity and position by the trapezoid rule.
+//  4. Zero-velocity update at the stillest sample of each stance (Foxlin 2005, "Pedestrian
+//     tracking with shoe-mounted inertial sensors", IEEE CG&A 25(6); issue 16): the sample
+//     of least window-mean statistic (|gyro| / gyro_threshold)^2 + ((|a| - g) /
+//     accel_tolerance)^2 within the first zupt_search_s of the stance (0.3 s: the foot is
+//     flat from ~10 % to ~30-40 % of a ~1.1 s gait cycle, Perry and Burnfield 2010, ch. 4,
+//     so the stillest moment falls in that span after the stance test passes; a longer
+//     stance gets a new anchor every zupt_search_s). The velocity there is the integration
+//     error; taken to have grown linearly since the last anchor, its integral v T / 2
+//     comes off the position (the linear de-drifting of x-io's Gait-Tracking). The first
+//     still sample, used before, lies at the end of heel strike, when the foot is still
+//     coming down: the level strides came out 3-14 cm high. At the same anchor the roll
+//     and pitch are reset from the window-mean specific force (gravity alone there); yaw is
+//     free (it does not enter the height). The first stance aligns roll and pitch in full.
 //  5. The stride: dz_m = the corrected vertical displacement of the swing, length_m its
 //     horizontal length. Class: ascent when dz_m > class_threshold_m, descent when
 //     dz_m < -class_threshold_m, else level (METHOD.md: stair strides rise 31-38 cm, level
@@ -48,8 +55,8 @@
 //
 // States (DetectorState):
 //   initialising  no attitude yet: waiting for a first stance (also after a gap in time)
-//   stance        foot planted: ZUPT, attitude by gyro + gravity pull
-//   swing         strapdown integration; a stance candidate is watched
+//   stance        foot planted: the stillest sample is looked for, then anchored (4.)
+//   swing         a stance candidate is watched (strapdown integration in both states)
 //
 // Units: t_s seconds (the stream's own clock); accel m/s^2 (specific force, gravity
 // included); gyro rad/s; positions m in the navigation frame (z up). The magnetometer is
@@ -70,21 +77,23 @@
 
 namespace physiod::phase {
 
+// The lowest sample rate the detector accepts (validate() says why).
+inline constexpr double kMinRateHz = 40.0;
+
 struct PhaseDetectorOptions {
-  double rate_hz = 200.0;                // nominal sample rate: converts window_s to samples
+  double rate_hz = 200.0;                // nominal sample rate (>= kMinRateHz): converts window_s to samples
   double gravity_mps2 = 9.80665;
   // Stance test.
   double window_s = 0.05;                // every sample of this window must pass
   double gyro_threshold_rads = 1.1;      // |gyro| below this (ankle: the shank rotates in stance)
-  double accel_tolerance_mps2 = 1.0;     // | |accel| - g | below this
+  double accel_tolerance_mps2 = 2.0;     // | |accel| - g | below this (see 1.)
   double min_stance_s = 0.10;            // a stance lasts at least this (window included)
+  double zupt_search_s = 0.30;           // the stillest stance sample is looked for this long (see 4.)
   // Stride segmentation.
   double min_swing_s = 0.15;             // shorter swings are bridged
   double max_swing_s = 2.5;              // longer swings give no stride
   double min_stride_s = 0.40;            // stance start to stance start
   double max_gap_s = 0.10;               // a larger time step ends a swing without a stride
-  // Attitude.
-  double tilt_time_constant_s = 0.05;    // pull of roll and pitch towards gravity during stance
   // Classes and phase.
   double class_threshold_m = 0.15;       // |dz| above: ascent / descent
   double standing_after_s = 2.0;         // no stride for this long: standing
@@ -157,10 +166,11 @@ class PhaseDetector {
  private:
   explicit PhaseDetector(const PhaseDetectorOptions& options);
   bool passes(const ImuSample& s) const;
-  void enter_stance(const ImuSample& s, double dt_s);
-  void stance_step(const ImuSample& s, double dt_s);
-  void swing_step(const ImuSample& s, double dt_s);
-  std::optional<StrideEvent> end_swing();
+  double stillness(const ImuSample& s) const;
+  void start_search(double t_s);
+  void integrate(const ImuSample& s, double dt_s);
+  void end_swing();
+  std::optional<StrideEvent> anchor(double t_now_s);
   std::optional<PhaseChange> classify(const StrideEvent& e, double t_s);
   std::optional<PhaseChange> change_to(ExercisePhase p, double t_s, double t_start_s);
 
@@ -170,10 +180,14 @@ class PhaseDetector {
   DetectorState state_ = DetectorState::initialising;
   DetectorCounters counters_;
 
-  // The stance window: pass flags and times of the last window_n_ samples.
+  // The stance window: pass flags, times and stillness statistics of the last window_n_ samples.
   std::deque<bool> passes_;
   std::deque<double> times_;
+  std::deque<double> stillness_;
+  std::deque<Eigen::Vector3d> accel_window_;
+  Eigen::Vector3d accel_window_sum_ = Eigen::Vector3d::Zero();
   int passing_ = 0;
+  double stillness_sum_ = 0.0;
   int flagged_run_ = 0;         // consecutive samples whose window passed
   Eigen::Vector3d accel_run_sum_ = Eigen::Vector3d::Zero();  // over the flagged run (initial alignment)
 
@@ -182,13 +196,26 @@ class PhaseDetector {
   Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d f_nav_prev_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_ = Eigen::Vector3d::Zero(), p_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d p_stance_ = Eigen::Vector3d::Zero();  // where the last stance stood
+  // The last zero-velocity anchor: its de-drifted position and time.
+  Eigen::Vector3d p_anchor_ = Eigen::Vector3d::Zero();
+  double t_anchor_s_ = 0.0;
+  // The search for the stillest sample of the current stance: its statistic and state.
+  double search_start_s_ = 0.0;
+  double best_stat_ = 0.0;
+  double best_t_s_ = 0.0;
+  Eigen::Vector3d best_p_ = Eigen::Vector3d::Zero(), best_v_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond best_q_ = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d best_f_body_ = Eigen::Vector3d::Zero();  // window-mean specific force there
   double stance_start_s_ = 0.0;
   double swing_start_s_ = 0.0;
-  // The candidate end of the swing: state when the stance window first passed.
-  double candidate_t_s_ = 0.0;       // the window's first sample: the stride's end
-  double candidate_flag_t_s_ = 0.0;  // when p and v were captured
-  Eigen::Vector3d candidate_p_ = Eigen::Vector3d::Zero(), candidate_v_ = Eigen::Vector3d::Zero();
+  double candidate_t_s_ = 0.0;  // the first sample of the window of the latest still run
+  // The stride whose swing has ended, waiting for its stance's anchor.
+  struct Pending {
+    double t_start_s = 0.0;
+    double t_end_s = 0.0;
+    bool discard = false;      // too long a swing or too short a stride
+  };
+  std::optional<Pending> pending_;
 
   ExercisePhase phase_ = ExercisePhase::rest;
   std::optional<double> last_stride_end_s_;

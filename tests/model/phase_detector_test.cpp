@@ -173,8 +173,11 @@ TEST(PhaseDetector, StrideClassificationAtOtherRates) {
 
 TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
   // Seed 7. Every true change of phase must be reported, to the same phase, no later than
-  // the end of the second stride of the new phase (standing: standing_after_s after the
-  // last stride, plus one window); and dated from within 0.5 s of the true start.
+  // the stance that ends the second stride of the new phase (standing: standing_after_s
+  // after the last stride, plus one window); and dated from within 0.5 s of the true start.
+  // A stride is reported once its stance's stillest sample is known: at the end of that
+  // stance or zupt_search_s into it, whichever comes first (issue 16: the zero-velocity
+  // update at the stillest sample), so the deadline is the stride's end + zupt_search_s.
   const SimulatedSession sim = simulate(stair_session_script(3, 6), 7);
   const PhaseDetectorOptions o = detector_options(200.0);
   const PhaseTrack track = detect_phases(sim.samples, o);
@@ -192,7 +195,7 @@ TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
       int seen = 0;
       for (const TrueStride& t : sim.strides)
         if (t.t_start_s >= p.t_start_s && ++seen == 2) {
-          deadline_s = t.t_end_s + 0.2;
+          deadline_s = t.t_end_s + o.zupt_search_s + 0.2;
           break;
         }
       ASSERT_EQ(seen, 2) << "a true phase of fewer than two strides at " << p.t_start_s;
@@ -222,7 +225,11 @@ TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
 
 TEST(PhaseDetector, SingleStrideHeightByZuptIntegration) {
   // Seed 99: stand 3 s, one stride, stand 3 s; for an ascent, a descent and a level stride
-  // the height change is recovered within 3 cm and the length within 10 cm.
+  // the height change is recovered within 5 cm (METHOD.md's level band is +-5.5 cm) and the
+  // length within 10 cm. It was 3 cm with the zero-velocity update at the first still
+  // sample; at the stillest one the simulated ankle sensor still moves (the shank turns at
+  // ~0.7 rad/s about the ankle, 8 cm below: ~6 cm/s), and that velocity, taken for drift,
+  // costs ~2 cm until the lever-arm correction of issue 16 is in.
   for (SegmentKind kind : {SegmentKind::ascend, SegmentKind::descend, SegmentKind::level}) {
     const SimulatedSession sim = simulate({{SegmentKind::stand, 3.0, 0}, {kind, 0.0, 1}, {SegmentKind::stand, 3.0, 0}}, 99);
     const PhaseTrack track = detect_phases(sim.samples, detector_options(200.0));
@@ -235,7 +242,7 @@ TEST(PhaseDetector, SingleStrideHeightByZuptIntegration) {
                 "times %.3f-%.3f s (true %.3f-%.3f)\n",
                 std::string(to_string(t.stride_class)).c_str(), e.dz_m, t.dz_m, e.length_m, t.length_m, e.t_start_s,
                 e.t_end_s, t.t_start_s, t.t_end_s);
-    EXPECT_NEAR(e.dz_m, t.dz_m, 0.03);
+    EXPECT_NEAR(e.dz_m, t.dz_m, 0.05);
     EXPECT_NEAR(e.length_m, t.length_m, 0.10);
     EXPECT_EQ(e.stride_class, t.stride_class);
     EXPECT_NEAR(e.t_start_s, t.t_start_s, 0.15);
@@ -257,6 +264,14 @@ TEST(PhaseDetector, RefusesBadOptionsAndSamples) {
   o = {};
   o.class_threshold_m = -0.1;
   EXPECT_FALSE(PhaseDetector::create(o).detector);
+  // Below 40 Hz: refused with the reason (issue 16); 40 Hz itself is accepted.
+  o = {};
+  o.rate_hz = 39.9;
+  c = PhaseDetector::create(o);
+  EXPECT_FALSE(c.detector);
+  EXPECT_NE(c.message.find("at least 40 Hz"), std::string::npos) << c.message;
+  o.rate_hz = 40.0;
+  EXPECT_TRUE(PhaseDetector::create(o).detector);
 
   auto d = PhaseDetector::create({});
   ASSERT_TRUE(d.detector);
