@@ -195,6 +195,9 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
         best_p_ = p_;
         best_v_ = v_;
         best_q_ = q_;
+        best_weight_ = weight_;
+        best_s1_ = s1_;
+        best_s2_ = s2_;
         best_f_body_ = accel_window_sum_ / static_cast<double>(window_n_);
       }
     }
@@ -236,6 +239,20 @@ void PhaseDetector::integrate(const ImuSample& s, double dt_s) {
   const Eigen::Vector3d v_next = v_ + a * dt_s;
   p_ += 0.5 * (v_ + v_next) * dt_s;
   v_ = v_next;
+  // The tilt error's accumulators (see anchor()): W = the integral of the weight w, S1 =
+  // the integral of W f_nav, S2 = the integral of S1, trapezoid rule. The weight is |gyro|:
+  // the attitude error is taken to grow with the angle turned, not with time, because what
+  // builds it up over one stride is proportional to the rotation (scale factor and axis
+  // misalignment, of the order of 1 % on MEMS gyros; the sampling of a rate that changes
+  // within the interval), while a MEMS gyro's bias adds little over a second (x-io's at rest:
+  // 0.003 rad/s, 0.2 degrees a stride). With time as the weight instead, the x-io long walk
+  // decimated to 40 Hz gave one level stride as an ascent; with |gyro| none.
+  const double w = s.gyro_rads.norm();
+  const double weight_next = weight_ + w * dt_s;
+  const Eigen::Vector3d s1_next = s1_ + 0.5 * (weight_ * f_nav_prev_ + weight_next * f_nav) * dt_s;
+  s2_ += 0.5 * (s1_ + s1_next) * dt_s;
+  s1_ = s1_next;
+  weight_ = weight_next;
   f_nav_prev_ = f_nav;
 }
 
@@ -256,26 +273,48 @@ void PhaseDetector::end_swing() {
 }
 
 std::optional<StrideEvent> PhaseDetector::anchor(double t_now_s) {
-  // Zero velocity at the stillest sample since the last anchor: the velocity there, best_v_,
-  // is the integration's error. It is taken to have grown linearly from 0 at the last anchor
-  // (a constant attitude or bias error), so its integral, best_v_ T / 2, comes off the
-  // position (Foxlin 2005; x-io de-drifting); after the anchor the error is held at best_v_.
-  const double T = best_t_s_ - t_anchor_s_;
-  const Eigen::Vector3d anchor_p = best_p_ - 0.5 * T * best_v_;
-  const Eigen::Vector3d d = anchor_p - p_anchor_;
   // Roll and pitch from gravity at the anchor: the navigation-frame rotation that takes the
-  // window-mean specific force there to +z corrects the attitude of that sample, and, being
-  // applied on the navigation side, every later attitude propagated from it by the gyro.
-  // Only the stillest window is used: anywhere else in a stance (heel strike, heel rise) the
-  // foot accelerates and the accelerometer is not gravity alone; a pitch error delta at
-  // toe-off turns into a height error of about delta x the stride length (1.3 m: 3 degrees
-  // give 7 cm), the level-walk bias this replaced.
+  // window-mean specific force of the stillest window to +z; its rotation vector delta is
+  // the tilt error the integration has built up since the last anchor.
   const Eigen::Quaterniond correction = tilt_to_up(best_q_ * best_f_body_);
+  const Eigen::AngleAxisd correction_aa(correction);
+  const Eigen::Vector3d delta = correction_aa.angle() * correction_aa.axis();
+  // That tilt error grew during the stride, and it bent every specific force of it: to first
+  // order the velocity error rate is delta(t) x f_nav(t) (the strapdown velocity error
+  // equation, Titterton and Weston 2004, ch. 12). Taking delta(t) = delta W(t) / W_best
+  // (W the accumulated weight, see integrate()), the errors at the stillest sample are
+  // delta / W_best x S1 and delta / W_best x S2, and their vertical parts come off before
+  // the zero-velocity update: a tilt error times the foot's horizontal acceleration (about
+  // delta x the stride length once integrated twice: 3 degrees give 7 cm over 1.3 m) is not
+  // linear in time, and the linear de-drifting below cannot remove it. The horizontal
+  // parts are left to the de-drifting: they are mostly delta x g, linear in time already,
+  // and on a shank (the simulator's ankle) the stillest window is not gravity alone, so the
+  // measured delta is partly the shank's own acceleration (the length of a simulated level
+  // stride fell from 1.26 to 1.04 m, true 1.30, with all three parts).
+  const Eigen::Vector3d k = best_weight_ > 0.0 ? Eigen::Vector3d(delta / best_weight_) : Eigen::Vector3d::Zero();
+  const auto vertical = [](const Eigen::Vector3d& x) { return Eigen::Vector3d(0.0, 0.0, x.z()); };
+  const Eigen::Vector3d v_best = best_v_ + vertical(k.cross(best_s1_)), p_best = best_p_ + vertical(k.cross(best_s2_));
+  const Eigen::Vector3d v_now = v_ + vertical(k.cross(s1_)), p_now = p_ + vertical(k.cross(s2_));
+  // Zero velocity at the stillest sample: the velocity left there, v_best, is the rest of
+  // the integration's error (biases). It is taken to have grown linearly from 0 at the last
+  // anchor, so its integral, v_best T / 2, comes off the position (Foxlin 2005; x-io's
+  // linear de-drifting); after the anchor that error is held at v_best.
+  const double T = best_t_s_ - t_anchor_s_;
+  const Eigen::Vector3d anchor_p = p_best - 0.5 * T * v_best;
+  const Eigen::Vector3d d = anchor_p - p_anchor_;
+  // The attitude of that sample and, being applied on the navigation side, every later
+  // one propagated from it by the gyro. Only the stillest window is used: anywhere else
+  // in a stance (heel strike, heel rise) the foot accelerates and the accelerometer is not
+  // gravity alone.
   q_ = correction * q_;
   q_.normalize();
   f_nav_prev_ = correction * f_nav_prev_;
-  p_ = anchor_p + correction * ((p_ - best_p_) - (t_now_s - best_t_s_) * best_v_);
-  v_ = correction * (v_ - best_v_);
+  p_ = anchor_p + (p_now - p_best) - (t_now_s - best_t_s_) * v_best;
+  v_ = v_now - v_best;
+  // The tilt error starts again from 0 (the samples since the stillest one: a still foot).
+  weight_ = 0.0;
+  s1_.setZero();
+  s2_.setZero();
   p_anchor_ = anchor_p;
   t_anchor_s_ = best_t_s_;
   best_stat_ = std::numeric_limits<double>::infinity();

@@ -205,6 +205,11 @@ class PhaseDetector {
   double best_t_s_ = 0.0;
   Eigen::Vector3d best_p_ = Eigen::Vector3d::Zero(), best_v_ = Eigen::Vector3d::Zero();
   Eigen::Quaterniond best_q_ = Eigen::Quaterniond::Identity();
+  // The tilt error's accumulators since the last anchor (see anchor()), and their values at
+  // the stillest sample.
+  double weight_ = 0.0, best_weight_ = 0.0;
+  Eigen::Vector3d s1_ = Eigen::Vector3d::Zero(), s2_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d best_s1_ = Eigen::Vector3d::Zero(), best_s2_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d best_f_body_ = Eigen::Vector3d::Zero();  // window-mean specific force there
   double stance_start_s_ = 0.0;
   double swing_start_s_ = 0.0;

@@ -318,8 +318,8 @@ TEST(PhaseRealData, DISABLED_GaitmapFlightStrideHeights) {
   }
 }
 
-TEST(PhaseRealData, XioLevelWalksHaveNoStairStrideAtTheirRateAnd100Hz) {
-  for (const Case& c : xio_cases({-1.0, 100.0})) {
+TEST(PhaseRealData, XioLevelWalksHaveNoStairStrideAtThreeRates) {
+  for (const Case& c : xio_cases({-1.0, 100.0, 40.0})) {
     const Level l = level_of(c.track);
     EXPECT_EQ(l.ascents, 0) << c.what;
     EXPECT_EQ(l.descents, 0) << c.what;
@@ -328,15 +328,11 @@ TEST(PhaseRealData, XioLevelWalksHaveNoStairStrideAtTheirRateAnd100Hz) {
   }
 }
 
-// Open (issue 16): decimated to 40 Hz a few x-io strides still come out as ascents, and
-// level heights are biased upwards by about 4 cm (some strides beyond +-5.5 cm).
-TEST(PhaseRealData, DISABLED_XioLevelWalksAt40HzAndHeightsWithin55mm) {
-  for (const Case& c : xio_cases({-1.0, 100.0, 40.0})) {
-    const Level l = level_of(c.track);
-    EXPECT_EQ(l.ascents, 0) << c.what;
-    EXPECT_EQ(l.descents, 0) << c.what;
-    EXPECT_EQ(l.beyond, 0) << c.what;
-  }
+// Open (issue 16): level heights are still biased upwards by 2-4 cm at the recordings'
+// rate (5 cm at 40 Hz), and some strides fall beyond +-5.5 cm; run with
+// --gtest_also_run_disabled_tests to see the figures.
+TEST(PhaseRealData, DISABLED_XioLevelHeightsWithin55mmAtThreeRates) {
+  for (const Case& c : xio_cases({-1.0, 100.0, 40.0})) EXPECT_EQ(level_of(c.track).beyond, 0) << c.what;
 }
 
 }  // namespace
