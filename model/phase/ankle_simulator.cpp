@@ -204,7 +204,8 @@ class Choreographer {
 }  // namespace
 
 std::string validate(const AnkleSimulatorOptions& o) {
-  if (!(o.rate_hz >= 100.0 && o.rate_hz <= 1000.0)) return "rate_hz must lie in [100, 1000]";
+  if (!(o.rate_hz >= 40.0 && o.rate_hz <= 1125.0))
+    return "rate_hz must lie in [40, 1125] (the detector's least rate to the ICM-20948's greatest)";
   for (double v : {o.stair_rise_m, o.stair_tread_m, o.level_stride_m, o.landing_stride_m, o.level_cycle_s,
                    o.ascent_cycle_s, o.descent_cycle_s, o.turn_cycle_s, o.gravity_mps2})
     if (!positive(v)) return "stair sizes, stride lengths, cycle durations and gravity must be positive and finite";

@@ -62,7 +62,7 @@ struct SessionSegment {
 };
 
 struct AnkleSimulatorOptions {
-  double rate_hz = 200.0;            // sample rate, 100 to 1000 Hz
+  double rate_hz = 200.0;            // sample rate, 40 to 1125 Hz (the ICM-20948's top rate)
   std::uint32_t seed = 20240611;     // std::mt19937 seed of the noise and the stride jitter
   // Stairs and gait.
   double stair_rise_m = 0.17;

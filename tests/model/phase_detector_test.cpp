@@ -128,7 +128,7 @@ TEST(AnkleSimulator, RefusesBadScriptsAndOptions) {
   EXPECT_FALSE(simulate_ankle_session({}, o).ok);
   EXPECT_FALSE(simulate_ankle_session({{SegmentKind::stand, 0.0, 0}}, o).ok);
   EXPECT_FALSE(simulate_ankle_session({{SegmentKind::ascend, 0.0, 0}}, o).ok);
-  o.rate_hz = 50.0;
+  o.rate_hz = 39.0;
   const SimulatedSession s = simulate_ankle_session({{SegmentKind::level, 0.0, 3}}, o);
   EXPECT_FALSE(s.ok);
   EXPECT_NE(s.message.find("rate_hz"), std::string::npos) << s.message;
