@@ -42,14 +42,18 @@ namespace ph = phase;
 
 constexpr std::string_view kName = "physio phase";
 constexpr std::string_view kUsage =
-    "--csv FILE [--rate HZ] [--units si|g,dps] [--columns T,AX,AY,AZ,GX,GY,GZ] [--json OUT]\n"
+    "--csv FILE [--rate HZ] [--units si|g,dps] [--columns T,AX,AY,AZ,GX,GY,GZ] [--mount auto|foot|shank]\n"
+    "  [--json OUT]\n"
     "  FILE ('-': stdin) has columns t,ax,ay,az,gx,gy,gz[,mx,my,mz]: m/s^2 and rad/s (--units si,\n"
     "  the default) or g and deg/s (--units g,dps). x-io CSV names (Time (s), Gyroscope X (deg/s),\n"
     "  Accelerometer X (g), Magnetometer X (uT), ...) are mapped, with the units they name.\n"
     "  --columns names the time, accelerometer and gyroscope columns to use instead.\n"
-    "  --rate: the nominal sample rate (default: 1 / the median time step).\n"
-    "  Writes {\"strides\":[{start,end,dz_m,length_m,class}],\"phases\":[{start,end,phase}]} to OUT\n"
-    "  (default '-': stdout); times in the file's t.";
+    "  --rate: the nominal sample rate (default: 1 / the median time step; at least 40 Hz).\n"
+    "  --mount: where the sensor is (default auto: found from the data); a mount given is\n"
+    "  checked against the one found.\n"
+    "  Writes {\"strides\":[{start,end,dz_m,length_m,class,stance_rate_rads}],\"phases\":[{start,end,phase}],\n"
+    "  \"mount\":{given,found},\"axis\":{sensor,share,up,axis_up_deg}} to OUT (default '-': stdout);\n"
+    "  times in the file's t; the axis is the leg's main rotation axis in the sensor frame.";
 
 constexpr double kG = 9.80665;  // m/s^2 per g (standard gravity)
 constexpr double kMinDurationS = 1.0;
@@ -62,9 +66,10 @@ struct PhaseArgs {
   std::optional<double> rate_hz;
   bool g_dps = false;
   std::vector<std::string> columns;  // --columns, in kRequired order
+  ph::Mount mount = ph::Mount::automatic;
 };
 
-constexpr OptionSpec kOptions[] = {{"--csv"}, {"--rate"}, {"--units"}, {"--json"}, {"--columns"}};
+constexpr OptionSpec kOptions[] = {{"--csv"}, {"--rate"}, {"--units"}, {"--json"}, {"--columns"}, {"--mount"}};
 
 PhaseArgs parse_args(const Args& args) {
   PhaseArgs a;
@@ -82,6 +87,10 @@ PhaseArgs parse_args(const Args& args) {
       if (value == "si") a.g_dps = false;
       else if (value == "g,dps") a.g_dps = true;
       else bad_value(opt, "si or g,dps");
+    } else if (opt.name == "--mount") {
+      const auto m = ph::parse_mount(value);
+      if (!m) bad_value(opt, "auto, foot or shank");
+      a.mount = *m;
     } else if (opt.name == "--columns") {
       std::stringstream s(value);
       std::string name;
@@ -239,10 +248,16 @@ int run(const Args& args, Io& io) {
   j["strides"] = nlohmann::json::array();
   for (const ph::StrideEvent& e : track.strides)
     j["strides"].push_back({{"start", e.t_start_s}, {"end", e.t_end_s}, {"dz_m", e.dz_m}, {"length_m", e.length_m},
-                            {"class", std::string(ph::to_string(e.stride_class))}});
+                            {"class", std::string(ph::to_string(e.stride_class))},
+                            {"stance_rate_rads", e.stance_rate_rads}});
   j["phases"] = nlohmann::json::array();
   for (const ph::PhaseSegment& s : track.segments)
     j["phases"].push_back({{"start", s.t_start_s}, {"end", s.t_end_s}, {"phase", std::string(physiod::to_string(s.phase))}});
+  const ph::LegAxis& leg = track.leg;
+  const auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  j["mount"] = {{"given", std::string(ph::to_string(a.mount))}, {"found", std::string(ph::to_string(track.mount))}};
+  j["axis"] = {{"sensor", vec(leg.axis)}, {"share", leg.axis_share}, {"up", vec(leg.up)}, {"axis_up_deg", leg.axis_up_deg},
+               {"found", leg.found}};
   if (!write_file_atomically(a.json_out, api::json_text(j, 2) + "\n", io.out, error)) return data_error(io, error);
 
   int counts[3] = {0, 0, 0};
@@ -261,6 +276,23 @@ int run(const Args& args, Io& io) {
     << counts[0] << " level)";
   if (!track.strides.empty()) s << ", dz " << fixed(dz_min, 3) << " to " << fixed(dz_max, 3) << " m";
   s << "; " << track.segments.size() << " phase segments, " << track.counters.strides_discarded << " swings discarded";
+  // The mount: the one given, checked against the one found, or the one found.
+  const ph::Mount shown = a.mount == ph::Mount::automatic ? track.mount : a.mount;
+  s << "; mount " << ph::to_string(shown);
+  if (a.mount == ph::Mount::automatic) {
+    s << " (found)";
+  } else if (track.mount != ph::Mount::automatic && track.mount != a.mount) {
+    s << " (given; the data look like a " << ph::to_string(track.mount) << ")";
+  } else {
+    s << " (given)";
+  }
+  if (leg.found) {
+    s << ", main rotation axis (" << fixed(leg.axis.x(), 2) << ", " << fixed(leg.axis.y(), 2) << ", "
+      << fixed(leg.axis.z(), 2) << ") in the sensor frame, share " << fixed(leg.axis_share, 2) << ", "
+      << fixed(leg.axis_up_deg, 0) << " deg from up";
+  } else {
+    s << ", no rotation axis (no walking seen, or no rest to find up)";
+  }
   io.err << s.str() << '\n';
   return kExitOk;
 }

@@ -89,10 +89,22 @@ PhaseDetectorCreated PhaseDetector::create(const PhaseDetectorOptions& options) 
   return r;
 }
 
-PhaseDetector::PhaseDetector(const PhaseDetectorOptions& o) : options_(o) {
+namespace {
+LegAxisOptions axis_options(const PhaseDetectorOptions& o) {
+  LegAxisOptions a;
+  a.gravity_mps2 = o.gravity_mps2;
+  return a;
+}
+}  // namespace
+
+PhaseDetector::PhaseDetector(const PhaseDetectorOptions& o) : options_(o), axis_search_(axis_options(o)) {
   window_n_ = std::max(1, static_cast<int>(std::lround(o.window_s * o.rate_hz)));
   // The window's own samples count towards min_stance_s.
   confirm_n_ = std::max(1, static_cast<int>(std::lround((o.min_stance_s - o.window_s) * o.rate_hz)) + 1);
+}
+
+Mount PhaseDetector::mount() const {
+  return classify_mount(std::vector<double>(stance_rates_.begin(), stance_rates_.end()));
 }
 
 double PhaseDetector::phase_confidence() const {
@@ -121,6 +133,7 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
     r.status = FeedStatus::refused;
     return r;
   }
+  axis_search_.feed(s);
   double dt = have_previous_ ? s.t_s - previous_.t_s : 0.0;
   if (dt > options_.max_gap_s) {
     // Samples were lost: the integration cannot bridge them; start again from a stance.
@@ -132,6 +145,8 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
     times_.clear();
     stillness_.clear();
     accel_window_.clear();
+    rates_.clear();
+    rate_sum_ = 0.0;
     accel_window_sum_.setZero();
     passing_ = 0;
     stillness_sum_ = 0.0;
@@ -146,6 +161,8 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
   times_.push_back(s.t_s);
   stillness_.push_back(stat);
   accel_window_.push_back(s.accel_mps2);
+  rates_.push_back(s.gyro_rads.norm());
+  rate_sum_ += rates_.back();
   passing_ += pass ? 1 : 0;
   stillness_sum_ += stat;
   accel_window_sum_ += s.accel_mps2;
@@ -154,6 +171,8 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
     stillness_sum_ -= stillness_.front();
     accel_window_sum_ -= accel_window_.front();
     accel_window_.pop_front();
+    rate_sum_ -= rates_.front();
+    rates_.pop_front();
     passes_.pop_front();
     times_.pop_front();
     stillness_.pop_front();
@@ -188,6 +207,7 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
         start_search(times_.front());
         candidate_t_s_ = times_.front();
       }
+      least_rate_rads_ = std::min(least_rate_rads_, rate_sum_ / static_cast<double>(window_n_));
       const double mean_stat = stillness_sum_ / static_cast<double>(window_n_);
       if (mean_stat < best_stat_) {
         best_stat_ = mean_stat;
@@ -230,6 +250,7 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
 void PhaseDetector::start_search(double t_s) {
   search_start_s_ = t_s;
   best_stat_ = std::numeric_limits<double>::infinity();
+  least_rate_rads_ = std::numeric_limits<double>::infinity();
 }
 
 void PhaseDetector::integrate(const ImuSample& s, double dt_s) {
@@ -330,6 +351,9 @@ std::optional<StrideEvent> PhaseDetector::anchor(double t_now_s) {
   e.t_end_s = pending.t_end_s;
   e.dz_m = d.z();
   e.length_m = std::hypot(d.x(), d.y());
+  e.stance_rate_rads = least_rate_rads_;
+  stance_rates_.push_back(least_rate_rads_);
+  if (static_cast<int>(stance_rates_.size()) > kMountStrides) stance_rates_.pop_front();
   const double thr = options_.class_threshold_m;
   if (e.dz_m > thr) {
     e.stride_class = StrideClass::ascent;
@@ -391,6 +415,10 @@ PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetec
     if (r.change) track.changes.push_back(*r.change);
   }
   track.counters = d.counters();
+  track.leg = d.leg_axis();
+  std::vector<double> rates;
+  for (const StrideEvent& e : track.strides) rates.push_back(e.stance_rate_rads);
+  track.mount = classify_mount(rates);
   const double t_first = samples.front().t_s, t_last = samples.back().t_s;
   std::vector<PhaseSegment> raw{{t_first, t_last, ExercisePhase::rest}};
   for (const PhaseChange& c : track.changes) {

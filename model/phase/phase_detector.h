@@ -73,6 +73,7 @@
 #include <string_view>
 #include <vector>
 
+#include "model/phase/leg_axis.h"
 #include "model/phase/phase_types.h"
 
 namespace physiod::phase {
@@ -114,6 +115,7 @@ struct StrideEvent {
   double length_m = 0.0;    // horizontal displacement
   StrideClass stride_class = StrideClass::level;
   double margin_m = 0.0;    // distance of dz_m from the nearest class boundary
+  double stance_rate_rads = 0.0;  // the least window-mean |gyro| in the stance that ends it
 };
 
 struct PhaseChange {
@@ -162,6 +164,12 @@ class PhaseDetector {
   const PhaseDetectorOptions& options() const { return options_; }
   // Body to navigation attitude (valid once out of initialising).
   const Eigen::Quaterniond& attitude() const { return q_; }
+  // The leg's main rotation axis and up at rest, in the sensor frame (leg_axis.h).
+  LegAxis leg_axis() const { return axis_search_.result(); }
+  // Foot or shank from the last kMountStrides strides' least stance rates (automatic
+  // while fewer than MountOptions::min_strides have been seen).
+  Mount mount() const;
+  static constexpr int kMountStrides = 8;
 
  private:
   explicit PhaseDetector(const PhaseDetectorOptions& options);
@@ -175,6 +183,8 @@ class PhaseDetector {
   std::optional<PhaseChange> change_to(ExercisePhase p, double t_s, double t_start_s);
 
   PhaseDetectorOptions options_;
+  LegAxisSearch axis_search_;
+  std::deque<double> stance_rates_;  // of the last kMountStrides strides
   int window_n_ = 1;            // samples in the stance window
   int confirm_n_ = 1;           // consecutive flagged samples that confirm a stance
   DetectorState state_ = DetectorState::initialising;
@@ -185,6 +195,8 @@ class PhaseDetector {
   std::deque<double> times_;
   std::deque<double> stillness_;
   std::deque<Eigen::Vector3d> accel_window_;
+  std::deque<double> rates_;     // |gyro| over the window, and their sum
+  double rate_sum_ = 0.0;
   Eigen::Vector3d accel_window_sum_ = Eigen::Vector3d::Zero();
   int passing_ = 0;
   double stillness_sum_ = 0.0;
@@ -211,6 +223,7 @@ class PhaseDetector {
   Eigen::Vector3d s1_ = Eigen::Vector3d::Zero(), s2_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d best_s1_ = Eigen::Vector3d::Zero(), best_s2_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d best_f_body_ = Eigen::Vector3d::Zero();  // window-mean specific force there
+  double least_rate_rads_ = 0.0;  // the least window-mean |gyro| of the stance so far
   double stance_start_s_ = 0.0;
   double swing_start_s_ = 0.0;
   double candidate_t_s_ = 0.0;  // the first sample of the window of the latest still run
@@ -251,6 +264,8 @@ struct PhaseTrack {
   std::vector<PhaseChange> changes;
   std::vector<PhaseSegment> segments;
   DetectorCounters counters;
+  LegAxis leg;                      // at the end of the record
+  Mount mount = Mount::automatic;   // from all its strides
 };
 
 PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetectorOptions& options);

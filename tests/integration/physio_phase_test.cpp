@@ -53,6 +53,18 @@ void expect_level_walk(const std::string& name, int min_strides) {
     EXPECT_NE(p.at("phase"), "descending");
   }
   std::printf("[ measured ] %s", r.err.c_str());
+  // The mount and the leg's rotation axis found (issue 16): a foot, the axis across the
+  // foot (perpendicular to up); the summary line says so.
+  EXPECT_EQ(j.at("mount").at("found"), "foot") << name;
+  EXPECT_EQ(j.at("mount").at("given"), "auto") << name;
+  EXPECT_TRUE(j.at("axis").at("found").get<bool>()) << name;
+  EXPECT_NEAR(j.at("axis").at("axis_up_deg").get<double>(), 90.0, 5.0) << name;
+  EXPECT_NE(r.err.find("mount foot (found), main rotation axis"), std::string::npos) << r.err;
+  // A mount given is checked against the data, not believed blindly.
+  const RunResult shank = run({PHYSIO_BIN, "phase", "--csv", data_file(name), "--mount", "shank"});
+  ASSERT_EQ(shank.exit_code, 0) << shank.err;
+  EXPECT_EQ(lines(shank.err), 1) << shank.err;
+  EXPECT_NE(shank.err.find("mount shank (given; the data look like a foot)"), std::string::npos) << shank.err;
 }
 
 TEST(PhysioPhase, XioShortWalkIsLevel) { expect_level_walk("short_walk.csv", 12); }
@@ -116,6 +128,11 @@ TEST(PhysioPhase, BadInputIsOneLineAndExit1) {
       {"too few samples", "t,ax,ay,az,gx,gy,gz\n0,0,0,9.8,0,0,0\n0.005,0,0,9.8,0,0,0\n", "too few samples"},
       {"empty cell", "t,ax,ay,az,gx,gy,gz\n" + ok_rows + "2.5,0,,9.8,0,0,0\n", "empty cells"},
       {"empty file", "", "physio phase"},
+      {"below 40 Hz", [] {
+         std::string t = "t,ax,ay,az,gx,gy,gz\n";
+         for (int i = 0; i < 60; ++i) t += std::to_string(i * 0.05) + ",0,0,9.8,0,0,0\n";
+         return t;
+       }(), "at least 40 Hz"},
   };
   TempDir dir;
   for (const BadCase& c : cases) {
@@ -137,7 +154,8 @@ TEST(PhysioPhase, BadUsageIsExit2) {
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"phase"}, {"phase", "--csv"}, {"phase", "--csv", "x.csv", "--units", "furlongs"},
         {"phase", "--csv", "x.csv", "--rate", "0"}, {"phase", "--csv", "x.csv", "--bogus", "1"},
-        {"phase", "--csv", "x.csv", "--columns", "a,b,c"}, {"phase", "stray"}}) {
+        {"phase", "--csv", "x.csv", "--columns", "a,b,c"}, {"phase", "stray"},
+        {"phase", "--csv", "x.csv", "--mount", "knee"}}) {
     std::vector<std::string> argv{PHYSIO_BIN};
     argv.insert(argv.end(), args.begin(), args.end());
     const RunResult r = run(argv);

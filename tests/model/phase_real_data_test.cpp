@@ -133,9 +133,10 @@ PhaseTrack run(const std::vector<ImuSample>& samples, double rate_hz) {
 
 std::string dz_list(const PhaseTrack& t) {
   std::string s;
-  char one[32];
+  char one[48];
   for (const StrideEvent& e : t.strides) {
-    std::snprintf(one, sizeof one, " %.1f:%+.2f%c", e.t_start_s, e.dz_m, to_string(e.stride_class)[0]);
+    std::snprintf(one, sizeof one, " %.1f:%+.2f%c/%.2f", e.t_start_s, e.dz_m, to_string(e.stride_class)[0],
+                  e.stance_rate_rads);
     s += one;
   }
   return s;
@@ -236,7 +237,7 @@ std::vector<std::pair<Case, StrideClass>> gaitmap_cases() {
       EXPECT_GT(native.size(), 4000u);
       for (double rate : {kGaitmapRateHz, 100.0, 40.0}) {
         Case c{label(file, foot, rate), run(rate == kGaitmapRateHz ? native : resample(native, rate), rate)};
-        std::printf("[ measured ] %s: %zu strides, start s:dz m class:%s\n", c.what.c_str(), c.track.strides.size(),
+        std::printf("[ measured ] %s: %zu strides, start s:dz m class/stance rad/s:%s\n", c.what.c_str(), c.track.strides.size(),
                     dz_list(c.track).c_str());
         cases.push_back({std::move(c), want});
       }
@@ -259,7 +260,7 @@ std::vector<Case> xio_cases(const std::vector<double>& rates) {
       Case c{what, run(r < 0 ? native : resample(native, rate), rate)};
       const Level l = level_of(c.track);
       std::printf("[ measured ] %s: %zu strides, %d ascent, %d descent, dz %.3f..%.3f m, mean %+.3f m, %d beyond "
-                  "+-5.5 cm; start s:dz m class:%s\n",
+                  "+-5.5 cm; start s:dz m class/stance rad/s:%s\n",
                   what, c.track.strides.size(), l.ascents, l.descents, l.lo_m, l.hi_m, l.mean_m, l.beyond,
                   dz_list(c.track).c_str());
       cases.push_back(std::move(c));
@@ -303,6 +304,10 @@ TEST(PhaseRealData, GaitmapFlightsClassedRightBothFeetAtThreeRates) {
     EXPECT_EQ(f.opposite, 0) << c.what;
     EXPECT_LE(f.longest_wrong_run, 2) << c.what;
     EXPECT_LE(f.inner_wrong, 2) << c.what;
+    std::printf("[ measured ] %s: mount %s, axis (sensor) %+.2f %+.2f %+.2f share %.2f, axis-up %.1f deg\n",
+                c.what.c_str(), std::string(to_string(c.track.mount)).c_str(), c.track.leg.axis.x(),
+                c.track.leg.axis.y(), c.track.leg.axis.z(), c.track.leg.axis_share, c.track.leg.axis_up_deg);
+    EXPECT_EQ(c.track.mount, Mount::foot) << c.what;
   }
 }
 
@@ -325,6 +330,10 @@ TEST(PhaseRealData, XioLevelWalksHaveNoStairStrideAtThreeRates) {
     EXPECT_EQ(l.descents, 0) << c.what;
     EXPECT_FALSE(l.stair_phase) << c.what;
     EXPECT_GE(c.track.strides.size(), 12u) << c.what;  // x-io's walks: 16 and 37 strides
+    std::printf("[ measured ] %s: mount %s, axis (sensor) %+.2f %+.2f %+.2f share %.2f, axis-up %.1f deg\n",
+                c.what.c_str(), std::string(to_string(c.track.mount)).c_str(), c.track.leg.axis.x(),
+                c.track.leg.axis.y(), c.track.leg.axis.z(), c.track.leg.axis_share, c.track.leg.axis_up_deg);
+    EXPECT_EQ(c.track.mount, Mount::foot) << c.what;
   }
 }
 
