@@ -74,6 +74,7 @@ std::string validate(const PhaseDetectorOptions& o) {
   if (!(positive(o.max_swing_s) && o.max_swing_s > o.min_swing_s)) return "max_swing_s must exceed min_swing_s";
   if (!(o.min_stride_s >= 0.0 && std::isfinite(o.min_stride_s))) return "min_stride_s must be >= 0";
   if (!positive(o.max_gap_s)) return "max_gap_s must be positive";
+  if (!positive(o.gyro_full_scale_rads)) return "gyro_full_scale_rads must be positive";
   if (!positive(o.zupt_search_s)) return "zupt_search_s must be positive";
   if (!positive(o.class_threshold_m)) return "class_threshold_m must be positive";
   if (!positive(o.standing_after_s)) return "standing_after_s must be positive";
@@ -134,6 +135,10 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
     return r;
   }
   axis_search_.feed(s);
+  if (s.gyro_rads.cwiseAbs().maxCoeff() >= kSaturationShare * options_.gyro_full_scale_rads) {
+    ++counters_.gyro_saturated_samples;
+    saturated_since_anchor_ = true;
+  }
   double dt = have_previous_ ? s.t_s - previous_.t_s : 0.0;
   if (dt > options_.max_gap_s) {
     // Samples were lost: the integration cannot bridge them; start again from a stance.
@@ -194,6 +199,7 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
       v_.setZero();
       p_ = p_anchor_;
       t_anchor_s_ = s.t_s;
+      saturated_since_anchor_ = false;
       stance_start_s_ = times_.front();
       start_search(s.t_s);
       state_ = DetectorState::stance;
@@ -339,11 +345,14 @@ std::optional<StrideEvent> PhaseDetector::anchor(double t_now_s) {
   p_anchor_ = anchor_p;
   t_anchor_s_ = best_t_s_;
   best_stat_ = std::numeric_limits<double>::infinity();
+  const bool saturated = saturated_since_anchor_;
+  saturated_since_anchor_ = false;
   if (!pending_) return std::nullopt;
   const Pending pending = *pending_;
   pending_.reset();
-  if (pending.discard) {
+  if (pending.discard || saturated) {
     ++counters_.strides_discarded;
+    counters_.strides_saturated += saturated ? 1 : 0;
     return std::nullopt;
   }
   StrideEvent e;

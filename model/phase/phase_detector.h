@@ -80,6 +80,9 @@ namespace physiod::phase {
 
 // The lowest sample rate the detector accepts (validate() says why).
 inline constexpr double kMinRateHz = 40.0;
+// A clipped reading sits at 32767 / 32768 of the full scale; 0.99 leaves room for a bias
+// correction applied before the detector.
+inline constexpr double kSaturationShare = 0.99;
 
 struct PhaseDetectorOptions {
   double rate_hz = 200.0;                // nominal sample rate (>= kMinRateHz): converts window_s to samples
@@ -95,6 +98,11 @@ struct PhaseDetectorOptions {
   double max_swing_s = 2.5;              // longer swings give no stride
   double min_stride_s = 0.40;            // stance start to stance start
   double max_gap_s = 0.10;               // a larger time step ends a swing without a stride
+  // The gyroscope's full scale: a stride with a sample at kSaturationShare of it on any axis
+  // is discarded (its integration has lost the clipped part of the rotation). Default: the
+  // ICM-20948's widest range, +-2000 dps (datasheet table 1, FS_SEL = 3); set the range
+  // the chip is configured for.
+  double gyro_full_scale_rads = 2000.0 * 3.14159265358979323846 / 180.0;
   // Classes and phase.
   double class_threshold_m = 0.15;       // |dz| above: ascent / descent
   double standing_after_s = 2.0;         // no stride for this long: standing
@@ -145,7 +153,9 @@ struct DetectorCounters {
   long stances = 0;
   long swings_bridged = 0;
   long strides = 0;
-  long strides_discarded = 0;  // too long, too short, or cut by a gap
+  long strides_discarded = 0;  // too long, too short, cut by a gap, or saturated
+  long gyro_saturated_samples = 0;
+  long strides_saturated = 0;  // discarded because the gyroscope saturated in them
   long phase_changes = 0;
 };
 
@@ -234,6 +244,7 @@ class PhaseDetector {
     bool discard = false;      // too long a swing or too short a stride
   };
   std::optional<Pending> pending_;
+  bool saturated_since_anchor_ = false;  // the integration since the last anchor saw a clipped rate
 
   ExercisePhase phase_ = ExercisePhase::rest;
   std::optional<double> last_stride_end_s_;

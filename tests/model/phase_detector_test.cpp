@@ -252,6 +252,51 @@ TEST(PhaseDetector, SingleStrideHeightByZuptIntegration) {
   }
 }
 
+TEST(PhaseDetector, SaturatedGyroscopeStridesAreFlaggedAndDiscarded) {
+  // Seed 7. (1) A knock in the middle of one swing drives the gyroscope to its rail
+  // (2000 dps, the default full scale) for 20 ms: that stride is flagged and discarded,
+  // every other one kept and classed right. (2) A chip set to too small a range (2.5
+  // rad/s, below the simulated swing's 3 rad/s peak) clips every swing: every stride is
+  // discarded, none is given a class from a clipped rotation, and the phase stays rest.
+  const SimulatedSession sim = simulate(stair_session_script(2, 6), 7);
+  const PhaseDetectorOptions o = detector_options(200.0);
+  const TrueStride& knocked = sim.strides[12];
+  const double mid_s = 0.5 * (knocked.t_start_s + knocked.t_end_s);
+  std::vector<ImuSample> knock = sim.samples;
+  for (ImuSample& s : knock)
+    if (std::abs(s.t_s - mid_s) <= 0.01) s.gyro_rads.x() = o.gyro_full_scale_rads;
+  const PhaseTrack one = detect_phases(knock, o);
+  ASSERT_TRUE(one.ok) << one.message;
+  const Matching m = match(sim, one);
+  std::printf("[ measured ] a 20 ms knock to the gyroscope's rail: %ld saturated samples, %ld stride(s) discarded "
+              "for it; %d of %d true strides matched right, %d missed\n",
+              one.counters.gyro_saturated_samples, one.counters.strides_saturated, m.correct, m.truth, m.missed);
+  EXPECT_GE(one.counters.gyro_saturated_samples, 4);
+  EXPECT_EQ(one.counters.strides_saturated, 1);
+  EXPECT_EQ(m.missed, 1);
+  EXPECT_EQ(m.correct, m.truth - 1);
+  for (const StrideEvent& e : one.strides)
+    EXPECT_FALSE(e.t_start_s < mid_s && e.t_end_s > mid_s) << "the knocked stride was kept";
+
+  constexpr double kSmallRangeRads = 2.5;
+  std::vector<ImuSample> clipped = sim.samples;
+  for (ImuSample& s : clipped) s.gyro_rads = s.gyro_rads.cwiseMax(-kSmallRangeRads).cwiseMin(kSmallRangeRads);
+  PhaseDetectorOptions small = o;
+  small.gyro_full_scale_rads = kSmallRangeRads;
+  const PhaseTrack all = detect_phases(clipped, small);
+  ASSERT_TRUE(all.ok) << all.message;
+  std::printf("[ measured ] every swing clipped at %.1f rad/s: %ld strides saturated and discarded, %zu kept "
+              "(%zu true)\n",
+              kSmallRangeRads, all.counters.strides_saturated, all.strides.size(), sim.strides.size());
+  EXPECT_TRUE(all.strides.empty());
+  EXPECT_GE(all.counters.strides_saturated, static_cast<long>(sim.strides.size()) - 2);
+  for (const PhaseSegment& p : all.segments) EXPECT_EQ(p.phase, ExercisePhase::rest);
+  // Unclipped, with the default full scale: nothing flagged.
+  const PhaseTrack plain = detect_phases(sim.samples, o);
+  EXPECT_EQ(plain.counters.gyro_saturated_samples, 0);
+  EXPECT_EQ(plain.counters.strides_saturated, 0);
+}
+
 TEST(PhaseDetector, RefusesBadOptionsAndSamples) {
   PhaseDetectorOptions o;
   o.min_stance_s = 0.01;  // below the window
