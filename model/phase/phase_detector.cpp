@@ -75,6 +75,7 @@ std::string validate(const PhaseDetectorOptions& o) {
   if (!(o.min_stride_s >= 0.0 && std::isfinite(o.min_stride_s))) return "min_stride_s must be >= 0";
   if (!positive(o.max_gap_s)) return "max_gap_s must be positive";
   if (!positive(o.gyro_full_scale_rads)) return "gyro_full_scale_rads must be positive";
+  if (o.mount != Mount::automatic && o.mount != Mount::foot && o.mount != Mount::shank) return "mount is not a mount";
   if (!positive(o.zupt_search_s)) return "zupt_search_s must be positive";
   if (!positive(o.class_threshold_m)) return "class_threshold_m must be positive";
   if (!positive(o.standing_after_s)) return "standing_after_s must be positive";
@@ -98,14 +99,20 @@ LegAxisOptions axis_options(const PhaseDetectorOptions& o) {
 }
 }  // namespace
 
-PhaseDetector::PhaseDetector(const PhaseDetectorOptions& o) : options_(o), axis_search_(axis_options(o)) {
+PhaseDetector::PhaseDetector(const PhaseDetectorOptions& o)
+    : options_(o), axis_search_(axis_options(o)), events_(GaitEventOptions{}) {
   window_n_ = std::max(1, static_cast<int>(std::lround(o.window_s * o.rate_hz)));
   // The window's own samples count towards min_stance_s.
   confirm_n_ = std::max(1, static_cast<int>(std::lround((o.min_stance_s - o.window_s) * o.rate_hz)) + 1);
 }
 
 Mount PhaseDetector::mount() const {
-  return classify_mount(std::vector<double>(stance_rates_.begin(), stance_rates_.end()));
+  if (options_.mount != Mount::automatic) return options_.mount;
+  const Mount m = classify_mount(std::vector<double>(stance_rates_.begin(), stance_rates_.end()));
+  if (m != Mount::automatic) return m;
+  // A leg that swings stride after stride and is never still: a shank (issue 16: on real
+  // shank recordings the stillness test finds few of the strides).
+  return swings_without_stance_ >= kSwingsForShank ? Mount::shank : Mount::automatic;
 }
 
 double PhaseDetector::phase_confidence() const {
@@ -134,10 +141,13 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
     r.status = FeedStatus::refused;
     return r;
   }
-  axis_search_.feed(s);
+  // A clipped rate is not the leg's: it is kept out of the axis search (one knock to the
+  // rail outweighs seconds of swings in the second moment).
   if (s.gyro_rads.cwiseAbs().maxCoeff() >= kSaturationShare * options_.gyro_full_scale_rads) {
     ++counters_.gyro_saturated_samples;
-    saturated_since_anchor_ = true;
+    last_saturated_t_s_ = s.t_s;
+  } else {
+    axis_search_.feed(s);
   }
   double dt = have_previous_ ? s.t_s - previous_.t_s : 0.0;
   if (dt > options_.max_gap_s) {
@@ -199,7 +209,6 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
       v_.setZero();
       p_ = p_anchor_;
       t_anchor_s_ = s.t_s;
-      saturated_since_anchor_ = false;
       stance_start_s_ = times_.front();
       start_search(s.t_s);
       state_ = DetectorState::stance;
@@ -207,38 +216,18 @@ FeedResult PhaseDetector::feed(const ImuSample& s) {
     }
   } else {
     integrate(s, dt);
-    if (still) {
-      // A new still run in a swing starts a new search for the stillest sample.
-      if (state_ == DetectorState::swing && flagged_run_ == 1) {
-        start_search(times_.front());
-        candidate_t_s_ = times_.front();
-      }
-      least_rate_rads_ = std::min(least_rate_rads_, rate_sum_ / static_cast<double>(window_n_));
-      const double mean_stat = stillness_sum_ / static_cast<double>(window_n_);
-      if (mean_stat < best_stat_) {
-        best_stat_ = mean_stat;
-        best_t_s_ = s.t_s;
-        best_p_ = p_;
-        best_v_ = v_;
-        best_q_ = q_;
-        best_weight_ = weight_;
-        best_s1_ = s1_;
-        best_s2_ = s2_;
-        best_f_body_ = accel_window_sum_ / static_cast<double>(window_n_);
-      }
-    }
-    if (state_ == DetectorState::stance) {
-      if (!still) {
-        if (std::isfinite(best_stat_)) r.stride = anchor(s.t_s);
-        swing_start_s_ = previous_.t_s;
-        state_ = DetectorState::swing;
-      } else if (s.t_s - search_start_s_ >= options_.zupt_search_s) {
-        r.stride = anchor(s.t_s);
-        start_search(s.t_s);
-      }
-    } else if (still && flagged_run_ >= confirm_n_) {
-      end_swing();
-      state_ = DetectorState::stance;
+    // The gait events run whenever the axis is known: they segment a shank's strides, and
+    // on the stillness path they count the swings that found no still stance.
+    std::optional<GaitEventsOut> ev;
+    if (refresh_axis()) ev = events_.feed(s.t_s, s.gyro_rads.dot(*axis_));
+    if (ev && mount() == Mount::shank) {
+      shank_step(s, *ev, r);
+    } else {
+      if (ev)
+        for (int k = 0; k < ev->count; ++k)
+          swings_without_stance_ += ev->events[static_cast<std::size_t>(k)].kind == GaitEventKind::mid_swing ? 1 : 0;
+      foot_step(s, still, r);
+      if (r.stride) swings_without_stance_ = 0;
     }
     if (r.stride) r.change = classify(*r.stride, s.t_s);
   }
@@ -299,6 +288,89 @@ void PhaseDetector::end_swing() {
   pending_ = p;
 }
 
+void PhaseDetector::consider_best(const ImuSample& s) {
+  least_rate_rads_ = std::min(least_rate_rads_, rate_sum_ / static_cast<double>(window_n_));
+  const double mean_stat = stillness_sum_ / static_cast<double>(window_n_);
+  if (mean_stat < best_stat_) {
+    best_stat_ = mean_stat;
+    best_t_s_ = s.t_s;
+    best_p_ = p_;
+    best_v_ = v_;
+    best_q_ = q_;
+    best_weight_ = weight_;
+    best_s1_ = s1_;
+    best_s2_ = s2_;
+    best_f_body_ = accel_window_sum_ / static_cast<double>(window_n_);
+  }
+}
+
+void PhaseDetector::foot_step(const ImuSample& s, bool still, FeedResult& r) {
+  if (still) {
+    // A new still run in a swing starts a new search for the stillest sample.
+    if (state_ == DetectorState::swing && flagged_run_ == 1) {
+      start_search(times_.front());
+      candidate_t_s_ = times_.front();
+    }
+    consider_best(s);
+  }
+  if (state_ == DetectorState::stance) {
+    if (!still) {
+      if (std::isfinite(best_stat_)) r.stride = anchor(s.t_s);
+      swing_start_s_ = previous_.t_s;
+      state_ = DetectorState::swing;
+    } else if (s.t_s - search_start_s_ >= options_.zupt_search_s) {
+      r.stride = anchor(s.t_s);
+      start_search(s.t_s);
+    }
+  } else if (still && flagged_run_ >= confirm_n_) {
+    end_swing();
+    state_ = DetectorState::stance;
+  }
+}
+
+bool PhaseDetector::refresh_axis() {
+  // The axis, refreshed every kAxisRefreshS (an eigen-decomposition: not every sample).
+  if (!axis_ || !(previous_.t_s - axis_refreshed_s_ < kAxisRefreshS)) {
+    const LegAxis leg = axis_search_.result();
+    if (leg.active_samples > 0) axis_ = leg.axis;
+    axis_refreshed_s_ = previous_.t_s;
+  }
+  return axis_.has_value();
+}
+
+void PhaseDetector::shank_step(const ImuSample& s, const GaitEventsOut& ev, FeedResult& r) {
+  // Stance from the shank's gait events (gait_events.h): IC starts it, the stillest
+  // sample of its first zupt_search_s is the anchor (the shank is never still: the
+  // least-moving sample, by the same statistic as the foot's), FC (dated back at the next
+  // mid-swing) starts the swing.
+  for (int k = 0; k < ev.count; ++k) {
+    const GaitEvent& e = ev.events[static_cast<std::size_t>(k)];
+    if (e.kind == GaitEventKind::initial_contact) {
+      if (state_ == DetectorState::swing) {
+        candidate_t_s_ = e.t_s;
+        end_swing();
+      }
+      state_ = DetectorState::stance;
+      start_search(s.t_s);
+      searching_ = true;
+    } else if (state_ == DetectorState::stance) {
+      // FC, or a mid-swing with no FC before it (the first after the switch from the
+      // stillness test, or after a gap): the swing has begun.
+      if (searching_ && std::isfinite(best_stat_)) r.stride = anchor(s.t_s);
+      searching_ = false;
+      swing_start_s_ = e.t_s;
+      state_ = DetectorState::swing;
+    }
+  }
+  if (state_ == DetectorState::stance && searching_) {
+    consider_best(s);
+    if (s.t_s - search_start_s_ >= options_.zupt_search_s) {
+      r.stride = anchor(s.t_s);
+      searching_ = false;
+    }
+  }
+}
+
 std::optional<StrideEvent> PhaseDetector::anchor(double t_now_s) {
   // Roll and pitch from gravity at the anchor: the navigation-frame rotation that takes the
   // window-mean specific force of the stillest window to +z; its rotation vector delta is
@@ -345,8 +417,9 @@ std::optional<StrideEvent> PhaseDetector::anchor(double t_now_s) {
   p_anchor_ = anchor_p;
   t_anchor_s_ = best_t_s_;
   best_stat_ = std::numeric_limits<double>::infinity();
-  const bool saturated = saturated_since_anchor_;
-  saturated_since_anchor_ = false;
+  // Saturated: a clipped rate since the anchor this stride's integration started from.
+  const bool saturated = last_saturated_t_s_ && *last_saturated_t_s_ >= stride_from_s_;
+  if (pending_ || !std::isfinite(stride_from_s_)) stride_from_s_ = t_anchor_s_;
   if (!pending_) return std::nullopt;
   const Pending pending = *pending_;
   pending_.reset();
@@ -425,9 +498,7 @@ PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetec
   }
   track.counters = d.counters();
   track.leg = d.leg_axis();
-  std::vector<double> rates;
-  for (const StrideEvent& e : track.strides) rates.push_back(e.stance_rate_rads);
-  track.mount = classify_mount(rates);
+  track.mount = d.mount();
   const double t_first = samples.front().t_s, t_last = samples.back().t_s;
   std::vector<PhaseSegment> raw{{t_first, t_last, ExercisePhase::rest}};
   for (const PhaseChange& c : track.changes) {

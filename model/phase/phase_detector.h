@@ -20,10 +20,20 @@
 //     40 Hz an anti-alias filter (the chip's or a decimator's) spreads the heel-strike
 //     impact (10-16 g on the gaitmap feet) over the neighbouring samples; with 1.0 the
 //     gaitmap right foot decimated to 40 Hz lost 10 of its 19 stances down the stairs.
+//  1b. On a shank (mount shank, or automatic once the mount is found to be a shank: the
+//     strides' least stance rates, or kSwingsForShank swings with no still stance) the
+//     stance is found from the gait events of the rate about the leg's main axis instead
+//     (gait_events.h: initial contact starts it, final contact ends it; Aminian et al.
+//     2002, Salarian et al. 2004), because a shank is never still (issue 16: 0.2-1.2
+//     rad/s at its stillest on real recordings); the anchor (4.) is its least-moving
+//     sample by the same statistic. The axis and up come from leg_axis.h (the sensor may
+//     be strapped any way round the leg, upside down included).
 //  2. Stride segmentation, stance to stance: a swing is the time between two stances. A
 //     swing shorter than min_swing_s is bridged (the stance goes on: a shuffle, or noise);
-//     one longer than max_swing_s, a gap in the timestamps over max_gap_s during it, or a
-//     stance-to-stance time under min_stride_s, gives no stride (counted as discarded).
+//     one longer than max_swing_s, a gap in the timestamps over max_gap_s during it, a
+//     stance-to-stance time under min_stride_s, or a gyroscope reading at its rail
+//     (kSaturationShare of gyro_full_scale_rads) since the stride's first anchor, gives no
+//     stride (counted as discarded; saturation also counted on its own).
 //  3. Strapdown integration, continuous from the first stance on (Titterton and Weston
 //     2004, Strapdown Inertial Navigation Technology, ch. 3 and 11): attitude quaternion q
 //     (body to navigation, z up) advanced by the rotation vector of two samples with its
@@ -68,11 +78,13 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <deque>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "model/phase/gait_events.h"
 #include "model/phase/leg_axis.h"
 #include "model/phase/phase_types.h"
 
@@ -108,6 +120,10 @@ struct PhaseDetectorOptions {
   double standing_after_s = 2.0;         // no stride for this long: standing
   int strides_to_change = 2;             // hysteresis: agreeing strides needed for a change
   int confidence_strides = 4;            // strides in the confidence figure
+  // Where the sensor is: foot (stance by stillness), shank (stance from the gait events of
+  // the sagittal rate, gait_events.h), or automatic: stillness until the strides show a
+  // shank (leg_axis.h, classify_mount), then the events.
+  Mount mount = Mount::automatic;
 };
 
 // Empty when the options are usable, else the first problem found.
@@ -176,8 +192,9 @@ class PhaseDetector {
   const Eigen::Quaterniond& attitude() const { return q_; }
   // The leg's main rotation axis and up at rest, in the sensor frame (leg_axis.h).
   LegAxis leg_axis() const { return axis_search_.result(); }
-  // Foot or shank from the last kMountStrides strides' least stance rates (automatic
-  // while fewer than MountOptions::min_strides have been seen).
+  // The mount given in the options, else found: foot or shank from the last kMountStrides
+  // strides' least stance rates, shank when kSwingsForShank swings found no still stance,
+  // automatic (undecided: the stillness test segments) before either.
   Mount mount() const;
   static constexpr int kMountStrides = 8;
 
@@ -188,12 +205,25 @@ class PhaseDetector {
   void start_search(double t_s);
   void integrate(const ImuSample& s, double dt_s);
   void end_swing();
+  void consider_best(const ImuSample& s);
+  void foot_step(const ImuSample& s, bool still, FeedResult& r);
+  bool refresh_axis();
+  void shank_step(const ImuSample& s, const GaitEventsOut& ev, FeedResult& r);
+  // Mid-swing peaks with no stride from the stillness test in between that make the mount
+  // a shank (automatic mount): four strides of the leg, ~4-5 s of walking.
+  static constexpr int kSwingsForShank = 4;
+  static constexpr double kAxisRefreshS = 0.5;
   std::optional<StrideEvent> anchor(double t_now_s);
   std::optional<PhaseChange> classify(const StrideEvent& e, double t_s);
   std::optional<PhaseChange> change_to(ExercisePhase p, double t_s, double t_start_s);
 
   PhaseDetectorOptions options_;
   LegAxisSearch axis_search_;
+  GaitEventDetector events_;
+  std::optional<Eigen::Vector3d> axis_;  // the main rotation axis the events use
+  double axis_refreshed_s_ = 0.0;
+  bool searching_ = false;               // shank: the anchor of this stance is still sought
+  int swings_without_stance_ = 0;        // mid-swing peaks since the last stillness stride
   std::deque<double> stance_rates_;  // of the last kMountStrides strides
   int window_n_ = 1;            // samples in the stance window
   int confirm_n_ = 1;           // consecutive flagged samples that confirm a stance
@@ -244,7 +274,10 @@ class PhaseDetector {
     bool discard = false;      // too long a swing or too short a stride
   };
   std::optional<Pending> pending_;
-  bool saturated_since_anchor_ = false;  // the integration since the last anchor saw a clipped rate
+  std::optional<double> last_saturated_t_s_;  // the last sample with a clipped rate
+  // The anchor the next stride's integration starts from (the last one that closed a
+  // stride; anchors within a stance do not start a new stride's record).
+  double stride_from_s_ = -std::numeric_limits<double>::infinity();
 
   ExercisePhase phase_ = ExercisePhase::rest;
   std::optional<double> last_stride_end_s_;
@@ -276,7 +309,7 @@ struct PhaseTrack {
   std::vector<PhaseSegment> segments;
   DetectorCounters counters;
   LegAxis leg;                      // at the end of the record
-  Mount mount = Mount::automatic;   // from all its strides
+  Mount mount = Mount::automatic;   // PhaseDetector::mount() at the end of the record
 };
 
 PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetectorOptions& options);

@@ -19,7 +19,7 @@
 namespace physiod::phase {
 namespace {
 
-struct Mount {
+struct MountCase {
   const char* name;
   Eigen::Vector3d offset_m;  // from the ankle joint, shank frame (z up the shank)
 };
@@ -57,9 +57,9 @@ Score score(const SimulatedSession& sim, const PhaseTrack& track) {
 }
 
 TEST(PhaseMount, StridesClassedRightForEachMountOrientationAndRate) {
-  const Mount mounts[] = {{"ankle 8 cm", {0.0, 0.04, 0.08}}, {"shank 25 cm", {0.0, 0.05, 0.25}}};
+  const MountCase mounts[] = {{"ankle 8 cm", {0.0, 0.04, 0.08}}, {"shank 25 cm", {0.0, 0.05, 0.25}}};
   std::uint32_t seed = 1601;
-  for (const Mount& m : mounts) {
+  for (const MountCase& m : mounts) {
     for (double rate : {40.0, 100.0, 1000.0}) {
       std::mt19937 rng(seed);
       std::uniform_real_distribution<double> about_leg(-180.0, 180.0), tilt(-15.0, 15.0);
@@ -86,6 +86,48 @@ TEST(PhaseMount, StridesClassedRightForEachMountOrientationAndRate) {
       EXPECT_GE(share, 0.98) << m.name << " at " << rate << " Hz, seed " << seed;
       EXPECT_LE(sc.extra, sc.truth / 50) << m.name << " at " << rate << " Hz";
       ++seed;
+    }
+  }
+}
+
+TEST(PhaseMount, ShankNeverStillIsSegmentedByItsGaitEvents) {
+  // Seed 1701, shank 25 cm, 100 Hz: the shank turns 55 degrees over the stance (brisk
+  // tibial progression, ~1.4 rad/s: above the stillness test's 1.1 rad/s, as on issue 16's
+  // real shank recordings, where the lowest rate of a stride is 0.2-1.2 rad/s). The
+  // stillness test (mount foot) misses most strides; the gait events of the sagittal rate
+  // (mount shank) find them; automatic switches to the events once 4 swings found no
+  // still stance, so only the strides before that are lost.
+  AnkleSimulatorOptions o;
+  o.seed = 1701;
+  o.rate_hz = 100.0;
+  o.sensor_offset_m = {0.0, 0.05, 0.25};
+  o.stance_rotation_deg = 55.0;
+  o.stance_pitch_start_deg = -20.0;
+  const SimulatedSession sim = simulate_ankle_session(stair_session_script(3, 6), o);
+  ASSERT_TRUE(sim.ok) << sim.message;
+  for (Mount m : {Mount::foot, Mount::shank, Mount::automatic}) {
+    PhaseDetectorOptions d;
+    d.rate_hz = o.rate_hz;
+    d.mount = m;
+    const PhaseTrack track = detect_phases(sim.samples, d);
+    ASSERT_TRUE(track.ok) << track.message;
+    const Score sc = score(sim, track);
+    std::printf("[ measured ] never-still shank, mount %s: %d of %d strides right (%.1f %%), %d missed, %d extra; "
+                "mount at the end %s\n",
+                std::string(to_string(m)).c_str(), sc.correct, sc.truth, 100.0 * sc.correct / sc.truth, sc.missed,
+                sc.extra, std::string(to_string(track.mount)).c_str());
+    if (m == Mount::foot) {
+      EXPECT_LT(sc.correct, sc.truth / 2);
+    }
+    if (m == Mount::shank) {
+      // 62 of 64 measured: the sensor 25 cm up a shank turning at 1.4 rad/s moves at
+      // ~0.35 m/s at its stillest sample, which the zero-velocity update takes for drift
+      // (the lever-arm correction of issue 16 is not in yet).
+      EXPECT_GE(static_cast<double>(sc.correct) / sc.truth, 0.95);
+    }
+    if (m == Mount::automatic) {
+      EXPECT_GE(sc.correct, sc.truth - 6);  // the swings before the switch, and the switch's stride
+      EXPECT_EQ(track.mount, Mount::shank);
     }
   }
 }
