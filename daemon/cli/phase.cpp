@@ -49,7 +49,8 @@ constexpr std::string_view kUsage =
     "  Accelerometer X (g), Magnetometer X (uT), ...) are mapped, with the units they name.\n"
     "  --columns names the time, accelerometer and gyroscope columns to use instead.\n"
     "  --rate: the nominal sample rate (default: 1 / the median time step; at least 40 Hz).\n"
-    "  --mount: where the sensor is (default auto: found from the data); a mount given is\n"
+    "  --mount: where the sensor is (default auto: found from the data); foot: stance by\n"
+    "  stillness, shank: by the gait events of the leg's rotation; a mount given is used and\n"
     "  checked against the one found.\n"
     "  Writes {\"strides\":[{start,end,dz_m,length_m,class,stance_rate_rads}],\"phases\":[{start,end,phase}],\n"
     "  \"mount\":{given,found},\"axis\":{sensor,share,up,axis_up_deg}} to OUT (default '-': stdout);\n"
@@ -241,8 +242,14 @@ int run(const Args& args, Io& io) {
 
   ph::PhaseDetectorOptions o;
   o.rate_hz = rate_hz;
+  o.mount = a.mount;
   const ph::PhaseTrack track = ph::detect_phases(samples, o);
   if (!track.ok) return data_error(io, a.csv + ": " + track.message);
+  // The mount found, for a mount given: by an automatic run beside it (a given mount
+  // segments the strides its own way, so its track cannot check it).
+  ph::PhaseDetectorOptions automatic = o;
+  automatic.mount = ph::Mount::automatic;
+  const ph::Mount found = a.mount == ph::Mount::automatic ? track.mount : ph::detect_phases(samples, automatic).mount;
 
   nlohmann::json j;
   j["strides"] = nlohmann::json::array();
@@ -255,7 +262,7 @@ int run(const Args& args, Io& io) {
     j["phases"].push_back({{"start", s.t_start_s}, {"end", s.t_end_s}, {"phase", std::string(physiod::to_string(s.phase))}});
   const ph::LegAxis& leg = track.leg;
   const auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-  j["mount"] = {{"given", std::string(ph::to_string(a.mount))}, {"found", std::string(ph::to_string(track.mount))}};
+  j["mount"] = {{"given", std::string(ph::to_string(a.mount))}, {"found", std::string(ph::to_string(found))}};
   j["axis"] = {{"sensor", vec(leg.axis)}, {"share", leg.axis_share}, {"up", vec(leg.up)}, {"axis_up_deg", leg.axis_up_deg},
                {"found", leg.found}};
   if (!write_file_atomically(a.json_out, api::json_text(j, 2) + "\n", io.out, error)) return data_error(io, error);
@@ -277,12 +284,12 @@ int run(const Args& args, Io& io) {
   if (!track.strides.empty()) s << ", dz " << fixed(dz_min, 3) << " to " << fixed(dz_max, 3) << " m";
   s << "; " << track.segments.size() << " phase segments, " << track.counters.strides_discarded << " swings discarded";
   // The mount: the one given, checked against the one found, or the one found.
-  const ph::Mount shown = a.mount == ph::Mount::automatic ? track.mount : a.mount;
+  const ph::Mount shown = a.mount == ph::Mount::automatic ? found : a.mount;
   s << "; mount " << ph::to_string(shown);
   if (a.mount == ph::Mount::automatic) {
     s << " (found)";
-  } else if (track.mount != ph::Mount::automatic && track.mount != a.mount) {
-    s << " (given; the data look like a " << ph::to_string(track.mount) << ")";
+  } else if (found != ph::Mount::automatic && found != a.mount) {
+    s << " (given; the data look like a " << ph::to_string(found) << ")";
   } else {
     s << " (given)";
   }

@@ -107,7 +107,10 @@ PhaseDetector::PhaseDetector(const PhaseDetectorOptions& o)
 }
 
 Mount PhaseDetector::mount() const {
-  if (options_.mount != Mount::automatic) return options_.mount;
+  return options_.mount != Mount::automatic ? options_.mount : found_mount();
+}
+
+Mount PhaseDetector::found_mount() const {
   const Mount m = classify_mount(std::vector<double>(stance_rates_.begin(), stance_rates_.end()));
   if (m != Mount::automatic) return m;
   // A leg that swings stride after stride and is never still: a shank (issue 16: on real
@@ -498,7 +501,7 @@ PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetec
   }
   track.counters = d.counters();
   track.leg = d.leg_axis();
-  track.mount = d.mount();
+  track.mount = d.found_mount();
   const double t_first = samples.front().t_s, t_last = samples.back().t_s;
   std::vector<PhaseSegment> raw{{t_first, t_last, ExercisePhase::rest}};
   for (const PhaseChange& c : track.changes) {

@@ -192,10 +192,14 @@ class PhaseDetector {
   const Eigen::Quaterniond& attitude() const { return q_; }
   // The leg's main rotation axis and up at rest, in the sensor frame (leg_axis.h).
   LegAxis leg_axis() const { return axis_search_.result(); }
-  // The mount given in the options, else found: foot or shank from the last kMountStrides
-  // strides' least stance rates, shank when kSwingsForShank swings found no still stance,
-  // automatic (undecided: the stillness test segments) before either.
+  // The mount given in the options, else the one found.
   Mount mount() const;
+  // From the strides so far: foot or shank from the last kMountStrides strides' least
+  // stance rates, shank when kSwingsForShank swings found no still stance, automatic
+  // (undecided: the stillness test segments) before either. With a mount given, the
+  // strides are segmented its way, so this is not an independent check of it: run an
+  // automatic detector beside it for that (physio phase does).
+  Mount found_mount() const;
   static constexpr int kMountStrides = 8;
 
  private:
@@ -309,7 +313,7 @@ struct PhaseTrack {
   std::vector<PhaseSegment> segments;
   DetectorCounters counters;
   LegAxis leg;                      // at the end of the record
-  Mount mount = Mount::automatic;   // PhaseDetector::mount() at the end of the record
+  Mount mount = Mount::automatic;   // PhaseDetector::found_mount() at the end of the record
 };
 
 PhaseTrack detect_phases(const std::vector<ImuSample>& samples, const PhaseDetectorOptions& options);
