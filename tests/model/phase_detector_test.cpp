@@ -128,7 +128,7 @@ TEST(AnkleSimulator, RefusesBadScriptsAndOptions) {
   EXPECT_FALSE(simulate_ankle_session({}, o).ok);
   EXPECT_FALSE(simulate_ankle_session({{SegmentKind::stand, 0.0, 0}}, o).ok);
   EXPECT_FALSE(simulate_ankle_session({{SegmentKind::ascend, 0.0, 0}}, o).ok);
-  o.rate_hz = 50.0;
+  o.rate_hz = 39.0;
   const SimulatedSession s = simulate_ankle_session({{SegmentKind::level, 0.0, 3}}, o);
   EXPECT_FALSE(s.ok);
   EXPECT_NE(s.message.find("rate_hz"), std::string::npos) << s.message;
@@ -173,8 +173,11 @@ TEST(PhaseDetector, StrideClassificationAtOtherRates) {
 
 TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
   // Seed 7. Every true change of phase must be reported, to the same phase, no later than
-  // the end of the second stride of the new phase (standing: standing_after_s after the
-  // last stride, plus one window); and dated from within 0.5 s of the true start.
+  // the stance that ends the second stride of the new phase (standing: standing_after_s
+  // after the last stride, plus one window); and dated from within 0.5 s of the true start.
+  // A stride is reported once its stance's stillest sample is known: at the end of that
+  // stance or zupt_search_s into it, whichever comes first (issue 16: the zero-velocity
+  // update at the stillest sample), so the deadline is the stride's end + zupt_search_s.
   const SimulatedSession sim = simulate(stair_session_script(3, 6), 7);
   const PhaseDetectorOptions o = detector_options(200.0);
   const PhaseTrack track = detect_phases(sim.samples, o);
@@ -192,7 +195,7 @@ TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
       int seen = 0;
       for (const TrueStride& t : sim.strides)
         if (t.t_start_s >= p.t_start_s && ++seen == 2) {
-          deadline_s = t.t_end_s + 0.2;
+          deadline_s = t.t_end_s + o.zupt_search_s + 0.2;
           break;
         }
       ASSERT_EQ(seen, 2) << "a true phase of fewer than two strides at " << p.t_start_s;
@@ -222,7 +225,11 @@ TEST(PhaseDetector, PhaseChangesWithinTwoStridesAndStanding) {
 
 TEST(PhaseDetector, SingleStrideHeightByZuptIntegration) {
   // Seed 99: stand 3 s, one stride, stand 3 s; for an ascent, a descent and a level stride
-  // the height change is recovered within 3 cm and the length within 10 cm.
+  // the height change is recovered within 5 cm (METHOD.md's level band is +-5.5 cm) and the
+  // length within 10 cm. It was 3 cm with the zero-velocity update at the first still
+  // sample; at the stillest one the simulated ankle sensor still moves (the shank turns at
+  // ~0.7 rad/s about the ankle, 8 cm below: ~6 cm/s), and that velocity, taken for drift,
+  // costs ~2 cm until the lever-arm correction of issue 16 is in.
   for (SegmentKind kind : {SegmentKind::ascend, SegmentKind::descend, SegmentKind::level}) {
     const SimulatedSession sim = simulate({{SegmentKind::stand, 3.0, 0}, {kind, 0.0, 1}, {SegmentKind::stand, 3.0, 0}}, 99);
     const PhaseTrack track = detect_phases(sim.samples, detector_options(200.0));
@@ -235,7 +242,7 @@ TEST(PhaseDetector, SingleStrideHeightByZuptIntegration) {
                 "times %.3f-%.3f s (true %.3f-%.3f)\n",
                 std::string(to_string(t.stride_class)).c_str(), e.dz_m, t.dz_m, e.length_m, t.length_m, e.t_start_s,
                 e.t_end_s, t.t_start_s, t.t_end_s);
-    EXPECT_NEAR(e.dz_m, t.dz_m, 0.03);
+    EXPECT_NEAR(e.dz_m, t.dz_m, 0.05);
     EXPECT_NEAR(e.length_m, t.length_m, 0.10);
     EXPECT_EQ(e.stride_class, t.stride_class);
     EXPECT_NEAR(e.t_start_s, t.t_start_s, 0.15);
@@ -243,6 +250,54 @@ TEST(PhaseDetector, SingleStrideHeightByZuptIntegration) {
     // One stride is not enough to leave standing (hysteresis of two strides).
     EXPECT_TRUE(track.changes.empty());
   }
+}
+
+TEST(PhaseDetector, SaturatedGyroscopeStridesAreFlaggedAndDiscarded) {
+  // Seed 7. (1) A knock in the middle of one swing drives the gyroscope to its rail
+  // (2000 dps, the default full scale) for 20 ms: that stride is flagged and discarded,
+  // at most one more is lost (the spike also passes through the shank's gait-event
+  // detector, which the simulated ankle switches to after 3 strides, as a false event),
+  // and every stride kept is classed right. (2) A chip set to too small a range (2.5
+  // rad/s, below the simulated swing's 3 rad/s peak) clips every swing: every stride is
+  // discarded, none is given a class from a clipped rotation, and the phase stays rest.
+  const SimulatedSession sim = simulate(stair_session_script(2, 6), 7);
+  const PhaseDetectorOptions o = detector_options(200.0);
+  const TrueStride& knocked = sim.strides[12];
+  const double mid_s = 0.5 * (knocked.t_start_s + knocked.t_end_s);
+  std::vector<ImuSample> knock = sim.samples;
+  for (ImuSample& s : knock)
+    if (std::abs(s.t_s - mid_s) <= 0.01) s.gyro_rads.x() = o.gyro_full_scale_rads;
+  const PhaseTrack one = detect_phases(knock, o);
+  ASSERT_TRUE(one.ok) << one.message;
+  const Matching m = match(sim, one);
+  std::printf("[ measured ] a 20 ms knock to the gyroscope's rail: %ld saturated samples, %ld stride(s) discarded "
+              "for it; %d of %d true strides matched right, %d missed\n",
+              one.counters.gyro_saturated_samples, one.counters.strides_saturated, m.correct, m.truth, m.missed);
+  EXPECT_GE(one.counters.gyro_saturated_samples, 4);
+  EXPECT_EQ(one.counters.strides_saturated, 1);
+  EXPECT_GE(m.missed, 1);
+  EXPECT_LE(m.missed, 2);
+  EXPECT_EQ(m.correct, m.truth - m.missed);
+  for (const StrideEvent& e : one.strides)
+    EXPECT_FALSE(e.t_start_s < mid_s && e.t_end_s > mid_s) << "the knocked stride was kept";
+
+  constexpr double kSmallRangeRads = 2.5;
+  std::vector<ImuSample> clipped = sim.samples;
+  for (ImuSample& s : clipped) s.gyro_rads = s.gyro_rads.cwiseMax(-kSmallRangeRads).cwiseMin(kSmallRangeRads);
+  PhaseDetectorOptions small = o;
+  small.gyro_full_scale_rads = kSmallRangeRads;
+  const PhaseTrack all = detect_phases(clipped, small);
+  ASSERT_TRUE(all.ok) << all.message;
+  std::printf("[ measured ] every swing clipped at %.1f rad/s: %ld strides saturated and discarded, %zu kept "
+              "(%zu true)\n",
+              kSmallRangeRads, all.counters.strides_saturated, all.strides.size(), sim.strides.size());
+  EXPECT_TRUE(all.strides.empty());
+  EXPECT_GE(all.counters.strides_saturated, static_cast<long>(sim.strides.size()) - 2);
+  for (const PhaseSegment& p : all.segments) EXPECT_EQ(p.phase, ExercisePhase::rest);
+  // Unclipped, with the default full scale: nothing flagged.
+  const PhaseTrack plain = detect_phases(sim.samples, o);
+  EXPECT_EQ(plain.counters.gyro_saturated_samples, 0);
+  EXPECT_EQ(plain.counters.strides_saturated, 0);
 }
 
 TEST(PhaseDetector, RefusesBadOptionsAndSamples) {
@@ -257,6 +312,14 @@ TEST(PhaseDetector, RefusesBadOptionsAndSamples) {
   o = {};
   o.class_threshold_m = -0.1;
   EXPECT_FALSE(PhaseDetector::create(o).detector);
+  // Below 40 Hz: refused with the reason (issue 16); 40 Hz itself is accepted.
+  o = {};
+  o.rate_hz = 39.9;
+  c = PhaseDetector::create(o);
+  EXPECT_FALSE(c.detector);
+  EXPECT_NE(c.message.find("at least 40 Hz"), std::string::npos) << c.message;
+  o.rate_hz = 40.0;
+  EXPECT_TRUE(PhaseDetector::create(o).detector);
 
   auto d = PhaseDetector::create({});
   ASSERT_TRUE(d.detector);
