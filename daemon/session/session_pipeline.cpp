@@ -5,16 +5,19 @@
 
 #include "daemon/device_thread.h"
 #include "drivers/imu/imu_stream.h"
+#include "model/text/number_format.h"
 
 namespace physiod::daemon::session {
 namespace {
 
-phase::PhaseDetector make_detector(double rate_hz) {
+// The detector for an IMU rate, or none with the reason: it refuses rates below 40 Hz
+// (model/phase/phase_detector.h), which the chip can be configured to (down to 4.4 Hz).
+std::optional<phase::PhaseDetector> make_detector(double rate_hz, Logger& log) {
   phase::PhaseDetectorOptions o;
   o.rate_hz = rate_hz;
-  // The chip's rates (1125 / (1 + div) Hz) are all ones the detector takes: create()
-  // refuses only options a programmer got wrong, and value() says so by throwing.
-  return phase::PhaseDetector::create(o).detector.value();
+  phase::PhaseDetectorCreated c = phase::PhaseDetector::create(o);
+  if (!c.detector) log.warning("physiod: no phase detection at the IMU's " + text::shortest(rate_hz) + " Hz: " + c.message);
+  return std::move(c.detector);
 }
 
 }  // namespace
@@ -28,7 +31,8 @@ SessionPipeline::SessionPipeline(SessionPipelineOptions options, PipelineSink& s
       queue_(options_.imu_queue_batches),
       t0_ns_(options_.t0_ns),
       merge_(std::chrono::nanoseconds(options_.watermark).count()),
-      detector_(make_detector(options_.imu_rate_hz)),
+      rate_hz_(options_.imu_rate_hz),
+      detector_(make_detector(rate_hz_, log_)),
       thread_([this](std::stop_token stop) { run(stop); }) {}
 
 SessionPipeline::~SessionPipeline() {
@@ -53,9 +57,10 @@ void SessionPipeline::step(std::stop_token stop) {
   inputs_.clear();
   queue_.pop_all(inputs_, kPollWait, stop);
   for (SessionInput& in : inputs_) {
-    if (const auto* b = std::get_if<ImuBatch>(&in); b && b->rate_hz > 0.0 && b->rate_hz != detector_.options().rate_hz) {
-      log_.info("physiod: phase detector at the IMU's " + std::to_string(b->rate_hz) + " Hz");
-      detector_ = make_detector(b->rate_hz);
+    if (const auto* b = std::get_if<ImuBatch>(&in); b && b->rate_hz > 0.0 && b->rate_hz != rate_hz_) {
+      rate_hz_ = b->rate_hz;
+      log_.info("physiod: phase detector at the IMU's " + text::shortest(rate_hz_) + " Hz");
+      detector_ = make_detector(rate_hz_, log_);
     }
     merge_.add(std::move(in));
   }
@@ -64,9 +69,9 @@ void SessionPipeline::step(std::stop_token stop) {
   status_.late_items = merge_.late_items();
   status_.imu_samples = imu_samples_;
   status_.breaths = breaths_;
-  if (imu_samples_ > 0) {
-    status_.phase = detector_.phase();
-    status_.phase_confidence = detector_.phase_confidence();
+  if (imu_samples_ > 0 && detector_) {
+    status_.phase = detector_->phase();
+    status_.phase_confidence = detector_->phase_confidence();
   }
 }
 
@@ -89,7 +94,7 @@ void SessionPipeline::control(const SessionControl& c, std::int64_t t_ns) {
     // The session clock restarts at the start, and the athlete starts at rest: a new
     // detector, so nothing of the time before (a warm-up walk) carries into the session.
     t0_ns_ = t_ns;
-    detector_ = make_detector(detector_.options().rate_hz);
+    detector_ = make_detector(rate_hz_, log_);
     session_id_ = c.session_id;
     log_.info("physiod: session " + std::to_string(c.session_id) + " started");
     sink_.session_started(c.session_id, t0_ns_);
@@ -102,14 +107,15 @@ void SessionPipeline::control(const SessionControl& c, std::int64_t t_ns) {
 
 void SessionPipeline::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
   sink_.imu_sample(t_s, s);
-  const phase::FeedResult r = detector_.feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
+  ++imu_samples_;
+  if (!detector_) return;
+  const phase::FeedResult r = detector_->feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
   if (r.stride) sink_.stride(*r.stride);
   if (r.change) {
     const phase::PhaseChange& c = *r.change;
     log_.info("physiod: phase " + std::string(to_string(c.to)) + " (was " + std::string(to_string(c.from)) + ")");
     sink_.phase_change(c);
   }
-  ++imu_samples_;
 }
 
 }  // namespace physiod::daemon::session

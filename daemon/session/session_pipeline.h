@@ -75,7 +75,8 @@ class SessionPipeline {
   std::int64_t t0_ns_;
   std::optional<std::int64_t> session_id_;
   TimeMerge merge_;
-  phase::PhaseDetector detector_;
+  double rate_hz_;                              // the IMU's, as last reported
+  std::optional<phase::PhaseDetector> detector_;  // none at a rate it refuses
   std::vector<SessionInput> inputs_;
   std::uint64_t imu_samples_ = 0, breaths_ = 0;
   mutable std::mutex mutex_;  // guards status_
