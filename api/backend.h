@@ -27,12 +27,26 @@ struct DeviceHealth {
   std::string detail;
 };
 
+// The session store's writer and the pipeline in front of it (db/store_writer.h,
+// daemon/session/session_pipeline.h).
+struct StoreHealth {
+  std::int64_t last_committed_seq = 0;  // the highest sequence number committed (any session)
+  std::uint64_t commits = 0;
+  bool disk_full = false;               // writes wait in memory and are retried each second
+  std::string last_error;               // empty when the last commit succeeded
+  std::uint64_t dropped_imu_chunks = 0; // raw IMU not stored: the disk was slower than the data
+  std::uint64_t queued_records = 0;     // breaths and events waiting for a commit
+  std::uint64_t dropped_imu_batches = 0;  // pipeline input the IMU thread could not queue
+  std::uint64_t late_inputs = 0;          // inputs later than the pipeline's watermark
+};
+
 struct HealthReport {
   std::string version;
   double uptime_s = 0.0;
   DatabaseHealth database;
   std::vector<DeviceHealth> devices;
   FaultReport faults;         // what the boundaries caught (fault_counters.h)
+  StoreHealth store;
 };
 
 // POST /api/v1/sessions: who climbs (the protocol's parameters are METHOD.md's defaults).

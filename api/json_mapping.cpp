@@ -6,7 +6,8 @@ namespace physiod::api {
 nlohmann::json to_json(const HealthReport& h) {
   nlohmann::json devices = nlohmann::json::array();
   // "checking": the start-up quick_check still runs (daemon/integrity_check.h).
-  bool all_ok = h.database.state == "open" && (h.database.integrity == "ok" || h.database.integrity == "checking");
+  bool all_ok = h.database.state == "open" && (h.database.integrity == "ok" || h.database.integrity == "checking") &&
+                !h.store.disk_full;
   for (const DeviceHealth& d : h.devices) {
     devices.push_back({{"name", d.name}, {"source", d.source}, {"state", d.state}, {"detail", d.detail}});
     if (d.state == "failed") all_ok = false;
@@ -30,6 +31,15 @@ nlohmann::json to_json(const HealthReport& h) {
         {"watch_errors", h.faults.watch_errors},
         {"event_loop_exceptions", h.faults.event_loop_exceptions},
         {"device_thread_exceptions", h.faults.device_thread_exceptions}}},
+      {"store",
+       {{"last_committed_seq", h.store.last_committed_seq},
+        {"commits", h.store.commits},
+        {"disk_full", h.store.disk_full},
+        {"last_error", h.store.last_error},
+        {"dropped_imu_chunks", h.store.dropped_imu_chunks},
+        {"queued_records", h.store.queued_records},
+        {"dropped_imu_batches", h.store.dropped_imu_batches},
+        {"late_inputs", h.store.late_inputs}}},
   };
 }
 

@@ -190,7 +190,13 @@ int run_daemon(const CommandLine& args, Logger& log) {
                                           text::fixed(p.phase_confidence, 2) + ")";
         return std::vector<drivers::DeviceStatus>{imu_status, gas->status()};
       },
-      *faults, sessions);
+      *faults, sessions,
+      [&writer, &pipeline] {
+        const db::StoreWriterStatus w = writer->status();
+        const session::PipelineStatus p = pipeline->status();
+        return api::StoreHealth{w.last_committed_seq, w.commits,          w.disk_full,         w.last_error,
+                                w.dropped_imu_chunks, w.queued_records,   p.dropped_imu_batches, p.late_items};
+      });
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files, &watch};

@@ -6,12 +6,13 @@
 namespace physiod::daemon {
 
 DaemonBackend::DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
-                             const api::FaultCounters& faults, session::SessionManager& sessions)
+                             const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store)
     : database_(database),
       integrity_(std::move(integrity)),
       devices_(std::move(devices)),
       faults_(faults),
-      sessions_(sessions) {}
+      sessions_(sessions),
+      store_(std::move(store)) {}
 
 api::HealthReport DaemonBackend::health() const {
   api::HealthReport h;
@@ -23,6 +24,7 @@ api::HealthReport DaemonBackend::health() const {
     h.devices.push_back({d.name, std::string(to_string(d.source)), std::string(to_string(d.state)), d.detail});
   }
   h.faults = api::snapshot(faults_);
+  h.store = store_();
   return h;
 }
 

@@ -20,8 +20,10 @@ class DaemonBackend final : public api::Backend {
   using DeviceStates = std::function<std::vector<drivers::DeviceStatus>()>;
   // `integrity` gives the start-up check's result (daemon/integrity_check.h), asked the same way.
   using IntegrityResult = std::function<std::string()>;
+  // The store's state, asked the same way.
+  using StoreState = std::function<api::StoreHealth()>;
   DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
-                const api::FaultCounters& faults, session::SessionManager& sessions);
+                const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store);
   api::HealthReport health() const override;
   api::SessionReply start_session(const api::SessionStart& request) override { return sessions_.start(request); }
   api::SessionReply stop_session(std::int64_t id) override { return sessions_.stop(id); }
@@ -33,6 +35,7 @@ class DaemonBackend final : public api::Backend {
   DeviceStates devices_;
   const api::FaultCounters& faults_;
   session::SessionManager& sessions_;
+  StoreState store_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 

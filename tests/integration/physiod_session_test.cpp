@@ -118,6 +118,11 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   s = wait_for_session(url, 2, 20s, [](const nlohmann::json& j) { return j["stored"]["breaths"] >= 2; });
   const long long committed = s["stored"]["breaths"].get<long long>();
   ASSERT_GE(committed, 2) << s.dump();
+  // Health reports the store's last committed sequence number: at least what the session shows.
+  const nlohmann::json health = nlohmann::json::parse(run({PHYSIO_BIN, "health", "--url", url}).out, nullptr, false);
+  ASSERT_FALSE(health.is_discarded());
+  EXPECT_GE(health["store"]["last_committed_seq"].get<long long>(), s["stored"]["last_seq"].get<long long>());
+  EXPECT_EQ(health["store"]["disk_full"], false);
   daemon->signal(SIGKILL);
   ASSERT_TRUE(daemon->wait(5s));
   daemon = std::make_unique<Process>(argv);
