@@ -123,15 +123,13 @@ cal::Calibration read(const json& j) {
 
 CalibrationJson parse_calibration_json(std::string_view text) {
   CalibrationJson out;
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    out.message = "not JSON: " + json_parse_message(e);
+  auto parsed = parse_json(text);
+  if (const std::string* error = std::get_if<std::string>(&parsed)) {
+    out.message = "not JSON: " + *error;
     return out;
   }
   try {
-    out.calibration = read(j);
+    out.calibration = read(std::get<json>(parsed));
     out.ok = true;
   } catch (const Invalid& e) {
     out.message = e.message;

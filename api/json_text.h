@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <variant>
 
 namespace physiod::api {
 
@@ -17,14 +18,21 @@ std::string json_text(const Json& j, int indent = -1) {
   return j.dump(indent, ' ', false, Json::error_handler_t::replace);
 }
 
-// A parse error as one line for a person: "line L, column C: what" without the library's
-// "[json.exception.parse_error.101] parse error at" prefix; the bytes it quotes from the
-// input are escaped by whoever prints the line (model/text/utf8.h).
-inline std::string json_parse_message(const nlohmann::json::parse_error& e) {
-  std::string_view m = e.what();
-  if (const auto at = m.find("] "); at != std::string_view::npos) m.remove_prefix(at + 2);
-  if (m.starts_with("parse error at ")) m.remove_prefix(sizeof "parse error at " - 1);
-  return std::string(m);
+// A JSON text, or why it is not one, as one line for a person ("line L, column C: what",
+// without the library's "[json.exception.parse_error.101] parse error at" prefix; the
+// bytes it quotes from the input are escaped by whoever prints the line,
+// model/text/utf8.h). nlohmann's throwing parse (the one that says where the error is)
+// raises parse_error for bad syntax and out_of_range.406 for a number beyond a double
+// ("4E4444"); both are a bad text here, never an exception out of a request handler.
+inline std::variant<nlohmann::json, std::string> parse_json(std::string_view text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    std::string_view m = e.what();
+    if (const auto at = m.find("] "); at != std::string_view::npos) m.remove_prefix(at + 2);
+    if (m.starts_with("parse error at ")) m.remove_prefix(sizeof "parse error at " - 1);
+    return std::string(m);
+  }
 }
 
 }  // namespace physiod::api

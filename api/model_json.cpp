@@ -334,17 +334,14 @@ ModelJson model_from_json(const json& j) {
 }
 
 ModelJson parse_model_json(std::string_view text) {
-  json j;
-  try {
-    // The throwing parse is the one that says where the syntax error is.
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  auto parsed = parse_json(text);
+  if (const std::string* error = std::get_if<std::string>(&parsed)) {
     ModelJson r;
     r.status = ModelJsonStatus::syntax_error;
-    r.message = "not valid JSON: " + json_parse_message(e);
+    r.message = "not valid JSON: " + *error;
     return r;
   }
-  return model_from_json(j);
+  return model_from_json(std::get<json>(parsed));
 }
 
 }  // namespace physiod::api

@@ -2,6 +2,7 @@
 #include "daemon/config.h"
 
 #include <fstream>
+#include <iterator>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -144,13 +145,11 @@ ConfigResult config_from_json(const json& j) {
 ConfigResult load_config(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) return {std::nullopt, "cannot read " + path.string()};
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    return {std::nullopt, path.string() + ": not valid JSON: " + api::json_parse_message(e)};
-  }
-  ConfigResult r = config_from_json(j);
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  auto parsed = api::parse_json(text);
+  if (const std::string* error = std::get_if<std::string>(&parsed))
+    return {std::nullopt, path.string() + ": not valid JSON: " + *error};
+  ConfigResult r = config_from_json(std::get<json>(parsed));
   if (!r.config) r.error = path.string() + ": " + r.error;
   return r;
 }

@@ -39,11 +39,12 @@ physiod_test_suite(api_tests api physiod_api)
 physiod_test_suite(daemon_tests daemon physiod_daemon)
 physiod_test_suite(integration_tests integration physiod_daemon)
 
-# The libFuzzer targets, built with clang and run for 20 s each (scripts/fuzz): the gas
+# The libFuzzer targets, built with clang (scripts/fuzz), each a fixed number of inputs from
+# seed 1 so that every machine runs the same ones (about 20 s each here): the gas
 # protocol, and the HTTP request path (parser, router, static files, JSON bodies, watch frames).
-add_test(NAME GasProtocolFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz gas 20)
+add_test(NAME GasProtocolFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz gas --runs 60000)
 set_tests_properties(GasProtocolFuzz PROPERTIES LABELS fuzz TIMEOUT 300)
-add_test(NAME HttpRequestFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz http 20)
+add_test(NAME HttpRequestFuzz COMMAND ${PHYSIOD_ROOT}/scripts/fuzz http --runs 120000)
 set_tests_properties(HttpRequestFuzz PROPERTIES LABELS fuzz TIMEOUT 600)
 
 # The dashboard in headless Chromium (tests/web; scripts/test installs Chromium and the

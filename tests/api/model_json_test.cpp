@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "api/calibration_json.h"
+#include "api/session_json.h"
+
 #include <cmath>
 #include <limits>
 
@@ -262,6 +265,22 @@ TEST(ModelJson, RefusesTextThatIsNotAModel) {
     EXPECT_NE(r.message.find("must be a JSON object"), std::string::npos) << r.message;
   }
   EXPECT_NE(parse_model_json("{}").message.find("member 'kind' is missing"), std::string::npos);
+}
+
+// A number beyond a double is valid JSON syntax that nlohmann's throwing parse refuses
+// with out_of_range.406, not parse_error: the HTTP fuzzer found it crashing the model
+// parser (tests/fuzz/corpus/http/number_overflow). Every body parser must say so.
+TEST(JsonBodies, ANumberBeyondADoubleIsABadTextNotAnException) {
+  const std::string text = R"({"kind": "fir", "athlete": {"name": 4E4444, "age_years": 30}})";
+  const ModelJson m = parse_model_json(text);
+  EXPECT_EQ(m.status, ModelJsonStatus::syntax_error);
+  EXPECT_NE(m.message.find("number overflow"), std::string::npos) << m.message;
+  const CalibrationJson c = parse_calibration_json(text);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.message.find("not JSON"), std::string::npos) << c.message;
+  const auto s = parse_session_start(text);
+  ASSERT_TRUE(std::holds_alternative<std::string>(s));
+  EXPECT_EQ(std::get<std::string>(s), "the body must be a JSON object");
 }
 
 TEST(ModelJson, VocabularyMatchesPhysioOptions) {

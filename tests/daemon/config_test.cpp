@@ -2,6 +2,10 @@
 #include "daemon/config.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "daemon/command_line.h"
 #include "daemon/endpoint.h"
@@ -50,6 +54,18 @@ TEST(Config, ErrorsNameTheKey) {
     EXPECT_FALSE(r.config) << c.json;
     EXPECT_NE(r.error.find(c.message), std::string::npos) << c.json << " -> " << r.error;
   }
+}
+
+TEST(Config, AFileThatIsNotJsonIsRefusedWithItsPathNeverThrown) {
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("physiod-config-" + std::to_string(::getpid()) + ".json");
+  for (const char* text : {R"({"http": {"port": 4E4444}})", R"({"http": )"}) {
+    std::ofstream(path) << text;
+    const ConfigResult r = load_config(path);
+    EXPECT_FALSE(r.config) << text;
+    EXPECT_NE(r.error.find(path.string() + ": not valid JSON: "), std::string::npos) << r.error;
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(Config, ReferenceListsEveryKeyWithItsDefault) {
