@@ -17,6 +17,8 @@ class FanOutSink final : public PipelineSink {
   void phase_change(const phase::PhaseChange& c) override { each(&PipelineSink::phase_change, c); }
   void breath(double t_s, const signal::BreathRecord& b) override { each(&PipelineSink::breath, t_s, b); }
   void device_status(double t_s, const DeviceStatusInput& s) override { each(&PipelineSink::device_status, t_s, s); }
+  void protocol_event(const protocol::ProtocolEvent& e) override { each(&PipelineSink::protocol_event, e); }
+  void zone(const ZoneReport& z) override { each(&PipelineSink::zone, z); }
   void session_started(std::int64_t id, std::int64_t t0_ns) override { each(&PipelineSink::session_started, id, t0_ns); }
   void session_stopped(std::int64_t id, double t_s, const std::string& ended_utc) override {
     each(&PipelineSink::session_stopped, id, t_s, ended_utc);

@@ -1,6 +1,7 @@
-// Where the session pipeline's results go: the watch (watch_sink.h) today, the store
-// next. Called on the pipeline's thread, in session-time order; t_s is seconds on the
-// session clock. An implementation must not block for long (it holds up the pipeline).
+// Where the session stages' results go (session_stages.h): the watch (watch_sink.h) and
+// the store (store_sink.h) live, a recorder in a replay. Called on the pipeline's thread,
+// in session-time order; t_s is seconds on the session clock. An implementation must not
+// block for long (it holds up the pipeline).
 #pragma once
 
 #include <cstdint>
@@ -8,8 +9,21 @@
 
 #include "daemon/session/session_input.h"
 #include "model/phase/phase_detector.h"
+#include "model/protocol/controller.h"
 
 namespace physiod::daemon::session {
+
+// The heart rate against the session's zone after a breath (the watch's "zone" frame).
+struct ZoneReport {
+  double t_s = 0.0;
+  double hr_bpm = protocol::kNoValue;  // the controller's smoothed HR; NaN when none yet or lost
+  double hr_max_bpm = 0.0, lower_bpm = 0.0, upper_bpm = 0.0, stop_bpm = 0.0;
+  protocol::HrStatus hr_status = protocol::HrStatus::no_sample_yet;
+  ExercisePhase phase = ExercisePhase::rest;  // as the controller has it
+  protocol::Cue outstanding = protocol::Cue::none;
+  bool stop_standing = false;
+  int periods = 0;
+};
 
 class PipelineSink {
  public:
@@ -19,6 +33,10 @@ class PipelineSink {
   virtual void phase_change(const phase::PhaseChange& change) = 0;
   virtual void breath(double t_s, const signal::BreathRecord& breath) = 0;
   virtual void device_status(double t_s, const DeviceStatusInput& status) = 0;
+  // The protocol controller's events (cues, cue followed or not, HR lost, periods, the
+  // session's end) and its zone report after each breath of a session.
+  virtual void protocol_event(const protocol::ProtocolEvent& event) = 0;
+  virtual void zone(const ZoneReport& zone) = 0;
   // A session began, its clock's 0 at t0_ns (CLOCK_MONOTONIC), or ended at t_s.
   virtual void session_started(std::int64_t session_id, std::int64_t t0_ns) = 0;
   virtual void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) = 0;

@@ -10,6 +10,7 @@
 
 #include "drivers/device_state.h"
 #include "drivers/imu/imu_sample.h"
+#include "model/protocol/controller.h"
 #include "model/signal/breath_record.h"
 
 namespace physiod::daemon::session {
@@ -41,6 +42,7 @@ struct SessionControl {
   std::int64_t session_id = 0;
   std::int64_t t_ns = 0;   // when it was asked (CLOCK_MONOTONIC); a start is the new session clock's 0
   std::string ended_utc;   // stop: the wall-clock end, as stored
+  protocol::ProtocolOptions protocol;  // start: the athlete's HRmax (or age) and the protocol
 };
 
 using SessionInput = std::variant<ImuBatch, BreathInput, DeviceStatusInput, SessionControl>;

@@ -59,7 +59,10 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     s.protocol_json = protocol_json(*athlete.hr_max_bpm, db::to_text(*athlete.hr_max_source));
     s.software_version = software_version_;
     const std::int64_t id = db::create_session(database_, s);
-    pipeline_.push(SessionControl{SessionControl::Kind::start, id, drivers::imu::monotonic_now_ns(), ""});
+    SessionControl start{SessionControl::Kind::start, id, drivers::imu::monotonic_now_ns(), "", {}};
+    start.protocol.hr_max_bpm = athlete.hr_max_bpm;
+    start.protocol.age_years = r.age_years;
+    pipeline_.push(std::move(start));
     live_ = id;
     return {api::SessionOutcome::created, "", load(id)};
   } catch (const db::SessionConflict& e) {
@@ -75,7 +78,7 @@ api::SessionReply SessionManager::stop(std::int64_t id) {
     return {api::SessionOutcome::conflict, "session " + std::to_string(id) + " is not running (" + state + ")", {}};
   }
   const std::string ended = now_utc();
-  pipeline_.push(SessionControl{SessionControl::Kind::stop, id, drivers::imu::monotonic_now_ns(), ended});
+  pipeline_.push(SessionControl{SessionControl::Kind::stop, id, drivers::imu::monotonic_now_ns(), ended, {}});
   live_.reset();
   // The store records the stop behind the session's last rows (within a commit interval);
   // the reply says what it will hold.

@@ -1,11 +1,11 @@
 // The session pipeline (DESIGN.md): one thread that takes the device services' typed
 // inputs through a bounded queue (input_queue.h), merges them in time order behind a
-// watermark (time_merge.h), puts them on the session clock (t_s = seconds since t0_ns)
-// and runs the stages, publishing each result to a sink (pipeline_sink.h). Today's
-// stages: session start and stop (the clock restarts at a start), the stair phase detector (model/phase/phase_detector.h), which lives here and
-// not on the IMU thread, so that a bus drop and the stream's reopening do not reset the
-// phase. It knows neither Beast nor SQLite. An exception in a stage is caught at the
-// thread's boundary (device_thread.h), logged, counted, and the loop goes on.
+// watermark (time_merge.h) and hands them to the session's stages (session_stages.h:
+// phase detector, protocol controller), which publish to a sink (pipeline_sink.h). The
+// stages live here and not on the device threads, so that a bus drop and the stream's
+// reopening do not reset the phase. It knows neither Beast nor SQLite. An exception in a
+// stage is caught at the thread's boundary (device_thread.h), logged, counted, and the
+// loop goes on.
 #pragma once
 
 #include <chrono>
@@ -19,6 +19,7 @@
 #include "daemon/log.h"
 #include "daemon/session/input_queue.h"
 #include "daemon/session/pipeline_sink.h"
+#include "daemon/session/session_stages.h"
 #include "daemon/session/time_merge.h"
 
 namespace physiod::daemon::session {
@@ -60,25 +61,15 @@ class SessionPipeline {
  private:
   void run(std::stop_token stop);
   void step(std::stop_token stop);
-  void process(const MergedInput& m);
-  void feed_imu(double t_s, const drivers::imu::ImuSample& s);
-  void control(const SessionControl& c, std::int64_t t_ns);
-  // Seconds on the session clock (from the session's start; before any, the daemon's).
-  double session_time_s(std::int64_t t_ns) const { return static_cast<double>(t_ns - t0_ns_) * 1e-9; }
 
   const SessionPipelineOptions options_;
-  PipelineSink& sink_;
   Logger& log_;
   api::FaultCounters& faults_;
   InputQueue queue_;
   // The thread's own.
-  std::int64_t t0_ns_;
-  std::optional<std::int64_t> session_id_;
   TimeMerge merge_;
-  double rate_hz_;                              // the IMU's, as last reported
-  std::optional<phase::PhaseDetector> detector_;  // none at a rate it refuses
+  SessionStages stages_;
   std::vector<SessionInput> inputs_;
-  std::uint64_t imu_samples_ = 0, breaths_ = 0;
   mutable std::mutex mutex_;  // guards status_
   PipelineStatus status_;
   std::jthread thread_;  // last: starts after everything above exists

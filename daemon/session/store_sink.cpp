@@ -3,6 +3,7 @@
 
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
+#include "daemon/session/protocol_json.h"
 #include "daemon/session/session_json.h"
 
 namespace physiod::daemon::session {
@@ -49,6 +50,13 @@ void StoreSink::breath(double t_s, const signal::BreathRecord& b) {
 void StoreSink::device_status(double t_s, const DeviceStatusInput& s) {
   event(t_s, "device", api::json_text(device_status_json(s.device, s.state, s.detail)));
 }
+
+void StoreSink::protocol_event(const protocol::ProtocolEvent& e) {
+  event(e.t_s, "cue", api::json_text(protocol_event_json(e)));
+}
+
+// The zone is a function of the stored breaths and the protocol: not stored again.
+void StoreSink::zone(const ZoneReport&) {}
 
 void StoreSink::session_started(std::int64_t session_id, std::int64_t t0_ns) {
   session_id_ = session_id;

@@ -18,8 +18,9 @@
 namespace physiod::daemon::session {
 
 struct MergedInput {
+  using Item = std::variant<drivers::imu::ImuSample, signal::BreathRecord, DeviceStatusInput, SessionControl>;
   std::int64_t t_ns = 0;  // CLOCK_MONOTONIC; never less than the previous release's
-  std::variant<drivers::imu::ImuSample, signal::BreathRecord, DeviceStatusInput, SessionControl> item;
+  Item item;
 };
 
 class TimeMerge {

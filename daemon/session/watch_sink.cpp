@@ -4,6 +4,7 @@
 #include "api/breath_json.h"
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
+#include "daemon/session/protocol_json.h"
 #include "daemon/session/session_json.h"
 
 namespace physiod::daemon::session {
@@ -23,6 +24,10 @@ void WatchSink::phase_change(const phase::PhaseChange& c) {
 void WatchSink::breath(double t_s, const signal::BreathRecord& breath) {
   hub_.publish(api::json_text(api::breath_frame_json(breath, t_s)));
 }
+
+void WatchSink::protocol_event(const protocol::ProtocolEvent& e) { hub_.publish(api::json_text(protocol_event_json(e))); }
+
+void WatchSink::zone(const ZoneReport& z) { hub_.publish(api::json_text(zone_json(z))); }
 
 void WatchSink::session_started(std::int64_t session_id, std::int64_t) {
   next_imu_frame_s_ = -1e300;  // the clock restarted

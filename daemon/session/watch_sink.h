@@ -1,6 +1,6 @@
 // The session pipeline's results as WebSocket watch frames (DESIGN.md "WebSocket
-// frames"): "imu" thinned to kImuFrameHz, "stride", "phase", "breath", "session" (a
-// start or stop) and "status" (a device's, kept by the hub for late joiners). The JSON is made here, on the pipeline's
+// frames"): "imu" thinned to kImuFrameHz, "stride", "phase", "breath", "cue" (the protocol's
+// events), "zone" (after each breath of a session), "session" (a start or stop) and "status" (a device's, kept by the hub for late joiners). The JSON is made here, on the pipeline's
 // thread; the hub sends it outside its lock (api/watch_hub.h).
 #pragma once
 
@@ -18,6 +18,8 @@ class WatchSink final : public PipelineSink {
   void phase_change(const phase::PhaseChange& change) override;
   void breath(double t_s, const signal::BreathRecord& breath) override;
   void device_status(double t_s, const DeviceStatusInput& status) override;
+  void protocol_event(const protocol::ProtocolEvent& event) override;
+  void zone(const ZoneReport& zone) override;
   void session_started(std::int64_t session_id, std::int64_t t0_ns) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
 

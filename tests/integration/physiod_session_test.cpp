@@ -106,6 +106,11 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_GE(std::stoll(imu[0]), 5) << "chunks";
   EXPECT_GT(std::stoll(imu[1]), 0) << "samples in the smallest chunk";
   EXPECT_GE(std::stod(imu[2]), 4.0) << "the last chunk's start, s";
+  // The protocol ran for the session: its start is stored as a "cue" class event, with
+  // the HRmax the request gave (its zone: 60-80 % of that).
+  EXPECT_EQ(query(db, "SELECT json_extract(payload_json, '$.event'), t_s FROM events WHERE session_id = 1 "
+                      "AND class = 'cue' ORDER BY seq LIMIT 1"),
+            (std::vector<std::string>{"session_started", "0.0"}));
   // The stop is the session's last row.
   EXPECT_EQ(query(db, "SELECT class, json_extract(payload_json, '$.state') FROM events WHERE session_id = 1 "
                       "ORDER BY seq DESC LIMIT 1"),

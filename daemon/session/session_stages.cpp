@@ -1,0 +1,146 @@
+// The session's stages (see session_stages.h).
+#include "daemon/session/session_stages.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "model/text/number_format.h"
+
+namespace physiod::daemon::session {
+namespace {
+
+// The detector for an IMU rate, or none with the reason: it refuses rates below 40 Hz
+// (model/phase/phase_detector.h), which the chip can be configured to (down to 4.4 Hz).
+std::optional<phase::PhaseDetector> make_detector(double rate_hz, Logger& log) {
+  phase::PhaseDetectorOptions o;
+  o.rate_hz = rate_hz;
+  phase::PhaseDetectorCreated c = phase::PhaseDetector::create(o);
+  if (!c.detector) log.warning("physiod: no phase detection at the IMU's " + text::shortest(rate_hz) + " Hz: " + c.message);
+  return std::move(c.detector);
+}
+
+}  // namespace
+
+SessionStages::SessionStages(double imu_rate_hz, std::int64_t t0_ns, PipelineSink& sink, Logger& log)
+    : sink_(sink), log_(log), t0_ns_(t0_ns), rate_hz_(imu_rate_hz), detector_(make_detector(rate_hz_, log_)) {}
+
+void SessionStages::set_imu_rate(double rate_hz) {
+  if (rate_hz <= 0.0 || rate_hz == rate_hz_) return;
+  rate_hz_ = rate_hz;
+  log_.info("physiod: phase detector at the IMU's " + text::shortest(rate_hz_) + " Hz");
+  detector_ = make_detector(rate_hz_, log_);
+}
+
+StagesStatus SessionStages::status() const {
+  StagesStatus s;
+  s.imu_samples = imu_samples_;
+  s.breaths = breaths_;
+  s.session_id = session_id_;
+  if (imu_samples_ > 0 && detector_) {
+    s.phase = detector_->phase();
+    s.phase_confidence = detector_->phase_confidence();
+  }
+  return s;
+}
+
+void SessionStages::process(const MergedInput& m) {
+  const double t_s = session_time_s(m.t_ns);
+  if (const auto* c = std::get_if<SessionControl>(&m.item)) {
+    control(*c, m.t_ns);
+    return;
+  }
+  tick(t_s);
+  if (const auto* s = std::get_if<drivers::imu::ImuSample>(&m.item)) {
+    feed_imu(t_s, *s);
+  } else if (const auto* b = std::get_if<signal::BreathRecord>(&m.item)) {
+    feed_breath(t_s, *b);
+  } else {
+    sink_.device_status(t_s, std::get<DeviceStatusInput>(m.item));
+  }
+}
+
+void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
+  if (c.kind == SessionControl::Kind::start) {
+    // The session clock restarts at the start, and the athlete starts at rest: a new
+    // detector, so nothing of the time before (a warm-up walk) carries into the session.
+    t0_ns_ = t_ns;
+    detector_ = make_detector(rate_hz_, log_);
+    session_id_ = c.session_id;
+    log_.info("physiod: session " + std::to_string(c.session_id) + " started");
+    sink_.session_started(c.session_id, t0_ns_);
+    // The request's athlete was checked against the controller's own ranges
+    // (api/session_json.cpp); a refusal here is a bug, and the session runs without cues.
+    protocol::ProtocolControllerCreated p = protocol::ProtocolController::create(c.protocol);
+    protocol_ = std::move(p.controller);
+    if (!protocol_) log_.error("physiod: session " + std::to_string(c.session_id) + " runs without cues: " + p.message);
+    next_tick_s_ = kTickPeriod_s;
+    if (protocol_) publish(protocol_->start(0.0));
+  } else if (session_id_ == c.session_id) {
+    const double t_s = session_time_s(t_ns);
+    tick(t_s);
+    sink_.session_stopped(c.session_id, t_s, c.ended_utc);
+    log_.info("physiod: session " + std::to_string(c.session_id) + " stopped");
+    session_id_.reset();
+    protocol_.reset();
+  }
+}
+
+void SessionStages::tick(double t_s) {
+  if (!protocol_) return;
+  // One tick per whole second passed, each at its own time, so that a timer fires at the
+  // second it is due even after a gap in the inputs.
+  while (next_tick_s_ <= t_s) {
+    publish(protocol_->tick(next_tick_s_));
+    next_tick_s_ += kTickPeriod_s;
+  }
+}
+
+void SessionStages::publish(const protocol::FeedResult& r) {
+  for (const protocol::ProtocolEvent& e : r.events) {
+    if (e.kind == protocol::EventKind::cue)
+      log_.info("physiod: cue " + std::string(protocol::to_string(e.cue)) + " at " + text::fixed(e.t_s, 1) + " s: " +
+                e.reason);
+    sink_.protocol_event(e);
+  }
+}
+
+void SessionStages::feed_breath(double t_s, const signal::BreathRecord& b) {
+  sink_.breath(t_s, b);
+  ++breaths_;
+  if (!protocol_) return;
+  // A missing HR is the controller's "missing breath" (NaN), so that HR lost is timed
+  // from the last valid one; a value the driver flagged implausible is NaN too.
+  const bool hr_flagged =
+      std::any_of(b.flags.begin(), b.flags.end(), [](const std::string& f) { return f.starts_with("hr_bpm "); });
+  const double hr = b.hr_bpm && !hr_flagged ? *b.hr_bpm : protocol::kNoValue;
+  publish(protocol_->feed(protocol::HrSample{t_s, hr}));
+  ZoneReport z;
+  z.t_s = t_s;
+  z.hr_bpm = protocol_->smoothed_hr_bpm();
+  z.hr_max_bpm = protocol_->hr_max_bpm();
+  z.lower_bpm = protocol_->lower_bpm();
+  z.upper_bpm = protocol_->upper_bpm();
+  z.stop_bpm = protocol_->stop_bpm();
+  z.hr_status = protocol_->hr_status();
+  z.phase = protocol_->phase();
+  z.outstanding = protocol_->outstanding_cue();
+  z.stop_standing = protocol_->stop_standing();
+  z.periods = protocol_->periods();
+  sink_.zone(z);
+}
+
+void SessionStages::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
+  sink_.imu_sample(t_s, s);
+  ++imu_samples_;
+  if (!detector_) return;
+  const phase::FeedResult r = detector_->feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
+  if (r.stride) sink_.stride(*r.stride);
+  if (r.change) {
+    const phase::PhaseChange& c = *r.change;
+    log_.info("physiod: phase " + std::string(to_string(c.to)) + " (was " + std::string(to_string(c.from)) + ")");
+    sink_.phase_change(c);
+    if (protocol_) publish(protocol_->feed(protocol::PhaseChange{c.t_s, c.to}));
+  }
+}
+
+}  // namespace physiod::daemon::session

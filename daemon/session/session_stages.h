@@ -1,0 +1,67 @@
+// The session's stages, in the order DESIGN.md draws them, as one object with no thread,
+// no queue and no clock of its own: it is handed merged inputs in time order
+// (time_merge.h) and publishes every result to its sink. The pipeline's thread drives it
+// live (session_pipeline.h); `physio replay` drives the same object with a stored
+// session's inputs, so that a replay runs exactly the code that ran live.
+//
+// Stages today, per session:
+//   phase detector (model/phase/phase_detector.h), none at an IMU rate it refuses;
+//   protocol controller (model/protocol/controller.h): the cues, from the heart rate of
+//     each breath and the detector's phase changes, with a tick per session second so
+//     that its timers (cue not followed, HR lost, session end) fire between breaths; a
+//     "zone" report after each breath (the smoothed HR against the thresholds).
+// The session clock (t_s) is seconds since t0_ns on CLOCK_MONOTONIC; it restarts at a
+// session start (before any, the daemon's start).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "daemon/log.h"
+#include "daemon/session/pipeline_sink.h"
+#include "daemon/session/time_merge.h"
+#include "model/phase/phase_detector.h"
+#include "model/protocol/controller.h"
+
+namespace physiod::daemon::session {
+
+struct StagesStatus {
+  std::optional<ExercisePhase> phase;  // none before the first IMU sample
+  double phase_confidence = 0.0;
+  std::uint64_t imu_samples = 0, breaths = 0;
+  std::optional<std::int64_t> session_id;
+};
+
+class SessionStages {
+ public:
+  SessionStages(double imu_rate_hz, std::int64_t t0_ns, PipelineSink& sink, Logger& log);
+
+  // The IMU's output data rate changed (a new detector at that rate).
+  void set_imu_rate(double rate_hz);
+  double imu_rate_hz() const { return rate_hz_; }
+  void process(const MergedInput& m);
+  StagesStatus status() const;
+
+  // The controller's clock-only input, every session second.
+  static constexpr double kTickPeriod_s = 1.0;
+
+ private:
+  void feed_imu(double t_s, const drivers::imu::ImuSample& s);
+  void feed_breath(double t_s, const signal::BreathRecord& b);
+  void control(const SessionControl& c, std::int64_t t_ns);
+  void tick(double t_s);
+  void publish(const protocol::FeedResult& r);
+  double session_time_s(std::int64_t t_ns) const { return static_cast<double>(t_ns - t0_ns_) * 1e-9; }
+
+  PipelineSink& sink_;
+  Logger& log_;
+  std::int64_t t0_ns_;
+  std::optional<std::int64_t> session_id_;
+  double rate_hz_;
+  std::optional<phase::PhaseDetector> detector_;        // none at a rate it refuses
+  std::optional<protocol::ProtocolController> protocol_;  // while a session runs
+  double next_tick_s_ = 0.0;
+  std::uint64_t imu_samples_ = 0, breaths_ = 0;
+};
+
+}  // namespace physiod::daemon::session

@@ -1,0 +1,151 @@
+// The session's stages without a thread (daemon/session/session_stages.h): the protocol
+// controller runs per session on the breaths' heart rate, its timers fire on the
+// session-second ticks between breaths, every event reaches the sink with its zone, and
+// nothing of the protocol runs outside a session.
+#include "daemon/session/session_stages.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "daemon/session/protocol_json.h"
+
+namespace physiod::daemon::session {
+namespace {
+
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+
+class Recorder final : public PipelineSink {
+ public:
+  void imu_sample(double, const drivers::imu::ImuSample&) override {}
+  void stride(const phase::StrideEvent&) override {}
+  void phase_change(const phase::PhaseChange&) override {}
+  void breath(double t_s, const signal::BreathRecord&) override { breath_t_s.push_back(t_s); }
+  void device_status(double, const DeviceStatusInput&) override {}
+  void protocol_event(const protocol::ProtocolEvent& e) override { events.push_back(e); }
+  void zone(const ZoneReport& z) override { zones.push_back(z); }
+  void session_started(std::int64_t id, std::int64_t) override { sessions.push_back("start " + std::to_string(id)); }
+  void session_stopped(std::int64_t id, double, const std::string&) override {
+    sessions.push_back("stop " + std::to_string(id));
+  }
+
+  std::vector<protocol::ProtocolEvent> of(protocol::EventKind k) const {
+    std::vector<protocol::ProtocolEvent> out;
+    for (const auto& e : events)
+      if (e.kind == k) out.push_back(e);
+    return out;
+  }
+
+  std::vector<double> breath_t_s;
+  std::vector<protocol::ProtocolEvent> events;
+  std::vector<ZoneReport> zones;
+  std::vector<std::string> sessions;
+};
+
+MergedInput at(double t_s, MergedInput::Item item) {
+  return {static_cast<std::int64_t>(std::llround(t_s * kNsPerS)), std::move(item)};
+}
+
+MergedInput breath(double t_s, std::optional<double> hr_bpm) {
+  signal::BreathRecord b;
+  b.vo2_ml_min = 1500.0;
+  b.hr_bpm = hr_bpm;
+  return at(t_s, b);
+}
+
+MergedInput status(double t_s) { return at(t_s, DeviceStatusInput{"gas", drivers::DeviceState::streaming, "", 0}); }
+
+MergedInput start(double t_s, std::int64_t id, double hr_max_bpm) {
+  SessionControl c{SessionControl::Kind::start, id, 0, "", {}};
+  c.protocol.hr_max_bpm = hr_max_bpm;
+  return at(t_s, c);
+}
+
+MergedInput stop(double t_s, std::int64_t id) { return at(t_s, SessionControl{SessionControl::Kind::stop, id, 0, "x", {}}); }
+
+struct SessionStagesTest : ::testing::Test {
+  std::ostringstream log_text;
+  Logger log{log_text, LogLevel::debug};
+  Recorder sink;
+  SessionStages stages{100.0, 0, sink, log};
+};
+
+TEST_F(SessionStagesTest, NoProtocolOutsideASession) {
+  for (double t = 1; t <= 30; t += 3) stages.process(breath(t, 185.0));
+  EXPECT_TRUE(sink.events.empty());
+  EXPECT_TRUE(sink.zones.empty());
+  EXPECT_EQ(sink.breath_t_s.size(), 10u);
+}
+
+// HRmax 190: the safety ceiling is 171 bpm (90 %). Breaths at 180 bpm from the session
+// start: the ceiling holds from the first breath, so the stop comes at the first breath
+// at least debounce_s (5 s) later, in any phase (here rest, no IMU).
+TEST_F(SessionStagesTest, ACeilingGivesOneStopAndTheZoneSaysStop) {
+  stages.process(start(100.0, 7, 190.0));
+  for (double t = 3; t <= 30; t += 3) stages.process(breath(100.0 + t, 180.0));
+  const auto cues = sink.of(protocol::EventKind::cue);
+  ASSERT_EQ(cues.size(), 1u) << log_text.str();
+  EXPECT_EQ(cues[0].cue, protocol::Cue::stop);
+  EXPECT_DOUBLE_EQ(cues[0].t_s, 9.0);  // the session clock restarted at the start (t = 100 s)
+  EXPECT_DOUBLE_EQ(cues[0].threshold_bpm, 171.0);
+  ASSERT_EQ(sink.zones.size(), 10u);
+  EXPECT_EQ(zone_name(sink.zones.back()), "stop");
+  EXPECT_DOUBLE_EQ(sink.zones.back().hr_max_bpm, 190.0);
+  EXPECT_TRUE(sink.zones.back().stop_standing);
+  EXPECT_EQ(protocol_event_json(cues[0])["cue"], "stop");
+  EXPECT_EQ(sink.of(protocol::EventKind::session_started).size(), 1u);
+}
+
+// No valid HR for more than hr_lost_s (10 s) after the last valid breath at 30 s: the
+// tick of session second 41 says so, though no breath came (only device statuses).
+TEST_F(SessionStagesTest, TicksFireTheTimersBetweenBreaths) {
+  stages.process(start(0.0, 1, 190.0));
+  for (double t = 3; t <= 30; t += 3) stages.process(breath(t, 130.0));
+  for (double t = 31.5; t <= 45; t += 1.0) stages.process(status(t));
+  const auto lost = sink.of(protocol::EventKind::hr_lost);
+  ASSERT_EQ(lost.size(), 1u);
+  EXPECT_DOUBLE_EQ(lost[0].t_s, 41.0);
+  EXPECT_DOUBLE_EQ(lost[0].ref_t_s, 30.0);
+  EXPECT_EQ(zone_name(sink.zones.back()), "in");  // 130 bpm: 68 % of 190
+  // One input after a long gap fires every second's timers up to it: the session's end
+  // at 720 s (12 min), and nothing after it.
+  stages.process(status(725.0));
+  const auto ended = sink.of(protocol::EventKind::session_ended);
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_DOUBLE_EQ(ended[0].t_s, 720.0);
+}
+
+TEST_F(SessionStagesTest, AStopEndsTheProtocolAndANewSessionStartsAfresh) {
+  stages.process(start(0.0, 1, 190.0));
+  for (double t = 3; t <= 30; t += 3) stages.process(breath(t, 180.0));
+  stages.process(stop(31.0, 1));
+  const std::size_t after_stop = sink.events.size();
+  for (double t = 33; t <= 60; t += 3) stages.process(breath(t, 180.0));
+  EXPECT_EQ(sink.events.size(), after_stop);
+  stages.process(start(61.0, 2, 200.0));
+  stages.process(breath(64.0, 120.0));
+  EXPECT_EQ(sink.sessions, (std::vector<std::string>{"start 1", "stop 1", "start 2"}));
+  EXPECT_DOUBLE_EQ(sink.zones.back().hr_max_bpm, 200.0);
+  EXPECT_DOUBLE_EQ(sink.zones.back().t_s, 3.0);
+  EXPECT_EQ(zone_name(sink.zones.back()), "in");  // 120 bpm: exactly 60 % of 200
+  EXPECT_EQ(sink.of(protocol::EventKind::cue).size(), 1u);  // session 2 has none yet
+}
+
+TEST_F(SessionStagesTest, AMissingOrFlaggedHeartRateIsAMissingBreath) {
+  stages.process(start(0.0, 1, 190.0));
+  stages.process(breath(3.0, std::nullopt));
+  signal::BreathRecord flagged;
+  flagged.hr_bpm = 180.0;
+  flagged.flags.push_back("hr_bpm 180 outside 25..170");
+  stages.process(at(6.0, flagged));
+  ASSERT_EQ(sink.zones.size(), 2u);
+  EXPECT_TRUE(std::isnan(sink.zones.back().hr_bpm));
+  EXPECT_EQ(zone_name(sink.zones.back()), "");
+  EXPECT_TRUE(zone_json(sink.zones.back())["zone"].is_null());
+}
+
+}  // namespace
+}  // namespace physiod::daemon::session
