@@ -19,7 +19,9 @@ class FanOutSink final : public PipelineSink {
   void device_status(double t_s, const DeviceStatusInput& s) override { each(&PipelineSink::device_status, t_s, s); }
   void protocol_event(const protocol::ProtocolEvent& e) override { each(&PipelineSink::protocol_event, e); }
   void zone(const ZoneReport& z) override { each(&PipelineSink::zone, z); }
-  void session_started(std::int64_t id, std::int64_t t0_ns) override { each(&PipelineSink::session_started, id, t0_ns); }
+  void session_started(std::int64_t id, std::int64_t t0_ns, double imu_rate_hz) override {
+    each(&PipelineSink::session_started, id, t0_ns, imu_rate_hz);
+  }
   void session_stopped(std::int64_t id, double t_s, const std::string& ended_utc) override {
     each(&PipelineSink::session_stopped, id, t_s, ended_utc);
   }

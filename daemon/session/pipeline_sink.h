@@ -37,8 +37,9 @@ class PipelineSink {
   // session's end) and its zone report after each breath of a session.
   virtual void protocol_event(const protocol::ProtocolEvent& event) = 0;
   virtual void zone(const ZoneReport& zone) = 0;
-  // A session began, its clock's 0 at t0_ns (CLOCK_MONOTONIC), or ended at t_s.
-  virtual void session_started(std::int64_t session_id, std::int64_t t0_ns) = 0;
+  // A session began, its clock's 0 at t0_ns (CLOCK_MONOTONIC), the phase detector at
+  // imu_rate_hz; or it ended at t_s.
+  virtual void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) = 0;
   virtual void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) = 0;
 };
 

@@ -67,7 +67,7 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
     detector_ = make_detector(rate_hz_, log_);
     session_id_ = c.session_id;
     log_.info("physiod: session " + std::to_string(c.session_id) + " started");
-    sink_.session_started(c.session_id, t0_ns_);
+    sink_.session_started(c.session_id, t0_ns_, rate_hz_);
     // The request's athlete was checked against the controller's own ranges
     // (api/session_json.cpp); a refusal here is a bug, and the session runs without cues.
     protocol::ProtocolControllerCreated p = protocol::ProtocolController::create(c.protocol);

@@ -3,7 +3,7 @@
 
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
-#include "daemon/session/protocol_json.h"
+#include "daemon/session/event_rows.h"
 #include "daemon/session/session_json.h"
 
 namespace physiod::daemon::session {
@@ -18,11 +18,9 @@ void StoreSink::store_chunk(const db::ImuChunk& chunk) {
   if (session_id_) writer_.push_imu(stored_imu_chunk(chunk, *session_id_, ++seq_));
 }
 
-void StoreSink::stride(const phase::StrideEvent& s) { event(s.t_end_s, "stride", api::json_text(stride_json(s))); }
+void StoreSink::stride(const phase::StrideEvent& s) { event(event_row(s)); }
 
-void StoreSink::phase_change(const phase::PhaseChange& c) {
-  event(c.t_s, "phase", api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
-}
+void StoreSink::phase_change(const phase::PhaseChange& c) { event(event_row(c)); }
 
 void StoreSink::breath(double t_s, const signal::BreathRecord& b) {
   if (!session_id_) return;
@@ -48,35 +46,35 @@ void StoreSink::breath(double t_s, const signal::BreathRecord& b) {
 }
 
 void StoreSink::device_status(double t_s, const DeviceStatusInput& s) {
-  event(t_s, "device", api::json_text(device_status_json(s.device, s.state, s.detail)));
+  event({t_s, "device", api::json_text(device_status_json(s.device, s.state, s.detail))});
 }
 
-void StoreSink::protocol_event(const protocol::ProtocolEvent& e) {
-  event(e.t_s, "cue", api::json_text(protocol_event_json(e)));
-}
+void StoreSink::protocol_event(const protocol::ProtocolEvent& e) { event(event_row(e)); }
 
 // The zone is a function of the stored breaths and the protocol: not stored again.
 void StoreSink::zone(const ZoneReport&) {}
 
-void StoreSink::session_started(std::int64_t session_id, std::int64_t t0_ns) {
+void StoreSink::session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) {
   session_id_ = session_id;
   seq_ = 0;
   chunker_.emplace(t0_ns);
-  event(0.0, "session", api::json_text(session_json(session_id, "running", 0.0)));
+  nlohmann::ordered_json payload = session_json(session_id, "running", 0.0);
+  payload["imu_rate_hz"] = imu_rate_hz;  // the detector's rate, which a replay runs it at
+  event({0.0, "session", api::json_text(payload)});
 }
 
 void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) {
   if (session_id_ != session_id) return;
   if (const std::optional<db::ImuChunk> c = chunker_->flush()) store_chunk(*c);
   chunker_.reset();
-  event(t_s, "session", api::json_text(session_json(session_id, "stopped", t_s)));
+  event({t_s, "session", api::json_text(session_json(session_id, "stopped", t_s))});
   writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped, ended_utc});
   session_id_.reset();
 }
 
-void StoreSink::event(double t_s, std::string event_class, std::string payload_json) {
+void StoreSink::event(EventRow row) {
   if (!session_id_) return;
-  writer_.push(db::StoredEvent{*session_id_, ++seq_, t_s, std::move(event_class), std::move(payload_json)});
+  writer_.push(db::StoredEvent{*session_id_, ++seq_, row.t_s, std::move(row.event_class), std::move(row.payload_json)});
 }
 
 }  // namespace physiod::daemon::session

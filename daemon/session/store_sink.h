@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "daemon/session/event_rows.h"
 #include "daemon/session/imu_chunker.h"
 #include "daemon/session/pipeline_sink.h"
 #include "db/store_writer.h"
@@ -30,11 +31,11 @@ class StoreSink final : public PipelineSink {
   void device_status(double t_s, const DeviceStatusInput& status) override;
   void protocol_event(const protocol::ProtocolEvent& event) override;
   void zone(const ZoneReport& zone) override;
-  void session_started(std::int64_t session_id, std::int64_t t0_ns) override;
+  void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
 
  private:
-  void event(double t_s, std::string event_class, std::string payload_json);
+  void event(EventRow row);
   void store_chunk(const db::ImuChunk& chunk);
 
   db::StoreWriter& writer_;

@@ -29,7 +29,7 @@ void WatchSink::protocol_event(const protocol::ProtocolEvent& e) { hub_.publish(
 
 void WatchSink::zone(const ZoneReport& z) { hub_.publish(api::json_text(zone_json(z))); }
 
-void WatchSink::session_started(std::int64_t session_id, std::int64_t) {
+void WatchSink::session_started(std::int64_t session_id, std::int64_t, double) {
   next_imu_frame_s_ = -1e300;  // the clock restarted
   hub_.publish(api::json_text(session_json(session_id, "running", 0.0)));
 }

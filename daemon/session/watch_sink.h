@@ -20,7 +20,7 @@ class WatchSink final : public PipelineSink {
   void device_status(double t_s, const DeviceStatusInput& status) override;
   void protocol_event(const protocol::ProtocolEvent& event) override;
   void zone(const ZoneReport& zone) override;
-  void session_started(std::int64_t session_id, std::int64_t t0_ns) override;
+  void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
 
   static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone

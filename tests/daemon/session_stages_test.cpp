@@ -27,7 +27,7 @@ class Recorder final : public PipelineSink {
   void device_status(double, const DeviceStatusInput&) override {}
   void protocol_event(const protocol::ProtocolEvent& e) override { events.push_back(e); }
   void zone(const ZoneReport& z) override { zones.push_back(z); }
-  void session_started(std::int64_t id, std::int64_t) override { sessions.push_back("start " + std::to_string(id)); }
+  void session_started(std::int64_t id, std::int64_t, double) override { sessions.push_back("start " + std::to_string(id)); }
   void session_stopped(std::int64_t id, double, const std::string&) override {
     sessions.push_back("stop " + std::to_string(id));
   }

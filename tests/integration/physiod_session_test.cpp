@@ -9,6 +9,7 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -37,6 +38,15 @@ nlohmann::json wait_for_session(const std::string& url, int id, std::chrono::mil
     std::this_thread::sleep_for(200ms);
   }
   return j;
+}
+
+// Runs one SQL statement on a connection of its own; true when it succeeded.
+bool execute(const fs::path& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  bool ok = sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK &&
+            sqlite3_busy_timeout(h, 5000) == SQLITE_OK && sqlite3_exec(h, sql.c_str(), nullptr, nullptr, nullptr) == SQLITE_OK;
+  sqlite3_close(h);
+  return ok;
 }
 
 // One SQL query's first row, as text columns ("" for NULL), on a read-only connection.
@@ -116,6 +126,27 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
                       "ORDER BY seq DESC LIMIT 1"),
             (std::vector<std::string>{"session", "stopped"}));
 
+  // The stored session replays: the stages run again on its raw IMU and breaths give its
+  // stored phases, strides and cues, byte for byte.
+  const std::string replayed = (dir.path() / "replay.ndjson").string();
+  r = run({PHYSIO_BIN, "replay", "--db", db.string(), "--session", "1", "--json", replayed});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  // Every stored breath and IMU sample went through the stages again.
+  const auto imu_samples = query(db, "SELECT TOTAL(sample_count) FROM imu_chunks WHERE session_id = 1");
+  EXPECT_NE(r.out.find("session 1: " + std::to_string(std::llround(std::stod(imu_samples.at(0)))) + " IMU samples, " +
+                       counts[0] + " breaths"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(": identical"), std::string::npos) << r.out;
+  const auto cue_rows = query(db, "SELECT COUNT(*) FROM events WHERE session_id = 1 AND class IN ('cue', 'phase', 'stride')");
+  std::ifstream lines(replayed);
+  long long n = 0;
+  for (std::string line; std::getline(lines, line);) n += nlohmann::json::parse(line, nullptr, false).is_object();
+  EXPECT_EQ(std::to_string(n), cue_rows.at(0));
+  r = run({PHYSIO_BIN, "replay", "--db", db.string(), "--session", "9"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no session 9"), std::string::npos) << r.err;
+
   // Session 2, cut by kill -9 once breaths are committed.
   r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--hr-max", "190", "--url", url});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -141,10 +172,22 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_EQ(s["state"], "interrupted") << s.dump();
   EXPECT_GE(s["stored"]["breaths"].get<long long>(), committed);
   EXPECT_EQ(query(db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
+  // What the kill left replays: the stored rows are the replay's first ones.
+  r = run({PHYSIO_BIN, "replay", "--db", db.string(), "--session", "2"});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   // And a new session can start.
   r = run({PHYSIO_BIN, "session", "start", "--name", "Cy", "--age", "25", "--url", url});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(session_json(r)["id"], 3);
+
+  // A stored row that the stages would not compute is found, and named.
+  ASSERT_TRUE(execute(db, "UPDATE events SET payload_json = replace(payload_json, '\"periods\":0', '\"periods\":1') "
+                          "WHERE session_id = 1 AND class = 'cue'"));
+  r = run({PHYSIO_BIN, "replay", "--db", db.string(), "--session", "1"});
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find(": different"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stored row "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"periods\":1"), std::string::npos) << r.out;
 }
 
 }  // namespace

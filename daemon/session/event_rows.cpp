@@ -1,0 +1,18 @@
+// Stage results as stored event rows (see event_rows.h).
+#include "daemon/session/event_rows.h"
+
+#include "api/json_text.h"
+#include "daemon/imu_json.h"
+#include "daemon/session/protocol_json.h"
+
+namespace physiod::daemon::session {
+
+EventRow event_row(const phase::StrideEvent& s) { return {s.t_end_s, "stride", api::json_text(stride_json(s))}; }
+
+EventRow event_row(const phase::PhaseChange& c) {
+  return {c.t_s, "phase", api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence))};
+}
+
+EventRow event_row(const protocol::ProtocolEvent& e) { return {e.t_s, "cue", api::json_text(protocol_event_json(e))}; }
+
+}  // namespace physiod::daemon::session

@@ -1,0 +1,27 @@
+// A stage's result as the store keeps it in the events table: its class, its time on
+// the session clock (s) and its JSON payload. One mapping for the store (store_sink.h)
+// and for a replay's comparison (replay.h), so that a replay's rows equal the stored
+// ones byte for byte exactly when the stages computed the same numbers (the payloads
+// print doubles in their shortest round-trip form).
+#pragma once
+
+#include <string>
+
+#include "model/phase/phase_detector.h"
+#include "model/protocol/controller.h"
+
+namespace physiod::daemon::session {
+
+struct EventRow {
+  double t_s = 0.0;
+  std::string event_class;  // "stride", "phase", "cue"
+  std::string payload_json;
+
+  friend bool operator==(const EventRow&, const EventRow&) = default;
+};
+
+EventRow event_row(const phase::StrideEvent& stride);
+EventRow event_row(const phase::PhaseChange& change);
+EventRow event_row(const protocol::ProtocolEvent& event);
+
+}  // namespace physiod::daemon::session
