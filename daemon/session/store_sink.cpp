@@ -49,7 +49,12 @@ void StoreSink::device_status(double t_s, const DeviceStatusInput& s) {
   event({t_s, "device", api::json_text(device_status_json(s.device, s.state, s.detail))});
 }
 
-void StoreSink::protocol_event(const protocol::ProtocolEvent& e) { event(event_row(e)); }
+void StoreSink::protocol_event(const protocol::ProtocolEvent& e) {
+  event(event_row(e));
+  // The protocol's 12 minutes are over: the athlete recovers, recorded, until the stop.
+  if (e.kind == protocol::EventKind::session_ended && session_id_)
+    writer_.push(db::SessionStateChange{*session_id_, db::SessionState::recovering, std::nullopt});
+}
 
 // The zone is a function of the stored breaths and the protocol: not stored again.
 void StoreSink::zone(const ZoneReport&) {}

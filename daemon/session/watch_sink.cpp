@@ -25,16 +25,22 @@ void WatchSink::breath(double t_s, const signal::BreathRecord& breath) {
   hub_.publish(api::json_text(api::breath_frame_json(breath, t_s)));
 }
 
-void WatchSink::protocol_event(const protocol::ProtocolEvent& e) { hub_.publish(api::json_text(protocol_event_json(e))); }
+void WatchSink::protocol_event(const protocol::ProtocolEvent& e) {
+  hub_.publish(api::json_text(protocol_event_json(e)));
+  if (e.kind == protocol::EventKind::session_ended && session_id_)
+    hub_.publish(api::json_text(session_json(*session_id_, "recovering", e.t_s)));
+}
 
 void WatchSink::zone(const ZoneReport& z) { hub_.publish(api::json_text(zone_json(z))); }
 
 void WatchSink::session_started(std::int64_t session_id, std::int64_t, double) {
+  session_id_ = session_id;
   next_imu_frame_s_ = -1e300;  // the clock restarted
   hub_.publish(api::json_text(session_json(session_id, "running", 0.0)));
 }
 
 void WatchSink::session_stopped(std::int64_t session_id, double t_s, const std::string&) {
+  session_id_.reset();
   hub_.publish(api::json_text(session_json(session_id, "stopped", t_s)));
 }
 

@@ -1,8 +1,13 @@
 // The session pipeline's results as WebSocket watch frames (DESIGN.md "WebSocket
 // frames"): "imu" thinned to kImuFrameHz, "stride", "phase", "breath", "cue" (the protocol's
-// events), "zone" (after each breath of a session), "session" (a start or stop) and "status" (a device's, kept by the hub for late joiners). The JSON is made here, on the pipeline's
-// thread; the hub sends it outside its lock (api/watch_hub.h).
+// events), "zone" (after each breath of a session), "session" (a start, the protocol's end:
+// recovering, a stop) and "status" (a device's, kept by the hub for late joiners). The JSON
+// is made here, on the pipeline's thread; the hub sends it outside its lock
+// (api/watch_hub.h).
 #pragma once
+
+#include <cstdint>
+#include <optional>
 
 #include "api/watch_hub.h"
 #include "daemon/session/pipeline_sink.h"
@@ -28,6 +33,7 @@ class WatchSink final : public PipelineSink {
  private:
   api::WatchHub& hub_;
   double next_imu_frame_s_ = -1e300;  // session time of the next "imu" frame
+  std::optional<std::int64_t> session_id_;  // the running session's
 };
 
 }  // namespace physiod::daemon::session
