@@ -36,6 +36,14 @@ std::string validate(const OnlineBreathFilterOptions& o) {
   return "";
 }
 
+std::string_view to_string(BandCentre c) {
+  switch (c) {
+    case BandCentre::median: return "median";
+    case BandCentre::trend: return "trend";
+  }
+  return "unknown";
+}
+
 std::string_view to_string(BreathVerdict v) {
   switch (v) {
     case BreathVerdict::accepted: return "accepted";
@@ -54,8 +62,9 @@ OnlineBreathFilterCreated OnlineBreathFilter::create(const OnlineBreathFilterOpt
 }
 
 OnlineBreathFilter::OnlineBreathFilter(const OnlineBreathFilterOptions& o)
-    : options_(o), ring_(static_cast<std::size_t>(o.window), 0.0) {
+    : options_(o), ring_(static_cast<std::size_t>(o.window), 0.0), ring_t_(ring_.size(), 0.0) {
   work_.reserve(ring_.size());
+  slopes_.reserve(ring_.size());
 }
 
 BreathJudgement OnlineBreathFilter::feed(double t_s, double value) {
@@ -75,21 +84,39 @@ BreathJudgement OnlineBreathFilter::feed(double t_s, double value) {
     j.verdict = BreathVerdict::warming_up;
     j.reason = std::to_string(count_) + " of " + std::to_string(options_.min_count) + " breaths before judging";
   } else {
-    work_.assign(ring_.begin(), ring_.begin() + static_cast<std::ptrdiff_t>(count_));
-    j.median = median_of(work_);
-    for (double& x : work_) x = std::abs(x - j.median);
+    const auto n = static_cast<std::ptrdiff_t>(count_);
+    if (options_.centre == BandCentre::median) {
+      work_.assign(ring_.begin(), ring_.begin() + n);
+      j.centre = median_of(work_);
+      for (double& x : work_) x = std::abs(x - j.centre);
+    } else {
+      // Repeated median: beta = med_a med_{b != a} (x_b - x_a) / (t_b - t_a); the level at
+      // t_s is med_a (x_a + beta (t_s - t_a)); the residuals are about that line.
+      work_.clear();
+      for (std::ptrdiff_t a = 0; a < n; ++a) {
+        slopes_.clear();
+        for (std::ptrdiff_t b = 0; b < n; ++b)
+          if (b != a) slopes_.push_back((ring_[b] - ring_[a]) / (ring_t_[b] - ring_t_[a]));
+        work_.push_back(median_of(slopes_));
+      }
+      const double beta = median_of(work_);
+      for (std::ptrdiff_t a = 0; a < n; ++a) work_[a] = ring_[a] + beta * (t_s - ring_t_[a]);
+      j.centre = median_of(work_);
+      for (double& x : work_) x = std::abs(x - j.centre);
+    }
     const double sd_mad = kMadToSd * median_of(work_);
-    j.scale = std::max({sd_mad, options_.floor_relative * std::abs(j.median), options_.floor_absolute});
-    j.lo = j.median - options_.k * j.scale;
-    j.hi = j.median + options_.k * j.scale;
+    j.scale = std::max({sd_mad, options_.floor_relative * std::abs(j.centre), options_.floor_absolute});
+    j.lo = j.centre - options_.k * j.scale;
+    j.hi = j.centre + options_.k * j.scale;
     const bool inside = value >= j.lo && value <= j.hi;
     j.verdict = inside ? BreathVerdict::accepted : BreathVerdict::outlier;
     if (!inside)
-      j.reason = text::shortest(value) + (value > j.hi ? " above " : " below ") + "the median " + text::shortest(j.median) +
+      j.reason = text::shortest(value) + (value > j.hi ? " above " : " below ") + std::string(to_string(options_.centre)) + " " + text::shortest(j.centre) +
                  " +- " + text::shortest(options_.k) + " x " + text::shortest(j.scale) + " of the last " +
                  std::to_string(count_) + " breaths (band " + text::shortest(j.lo) + " to " + text::shortest(j.hi) + ")";
   }
   ring_[next_] = value;
+  ring_t_[next_] = t_s;
   next_ = (next_ + 1) % ring_.size();
   count_ = std::min(count_ + 1, ring_.size());
   last_t_s_ = t_s;

@@ -30,7 +30,19 @@
 
 namespace physiod::signal {
 
+// The centre m_i of the band.
+enum class BandCentre {
+  median,  // the window's median (a level: lags a transient)
+  // The repeated-median line of the window (Siegel 1982) at t_i: a robust local trend,
+  // extrapolated one breath, so that the rise after a step is followed (Davies, Fried and
+  // Gather 2004, "Robust signal extraction for on-line monitoring data", J Stat Plan
+  // Inference 122:65-78, for intensive-care monitoring). O(window^2) per breath.
+  trend,
+};
+std::string_view to_string(BandCentre c);
+
 struct OnlineBreathFilterOptions {
+  BandCentre centre = BandCentre::median;
   int window = 15;               // breaths before the judged one (>= min_count)
   double k = 4.0;                // band half-width in scaled-MAD units (SD units), > 0
   int min_count = 8;             // breaths in the window before any is judged (>= 3)
@@ -54,7 +66,7 @@ std::string_view to_string(BreathVerdict v);
 
 struct BreathJudgement {
   BreathVerdict verdict = BreathVerdict::warming_up;
-  double median = 0.0;  // m_i; with lo, hi and scale: 0 while warming up or on bad input
+  double centre = 0.0;  // m_i; with lo, hi and scale: 0 while warming up or on bad input
   double scale = 0.0;   // s_i
   double lo = 0.0;      // m_i - k s_i
   double hi = 0.0;      // m_i + k s_i
@@ -80,11 +92,12 @@ class OnlineBreathFilter {
   explicit OnlineBreathFilter(const OnlineBreathFilterOptions& options);
 
   OnlineBreathFilterOptions options_;
-  std::vector<double> ring_;    // the window, oldest overwritten first
+  std::vector<double> ring_;    // the window's values, oldest overwritten first
+  std::vector<double> ring_t_;  // and their times
   std::size_t next_ = 0;        // where the next breath goes in ring_
   std::size_t count_ = 0;       // breaths in ring_
   std::optional<double> last_t_s_;
-  std::vector<double> work_;    // scratch for the medians
+  std::vector<double> work_, slopes_;  // scratch for the medians
 };
 
 struct OnlineBreathFilterCreated {
