@@ -4,7 +4,8 @@
 // nor of later ones, so the verdict is known the moment the breath arrives.
 //
 // Rule, for breath i with the window W_i = the last `window` finite breaths before it:
-//   m_i = median(W_i),  MAD_i = median(|x - m_i|, x in W_i),
+//   m_i = median(W_i) (or, with BandCentre::trend, the repeated-median line of W_i at t_i),
+//   MAD_i = median(|r_a|, a in W_i), r_a = x_a - m_i (trend: x_a's residual about the line),
 //   s_i = max(1.4826 MAD_i, floor_relative |m_i|, floor_absolute)
 //   accepted when m_i - k s_i <= x_i <= m_i + k s_i (a breath on the edge stays).
 // 1.4826 = 1 / Phi^-1(3/4) makes the scaled MAD a consistent estimator of the SD of normal
@@ -18,6 +19,14 @@
 // the median moves to the new level once it holds half the window, so a step is accepted
 // after about window / 2 breaths, while an isolated outlier moves the median by at most
 // one rank (the median's breakdown point is 50 %).
+//
+// The defaults (median, window 15, k 4, min_count 8) were chosen against the offline
+// cleaning of `physio kinetics` on whippr's example_cosmed record and against outliers
+// injected into the virtual athlete (tests/model/online_breath_filter_test.cpp has the
+// sweep's reasons and asserts the agreement). min_count 8: a scaled MAD from fewer breaths
+// is too noisy a scale (its efficiency at the normal is 37 %, Rousseeuw and Croux 1993).
+// Known limit: the median lags a steep rise (rest to stair ascent), whose first breaths can
+// be flagged; the resampler then interpolates over them.
 //
 // Pure: a value type; no I/O, no clock. Times in seconds, values in the channel's unit.
 #pragma once
@@ -66,7 +75,7 @@ std::string_view to_string(BreathVerdict v);
 
 struct BreathJudgement {
   BreathVerdict verdict = BreathVerdict::warming_up;
-  double centre = 0.0;  // m_i; with lo, hi and scale: 0 while warming up or on bad input
+  double centre = 0.0;  // m_i (the median, or the trend at t_i); with lo, hi and scale: 0 while warming up or on bad input
   double scale = 0.0;   // s_i
   double lo = 0.0;      // m_i - k s_i
   double hi = 0.0;      // m_i + k s_i
