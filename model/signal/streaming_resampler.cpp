@@ -39,7 +39,10 @@ ResampleFeed StreamingResampler::feed(double t_s, double value) {
     while (grid_t(k) < t_s) ++k;
     while (grid_t(k - 1) >= t_s) --k;
     next_k_ = k;
-    if (grid_t(k) == t_s) r.points.push_back({k, t_s, value}), ++next_k_;
+    if (grid_t(k) == t_s) {
+      r.points.push_back({k, t_s, value});
+      ++next_k_;
+    }
     last_ = Breath{t_s, value};
     return r;
   }

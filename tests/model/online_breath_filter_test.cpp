@@ -259,10 +259,11 @@ bool on_transient(double t) {
 // record and on the athlete below, for: every breath the offline local 4-SD rule removes
 // also flagged, few flags the offline band does not make, none on the first 60 s after a
 // step (a flagged rise is lost to the model), and the athlete's injected outliers found.
-// Window 15 was the smallest with 6/6 of the local rule's and no extra flag on a
-// transient; 9 and 11 flag 2 to 20 extra breaths (their MAD is a noisy scale); 21 and 31
-// lag the steps (5 to 39 flags on transients). k 4 left 7 extra flags (k 3.5: 13, k 3: 31);
-// k 5 missed 4 of the local rule's 6. The trend centre found more of the athlete's
+// At k 4, window 15 was the smallest with 6/6 of the local rule's and no flag on a
+// transient that the band does not make; 9 and 11 flagged 20 and 15 breaths the band keeps
+// (15: 7; a MAD of fewer breaths is a noisier scale) and 21 and 31 lagged the steps (5 and
+// 13 such flags on transients). At window 15, k 3.5 and 3 flagged 13 and 31 breaths the
+// band keeps; k 5 missed 4 of the local rule's 6. The trend centre found more of the athlete's
 // outliers (131 against 110 of 137, the difference on transients) but flagged 4 times as
 // many of its clean breaths off the transients (61 against 14 of 2762) and 3 times as
 // many breaths the band keeps here (21 against 7).
