@@ -1,6 +1,6 @@
 // physio replay: runs a stored session through the session's stages again from its raw
-// IMU and breaths (daemon/session/replay.h) and compares the recomputed phases, strides
-// and cues with the stored ones. Exit 0 when they are identical (or, for a session that
+// IMU and breaths (daemon/session/replay.h) and compares the recomputed phases, strides,
+// cues and live model snapshots with the stored ones. Exit 0 when they are identical (or, for a session that
 // did not stop, when the stored rows are the replay's first ones), 1 when a row differs
 // (the first such row is printed, stored and recomputed) or the session cannot be read.
 #include <filesystem>

@@ -3,6 +3,7 @@
 
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
+#include "daemon/session/live_model_json.h"
 #include "daemon/session/protocol_json.h"
 
 namespace physiod::daemon::session {
@@ -14,5 +15,7 @@ EventRow event_row(const phase::PhaseChange& c) {
 }
 
 EventRow event_row(const protocol::ProtocolEvent& e) { return {e.t_s, "cue", api::json_text(protocol_event_json(e))}; }
+
+EventRow event_row(const LiveSnapshot& s) { return {s.t_s, "model", api::json_text(live_model_json(s))}; }
 
 }  // namespace physiod::daemon::session

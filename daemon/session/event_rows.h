@@ -1,4 +1,5 @@
-// A stage's result as the store keeps it in the events table: its class, its time on
+// A stage's result as the store keeps it (the events table; a live model in the
+// model_snapshots table): its class, its time on
 // the session clock (s) and its JSON payload. One mapping for the store (store_sink.h)
 // and for a replay's comparison (replay.h), so that a replay's rows equal the stored
 // ones byte for byte exactly when the stages computed the same numbers (the payloads
@@ -7,6 +8,7 @@
 
 #include <string>
 
+#include "daemon/session/live_identification.h"
 #include "model/phase/phase_detector.h"
 #include "model/protocol/controller.h"
 
@@ -14,7 +16,7 @@ namespace physiod::daemon::session {
 
 struct EventRow {
   double t_s = 0.0;
-  std::string event_class;  // "stride", "phase", "cue"
+  std::string event_class;  // "stride", "phase", "cue"; "model" for a live model snapshot
   std::string payload_json;
 
   friend bool operator==(const EventRow&, const EventRow&) = default;
@@ -23,5 +25,7 @@ struct EventRow {
 EventRow event_row(const phase::StrideEvent& stride);
 EventRow event_row(const phase::PhaseChange& change);
 EventRow event_row(const protocol::ProtocolEvent& event);
+// A snapshot's row of the model_snapshots table (its payload: live_model_json.h).
+EventRow event_row(const LiveSnapshot& snapshot);
 
 }  // namespace physiod::daemon::session

@@ -15,10 +15,13 @@ class FanOutSink final : public PipelineSink {
   void imu_sample(double t_s, const drivers::imu::ImuSample& s) override { each(&PipelineSink::imu_sample, t_s, s); }
   void stride(const phase::StrideEvent& s) override { each(&PipelineSink::stride, s); }
   void phase_change(const phase::PhaseChange& c) override { each(&PipelineSink::phase_change, c); }
-  void breath(double t_s, const signal::BreathRecord& b) override { each(&PipelineSink::breath, t_s, b); }
+  void breath(double t_s, const signal::BreathRecord& b, const BreathCleaning& c) override {
+    each(&PipelineSink::breath, t_s, b, c);
+  }
   void device_status(double t_s, const DeviceStatusInput& s) override { each(&PipelineSink::device_status, t_s, s); }
   void protocol_event(const protocol::ProtocolEvent& e) override { each(&PipelineSink::protocol_event, e); }
   void zone(const ZoneReport& z) override { each(&PipelineSink::zone, z); }
+  void model_snapshot(const LiveSnapshot& s) override { each(&PipelineSink::model_snapshot, s); }
   void session_started(std::int64_t id, std::int64_t t0_ns, double imu_rate_hz) override {
     each(&PipelineSink::session_started, id, t0_ns, imu_rate_hz);
   }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "daemon/session/live_identification.h"
 #include "daemon/session/session_input.h"
 #include "model/phase/phase_detector.h"
 #include "model/protocol/controller.h"
@@ -31,12 +32,15 @@ class PipelineSink {
   virtual void imu_sample(double t_s, const drivers::imu::ImuSample& sample) = 0;
   virtual void stride(const phase::StrideEvent& stride) = 0;
   virtual void phase_change(const phase::PhaseChange& change) = 0;
-  virtual void breath(double t_s, const signal::BreathRecord& breath) = 0;
+  // A breath and its live cleaning's verdicts (none outside a session).
+  virtual void breath(double t_s, const signal::BreathRecord& breath, const BreathCleaning& cleaning) = 0;
   virtual void device_status(double t_s, const DeviceStatusInput& status) = 0;
   // The protocol controller's events (cues, cue followed or not, HR lost, periods, the
   // session's end) and its zone report after each breath of a session.
   virtual void protocol_event(const protocol::ProtocolEvent& event) = 0;
   virtual void zone(const ZoneReport& zone) = 0;
+  // A live model's estimate (live_identification.h), every few grid points per output.
+  virtual void model_snapshot(const LiveSnapshot& snapshot) = 0;
   // A session began, its clock's 0 at t0_ns (CLOCK_MONOTONIC), the phase detector at
   // imu_rate_hz; or it ended at t_s.
   virtual void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) = 0;

@@ -1,7 +1,9 @@
 // A stored session through the stages again (see replay.h).
 #include "daemon/session/replay.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "daemon/session/imu_chunker.h"
@@ -22,10 +24,11 @@ class RowRecorder final : public PipelineSink {
   void imu_sample(double, const drivers::imu::ImuSample&) override { ++imu_samples; }
   void stride(const phase::StrideEvent& s) override { rows_.push_back(event_row(s)); }
   void phase_change(const phase::PhaseChange& c) override { rows_.push_back(event_row(c)); }
-  void breath(double, const signal::BreathRecord&) override { ++breaths; }
+  void breath(double, const signal::BreathRecord&, const BreathCleaning&) override { ++breaths; }
   void device_status(double, const DeviceStatusInput&) override {}
   void protocol_event(const protocol::ProtocolEvent& e) override { rows_.push_back(event_row(e)); }
   void zone(const ZoneReport&) override {}
+  void model_snapshot(const LiveSnapshot& s) override { rows_.push_back(event_row(s)); }
   void session_started(std::int64_t, std::int64_t, double) override {}
   void session_stopped(std::int64_t, double, const std::string&) override {}
 
@@ -92,8 +95,17 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
   // The start (its detector rate) and the stop, and the stored rows to compare.
   ReplayResult result;
   std::optional<double> rate_hz, stop_t_s;
+  // The compared rows in the order they were made: events and model snapshots share the
+  // session's sequence numbers (store_sink.h).
+  std::vector<std::pair<std::int64_t, EventRow>> stored;
+  for (std::int64_t after = 0;;) {
+    const std::vector<db::StoredSnapshot> page = db::read_snapshots(db, session_id, after, db::kDefaultRowsPerRead);
+    if (page.empty()) break;
+    for (const db::StoredSnapshot& m : page) stored.push_back({m.seq, {m.t_s, "model", m.json}});
+    after = page.back().seq;
+  }
   db::for_each_event(db, session_id, [&](const db::StoredEvent& e) {
-    if (compared(e.event_class)) result.stored.push_back({e.t_s, e.event_class, e.payload_json});
+    if (compared(e.event_class)) stored.push_back({e.seq, {e.t_s, e.event_class, e.payload_json}});
     if (e.event_class != "session") return;
     const nlohmann::json p = nlohmann::json::parse(e.payload_json, nullptr, false);
     if (p.is_discarded()) return;
@@ -101,6 +113,8 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
       rate_hz = p["imu_rate_hz"].get<double>();
     if (p.value("state", "") == "stopped") stop_t_s = e.t_s;
   });
+  std::sort(stored.begin(), stored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [seq, row] : stored) result.stored.push_back(std::move(row));
   if (!rate_hz) return failure(id_text + " has no start event with its IMU rate: it cannot be replayed");
   const nlohmann::json protocol = nlohmann::json::parse(session->session.protocol_json, nullptr, false);
   if (protocol.is_discarded() || !protocol.contains("hr_max_bpm") || !protocol["hr_max_bpm"].is_number())
@@ -112,6 +126,10 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
   TimeMerge merge(0);  // everything is at hand: the order alone matters
   SessionControl start{SessionControl::Kind::start, session_id, 0, "", {}};
   start.protocol.hr_max_bpm = protocol["hr_max_bpm"].get<double>();
+  start.software = "physiod " + session->session.software_version;  // as session_manager.cpp gives it
+  if (session->session.athlete_id)
+    if (const std::optional<db::StoredAthlete> a = db::find_athlete(db, *session->session.athlete_id))
+      start.mass_kg = a->athlete.mass_kg;
   merge.add(start);
 
   std::string error;

@@ -1,10 +1,10 @@
 // A stored session run again through the session's stages (session_stages.h), from its
 // raw inputs alone: the IMU chunks (the chip's counts, db/imu_chunk.h, back into the
 // driver's samples bit for bit by imu_chunker.h) and the breaths at their receive times,
-// between the session's start and stop. The stored phases, strides and cues are ignored
-// and recomputed, then compared with the stored ones row by row (class, t_s, payload
-// text): equal when the stages computed the same numbers, since the payloads print
-// doubles in their shortest round-trip form.
+// between the session's start and stop. The stored phases, strides, cues and live model
+// snapshots are ignored and recomputed, then compared with the stored ones row by row
+// (class, t_s, payload text) in the order they were made: equal when the stages computed
+// the same numbers, since the payloads print doubles in their shortest round-trip form.
 //
 // Exact when the live merge released every item in its own time order. It cannot be
 // exact for an item the live merge restamped (an input later than its watermark,
@@ -39,8 +39,8 @@ struct ReplayResult {
   ReplayStatus status = ReplayStatus::failed;
   std::string message;
   std::uint64_t imu_samples = 0, breaths = 0;
-  std::vector<EventRow> replayed;  // the recomputed stride, phase and cue rows, in order
-  std::vector<EventRow> stored;    // the stored rows of those classes, in seq order
+  std::vector<EventRow> replayed;  // the recomputed stride, phase, cue and model rows, in order
+  std::vector<EventRow> stored;    // the stored rows of those kinds, in seq order
   std::optional<std::size_t> first_difference;  // index into both, when they differ
 };
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -43,6 +44,8 @@ struct SessionControl {
   std::int64_t t_ns = 0;   // when it was asked (CLOCK_MONOTONIC); a start is the new session clock's 0
   std::string ended_utc;   // stop: the wall-clock end, as stored
   protocol::ProtocolOptions protocol;  // start: the athlete's HRmax (or age) and the protocol
+  std::optional<double> mass_kg;       // start: the athlete's, when known (models per kg)
+  std::string software;                // start: the version that runs it (in every model)
 };
 
 using SessionInput = std::variant<ImuBatch, BreathInput, DeviceStatusInput, SessionControl>;

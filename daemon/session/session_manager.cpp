@@ -62,6 +62,8 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     SessionControl start{SessionControl::Kind::start, id, drivers::imu::monotonic_now_ns(), "", {}};
     start.protocol.hr_max_bpm = athlete.hr_max_bpm;
     start.protocol.age_years = r.age_years;
+    start.mass_kg = r.mass_kg;
+    start.software = "physiod " + software_version_;
     pipeline_.push(std::move(start));
     live_ = id;
     return {api::SessionOutcome::created, "", load(id)};

@@ -75,6 +75,12 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
     if (!protocol_) log_.error("physiod: session " + std::to_string(c.session_id) + " runs without cues: " + p.message);
     next_tick_s_ = kTickPeriod_s;
     if (protocol_) publish(protocol_->start(0.0));
+    LiveIdentificationOptions live;
+    live.mass_kg = c.mass_kg;
+    live.software = c.software;
+    LiveIdentificationCreated l = LiveIdentification::create(live);
+    live_ = std::move(l.identification);
+    if (!live_) log_.error("physiod: session " + std::to_string(c.session_id) + " runs without live models: " + l.message);
   } else if (session_id_ == c.session_id) {
     const double t_s = session_time_s(t_ns);
     tick(t_s);
@@ -82,6 +88,7 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
     log_.info("physiod: session " + std::to_string(c.session_id) + " stopped");
     session_id_.reset();
     protocol_.reset();
+    live_.reset();
   }
 }
 
@@ -105,8 +112,12 @@ void SessionStages::publish(const protocol::FeedResult& r) {
 }
 
 void SessionStages::feed_breath(double t_s, const signal::BreathRecord& b) {
-  sink_.breath(t_s, b);
   ++breaths_;
+  snapshots_.clear();
+  // A breath the driver flagged (a value outside its plausible range) is not modelled.
+  const BreathCleaning cleaning = live_ && b.flags.empty() ? live_->breath(t_s, b, snapshots_) : BreathCleaning{};
+  sink_.breath(t_s, b, cleaning);
+  for (const LiveSnapshot& s : snapshots_) sink_.model_snapshot(s);
   if (!protocol_) return;
   // A missing HR is the controller's "missing breath" (NaN), so that HR lost is timed
   // from the last valid one; a value the driver flagged implausible is NaN too.
@@ -140,6 +151,8 @@ void SessionStages::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
     log_.info("physiod: phase " + std::string(to_string(c.to)) + " (was " + std::string(to_string(c.from)) + ")");
     sink_.phase_change(c);
     if (protocol_) publish(protocol_->feed(protocol::PhaseChange{c.t_s, c.to}));
+    // The models' input changes when the new phase began, as near as the grid allows.
+    if (live_) live_->phase(c.t_start_s, c.to);
   }
 }
 

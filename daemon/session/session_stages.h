@@ -9,15 +9,19 @@
 //   protocol controller (model/protocol/controller.h): the cues, from the heart rate of
 //     each breath and the detector's phase changes, with a tick per session second so
 //     that its timers (cue not followed, HR lost, session end) fire between breaths; a
-//     "zone" report after each breath (the smoothed HR against the thresholds).
+//     "zone" report after each breath (the smoothed HR against the thresholds);
+//   live identification (live_identification.h): the breaths' cleaning, the 1-s grid
+//     and the two live FIR models of VO2 and VCO2 on the phase, with their snapshots.
 // The session clock (t_s) is seconds since t0_ns on CLOCK_MONOTONIC; it restarts at a
 // session start (before any, the daemon's start).
 #pragma once
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "daemon/log.h"
+#include "daemon/session/live_identification.h"
 #include "daemon/session/pipeline_sink.h"
 #include "daemon/session/time_merge.h"
 #include "model/phase/phase_detector.h"
@@ -60,6 +64,8 @@ class SessionStages {
   double rate_hz_;
   std::optional<phase::PhaseDetector> detector_;        // none at a rate it refuses
   std::optional<protocol::ProtocolController> protocol_;  // while a session runs
+  std::optional<LiveIdentification> live_;                // while a session runs
+  std::vector<LiveSnapshot> snapshots_;                   // scratch
   double next_tick_s_ = 0.0;
   std::uint64_t imu_samples_ = 0, breaths_ = 0;
 };

@@ -22,7 +22,7 @@ void StoreSink::stride(const phase::StrideEvent& s) { event(event_row(s)); }
 
 void StoreSink::phase_change(const phase::PhaseChange& c) { event(event_row(c)); }
 
-void StoreSink::breath(double t_s, const signal::BreathRecord& b) {
+void StoreSink::breath(double t_s, const signal::BreathRecord& b, const BreathCleaning& cleaning) {
   if (!session_id_) return;
   db::StoredBreath r;
   r.session_id = *session_id_;
@@ -39,9 +39,11 @@ void StoreSink::breath(double t_s, const signal::BreathRecord& b) {
   r.feo2_pct = b.feo2_pct;
   r.feco2_pct = b.feco2_pct;
   r.flags = b.flags;
-  // A breath the driver flagged (a value outside its plausible range) is stored as such;
-  // the online cleaning's verdict comes with the cleaning stage.
-  r.verdict = b.flags.empty() ? db::BreathVerdict::kept : db::BreathVerdict::invalid;
+  // A value outside the driver's plausible range makes the breath invalid; one outside
+  // the live cleaning's band (either output) an outlier; both are stored, neither modelled.
+  r.verdict = !b.flags.empty()      ? db::BreathVerdict::invalid
+              : cleaning.outlier() ? db::BreathVerdict::outlier
+                                   : db::BreathVerdict::kept;
   writer_.push(std::move(r));
 }
 
@@ -54,6 +56,14 @@ void StoreSink::protocol_event(const protocol::ProtocolEvent& e) {
   // The protocol's 12 minutes are over: the athlete recovers, recorded, until the stop.
   if (e.kind == protocol::EventKind::session_ended && session_id_)
     writer_.push(db::SessionStateChange{*session_id_, db::SessionState::recovering, std::nullopt});
+}
+
+void StoreSink::model_snapshot(const LiveSnapshot& s) {
+  if (!session_id_) return;
+  EventRow row = event_row(s);
+  writer_.push(db::StoredSnapshot{*session_id_, ++seq_, row.t_s,
+                                  s.output == LiveOutput::vo2 ? db::ModelOutput::vo2 : db::ModelOutput::vco2,
+                                  std::move(row.payload_json)});
 }
 
 // The zone is a function of the stored breaths and the protocol: not stored again.

@@ -1,7 +1,7 @@
 // The session pipeline's results into the session store (db/store_writer.h): while a
 // session runs, every breath (raw values, flags, and its receive time on the session
 // clock beside the analyser's) and every event (phase, stride, the protocol's cues and
-// events, device status, the session's start and stop) is queued for the writer with the session's next sequence
+// events, device status, the session's start and stop) and every live model snapshot is queued for the writer with the session's next sequence
 // number; the stop queues the state change behind the session's last rows. Outside a
 // session nothing is stored. The raw IMU goes in one-second chunks of the chip's counts
 // (imu_chunker.h), offered to the writer's bounded IMU lane (dropped first and counted
@@ -27,10 +27,11 @@ class StoreSink final : public PipelineSink {
   void imu_sample(double t_s, const drivers::imu::ImuSample& sample) override;
   void stride(const phase::StrideEvent& stride) override;
   void phase_change(const phase::PhaseChange& change) override;
-  void breath(double t_s, const signal::BreathRecord& breath) override;
+  void breath(double t_s, const signal::BreathRecord& breath, const BreathCleaning& cleaning) override;
   void device_status(double t_s, const DeviceStatusInput& status) override;
   void protocol_event(const protocol::ProtocolEvent& event) override;
   void zone(const ZoneReport& zone) override;
+  void model_snapshot(const LiveSnapshot& snapshot) override;
   void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
 

@@ -4,6 +4,7 @@
 #include "api/breath_json.h"
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
+#include "daemon/session/live_model_json.h"
 #include "daemon/session/protocol_json.h"
 #include "daemon/session/session_json.h"
 
@@ -21,9 +22,13 @@ void WatchSink::phase_change(const phase::PhaseChange& c) {
   hub_.publish(api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
 }
 
-void WatchSink::breath(double t_s, const signal::BreathRecord& breath) {
-  hub_.publish(api::json_text(api::breath_frame_json(breath, t_s)));
+void WatchSink::breath(double t_s, const signal::BreathRecord& breath, const BreathCleaning& cleaning) {
+  auto frame = api::breath_frame_json(breath, t_s);
+  frame["cleaning"] = cleaning_json(cleaning);
+  hub_.publish(api::json_text(frame));
 }
+
+void WatchSink::model_snapshot(const LiveSnapshot& s) { hub_.publish(api::json_text(live_model_json(s))); }
 
 void WatchSink::protocol_event(const protocol::ProtocolEvent& e) {
   hub_.publish(api::json_text(protocol_event_json(e)));

@@ -21,10 +21,11 @@ class WatchSink final : public PipelineSink {
   void imu_sample(double t_s, const drivers::imu::ImuSample& sample) override;
   void stride(const phase::StrideEvent& stride) override;
   void phase_change(const phase::PhaseChange& change) override;
-  void breath(double t_s, const signal::BreathRecord& breath) override;
+  void breath(double t_s, const signal::BreathRecord& breath, const BreathCleaning& cleaning) override;
   void device_status(double t_s, const DeviceStatusInput& status) override;
   void protocol_event(const protocol::ProtocolEvent& event) override;
   void zone(const ZoneReport& zone) override;
+  void model_snapshot(const LiveSnapshot& snapshot) override;
   void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
 

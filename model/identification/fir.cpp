@@ -177,4 +177,20 @@ Eigen::VectorXd predict(const FirModel& m, const Eigen::VectorXd& u) {
   return (Phi * m.impulse_response).array() + m.baseline_output;
 }
 
+FirModel scaled_output(FirModel m, double factor) {
+  const double f2 = factor * factor;
+  m.impulse_response *= factor;
+  m.impulse_response_sd *= factor;
+  m.step_response *= factor;
+  m.gain *= factor;
+  m.baseline_output *= factor;
+  m.noise_variance *= f2;
+  m.hyper.sigma2 *= f2;
+  m.hyper.kernel.c *= f2;
+  const double shift = 2.0 * static_cast<double>(m.n_samples) * std::log(factor);
+  m.neg2_log_marglik += shift;
+  if (m.tuning == Tuning::ml) m.criterion += shift;
+  return m;
+}
+
 }  // namespace physiod::identification

@@ -89,6 +89,13 @@ Eigen::VectorXd predict(const FirModel& m, const Eigen::VectorXd& u);
 // Seed eq. 4.12: 1 - |y_hat - y| / |y - mean(y)|.
 double fit_ratio(const Eigen::VectorXd& y_hat, const Eigen::VectorXd& y);
 
+// The model of the output y * factor (factor > 0, e.g. 1 / body mass for a per-kg
+// channel): the estimator is linear in y, so g, its sd, the step response, the gain and
+// the output baseline scale by factor, sigma^2 and the kernel's scale c by factor^2, and
+// -2 log p(y) by the change of variables, + 2 N ln(factor); lambda, rho, the fit, the
+// dof and the time index are unchanged.
+FirModel scaled_output(FirModel m, double factor);
+
 // Step-response figures from an impulse response (sample time ts).
 double time_index(const Eigen::VectorXd& step_response, double ts);
 

@@ -23,10 +23,14 @@ class Recorder final : public PipelineSink {
   void imu_sample(double, const drivers::imu::ImuSample&) override {}
   void stride(const phase::StrideEvent&) override {}
   void phase_change(const phase::PhaseChange&) override {}
-  void breath(double t_s, const signal::BreathRecord&) override { breath_t_s.push_back(t_s); }
+  void breath(double t_s, const signal::BreathRecord&, const BreathCleaning& c) override {
+    breath_t_s.push_back(t_s);
+    cleaning.push_back(c);
+  }
   void device_status(double, const DeviceStatusInput&) override {}
   void protocol_event(const protocol::ProtocolEvent& e) override { events.push_back(e); }
   void zone(const ZoneReport& z) override { zones.push_back(z); }
+  void model_snapshot(const LiveSnapshot& s) override { snapshots.push_back(s); }
   void session_started(std::int64_t id, std::int64_t, double) override { sessions.push_back("start " + std::to_string(id)); }
   void session_stopped(std::int64_t id, double, const std::string&) override {
     sessions.push_back("stop " + std::to_string(id));
@@ -42,6 +46,8 @@ class Recorder final : public PipelineSink {
   std::vector<double> breath_t_s;
   std::vector<protocol::ProtocolEvent> events;
   std::vector<ZoneReport> zones;
+  std::vector<BreathCleaning> cleaning;
+  std::vector<LiveSnapshot> snapshots;
   std::vector<std::string> sessions;
 };
 

@@ -1,0 +1,112 @@
+// Live identification of a session (DESIGN.md data flow; issue 14): for each output,
+// VO2 and VCO2 in ml/min (the models per kg when the athlete's mass is known), the chain
+//   online breath cleaning (model/signal/online_breath_filter.h; an outlier is judged,
+//   stored with its verdict, and not fed on)
+//   -> the 1-s grid (model/signal/streaming_resampler.h, one breath late)
+//   -> LiveFir (model/identification/live.h), input the phase code held on the same grid
+//      (PhaseHold; level keeps the code of the flight it follows, identification_input()
+//      of model/common/exercise_phase.h, so the number 3 never enters a model),
+// and a snapshot of each estimate every snapshot_period_samples grid points once it
+// tracks. One object per session: a new session starts from nothing.
+//
+// The live options (kLiveFirDefaults below) and why:
+//   order n = 150 s: the FIR must cover TD + 4 tau of VO2 on-kinetics, up to about
+//     20 + 4 x 30 = 140 s for an untrained adult on stairs (METHOD.md section 2; phase II
+//     tau 20-40 s), and VCO2's slower response is still mostly inside it;
+//   window W = 400 samples (forgetting f = 1 - 1/400): the smallest the LiveFir accepts
+//     above 2n with margin, about 7 min of memory, so a 12-min session's later periods
+//     outweigh its start;
+//   warm-up 290 samples (baseline 60 included): the first estimate comes 290 grid points
+//     after the first breath, i.e. before minute 5 of the session, as the issue asks;
+//   kernel ss (stable spline), ML-tuned once at the end of the warm-up, then one step per
+//     sample (live.h).
+// Pure of I/O and clock; the pipeline's thread only.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/common/exercise_phase.h"
+#include "model/identification/fir.h"
+#include "model/identification/live.h"
+#include "model/signal/breath_record.h"
+#include "model/signal/online_breath_filter.h"
+#include "model/signal/streaming_resampler.h"
+
+namespace physiod::daemon::session {
+
+enum class LiveOutput { vo2, vco2 };
+
+struct LiveIdentificationOptions {
+  identification::LiveFirOptions fir = kLiveFirDefaults();
+  signal::OnlineBreathFilterOptions cleaning;  // its defaults: chosen in its test (15 breaths, k 4)
+  signal::StreamingResamplerOptions grid;      // 1 s, NaN over gaps above 20 s
+  int snapshot_period_samples = 5;             // a model frame every 5 s per output
+  std::optional<double> mass_kg;               // outputs per kg when known
+  std::string software;                        // "physiod x.y.z", written into every model
+
+  static identification::LiveFirOptions kLiveFirDefaults() {
+    identification::LiveFirOptions o;
+    o.order = 150;
+    o.window_samples = 400.0;
+    o.warmup_samples = 250;
+    return o;
+  }
+};
+
+// One output's estimate at a grid point.
+struct LiveSnapshot {
+  LiveOutput output = LiveOutput::vo2;
+  std::string column;  // the session CSV column identified: "vo2_ml_min" or "vo2_ml_min_kg", ...
+  double t_s = 0.0;    // the grid point's session time
+  identification::LiveState state = identification::LiveState::collecting_baseline;
+  identification::LiveCounters counters;
+  identification::FirModel model;  // the estimate, with its posterior sd
+  std::string software;            // the options'
+};
+
+// A breath's cleaning verdicts, per output (none when the breath lacks the value).
+struct BreathCleaning {
+  std::optional<signal::BreathJudgement> vo2, vco2;
+  bool outlier() const;  // either judged an outlier
+};
+
+struct LiveIdentificationCreated;
+
+class LiveIdentification {
+ public:
+  static LiveIdentificationCreated create(const LiveIdentificationOptions& options);
+
+  // The detector's phase from t_s on (session time, s).
+  void phase(double t_s, ExercisePhase p);
+  // A breath at its receive time t_s: its verdicts; the snapshots its grid points made.
+  BreathCleaning breath(double t_s, const signal::BreathRecord& b, std::vector<LiveSnapshot>& snapshots);
+
+  const LiveIdentificationOptions& options() const { return options_; }
+
+ private:
+  struct Channel {
+    LiveOutput output;
+    std::string column;
+    signal::OnlineBreathFilter filter;
+    signal::StreamingResampler grid;
+    signal::PhaseHold input;
+    identification::LiveFir fir;
+  };
+  explicit LiveIdentification(const LiveIdentificationOptions& options, std::vector<Channel> channels);
+  std::optional<signal::BreathJudgement> feed(Channel& c, double t_s, std::optional<double> value,
+                                              std::vector<LiveSnapshot>& snapshots);
+
+  LiveIdentificationOptions options_;
+  std::vector<Channel> channels_;
+  int input_code_ = 0;               // the identification input in force (rest's 0 at the start)
+  double last_change_t_s_ = -1.0;    // the hold's last change (the start's: before t = 0)
+};
+
+struct LiveIdentificationCreated {
+  std::optional<LiveIdentification> identification;  // empty when the options are refused
+  std::string message;                               // why refused
+};
+
+}  // namespace physiod::daemon::session
