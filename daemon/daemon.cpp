@@ -13,12 +13,14 @@
 #include "api/static_files.h"
 #include "api/watch_hub.h"
 #include "daemon/config.h"
+#include "daemon/cue_listener.h"
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
 #include "daemon/gas_service.h"
 #include "daemon/integrity_check.h"
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
+#include "daemon/simulated_athlete.h"
 #include "daemon/session/fan_out_sink.h"
 #include "daemon/session/session_manager.h"
 #include "daemon/session/session_pipeline.h"
@@ -72,13 +74,15 @@ drivers::gas::GasReaderOptions gas_options(const Config& c) {
   return o;
 }
 
-// --simulate: an endless stair session of 8-min cycles (rest 2 min, up 3 min, down 2 min,
-// rest 1 min) by a 30-year-old, 70-kg virtual athlete.
-SimulatedAnalyserOptions simulated_gas() {
+// --simulate: the virtual athlete breathing the simulated athlete's effort (closed loop:
+// simulated_athlete.h), a 30-year-old, 70-kg, moderately fit one (VO2max 38 ml/kg/min,
+// HR at rest 70 bpm), so that a continued climb takes HR over the protocol's 80 % of HRmax
+// (to ~87 %) and descending or standing brings it under 60 %.
+SimulatedAnalyserOptions simulated_gas(std::shared_ptr<SimulatedAthlete> athlete) {
   SimulatedAnalyserOptions o;
-  o.schedule = {{0, ExercisePhase::rest}, {120, ExercisePhase::ascending}, {300, ExercisePhase::descending},
-                {420, ExercisePhase::rest}};
-  o.repeat_s = 480;
+  o.athlete.vo2max_ml_kg_min = 38.0;
+  o.athlete.hr_rest_bpm = 70.0;
+  o.follow = std::move(athlete);
   return o;
 }
 
@@ -169,15 +173,20 @@ int run_daemon(const CommandLine& args, Logger& log) {
   if (sessions.interrupted_at_start() > 0)
     log.warning("physiod: " + std::to_string(sessions.interrupted_at_start()) +
                 " session(s) left running by an unclean stop marked interrupted");
+  // --simulate: one athlete both simulated devices follow, and who obeys the coach's cues
+  // through cue_listener (null with hardware: a real athlete hears the coach).
+  const std::shared_ptr<SimulatedAthlete> athlete = config.simulate ? std::make_shared<SimulatedAthlete>() : nullptr;
+  [[maybe_unused]] CueListener* const cue_listener = athlete.get();
   std::string gas_error;
   std::unique_ptr<GasService> gas = GasService::create(
-      gas_options(config), config.simulate ? std::optional(simulated_gas()) : std::nullopt, log, *faults,
+      gas_options(config), config.simulate ? std::optional(simulated_gas(athlete)) : std::nullopt, log, *faults,
       &pipeline->input(), gas_error);
   if (!gas) {  // the configuration was checked above: only the simulator's pty can fail here
     log.error("physiod: gas analyser: " + gas_error);
     return 1;
   }
   imu_service_options.pipeline = &pipeline->input();
+  imu_service_options.athlete = athlete;
   auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log, *faults);
   std::optional<IntegrityCheck> integrity;  // started once the socket is open (below)
   DaemonBackend backend(

@@ -66,7 +66,9 @@ void ImuService::run_once(std::stop_token stop) {
   // The driver keeps probing a device that is absent or not (yet) an ICM-20948: a
   // daemon waits for its sensor, unlike `physio imu-read`, which says so and exits.
   stream_options.driver.fail_on_first_probe = false;
-  if (options_.simulated) {
+  if (options_.simulated && options_.athlete) {
+    stream_options.simulate = athlete_ankle_motion(options_.athlete);  // made online: nothing to wait for
+  } else if (options_.simulated) {
     publish(DeviceState::connecting, "simulating the stair-session ankle");
     // The simulation takes about 0.15 s here, several seconds under the sanitizers: it
     // runs on a thread of its own, so that a stop request meanwhile is answered within

@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -22,6 +23,7 @@
 #include "api/fault_counters.h"
 #include "daemon/log.h"
 #include "daemon/session/input_queue.h"
+#include "daemon/simulated_athlete.h"
 #include "drivers/device_state.h"
 #include "drivers/imu/icm20948/icm20948.h"
 #include "drivers/imu/imu_stream.h"
@@ -30,7 +32,9 @@ namespace physiod::daemon {
 
 struct ImuServiceOptions {
   drivers::imu::ImuStreamOptions stream;  // `simulate` left empty: filled here when simulated
-  bool simulated = false;                 // the device model, fed simulated_ankle_motion()
+  bool simulated = false;                 // the device model, fed the athlete's ankle, or
+                                          // simulated_ankle_motion() when there is no athlete
+  std::shared_ptr<SimulatedAthlete> athlete;  // simulated: the closed-loop athlete whose ankle it wears
   session::InputQueue* pipeline = nullptr;  // where the samples and states go; none: nowhere
 };
 

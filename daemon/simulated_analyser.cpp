@@ -13,6 +13,7 @@
 #include <thread>
 #include <utility>
 
+#include "daemon/simulated_athlete.h"
 #include "drivers/gas/breath_text_protocol.h"
 
 namespace physiod::daemon {
@@ -136,6 +137,7 @@ void SimulatedAnalyser::step() {
   ExercisePhase phase = options_.schedule.front().phase;
   for (const PhaseStep& s : options_.schedule)
     if (in_cycle >= s.t_s) phase = s.phase;
+  if (options_.follow) phase = phase_of(options_.follow->activity_at(options_.follow->now_s()));
   if (live_phase_) phase = *live_phase_;
   for (const signal::BreathRecord& b : athlete_.advance_to(t_s, phase)) {
     if (!reader || header_due_) continue;

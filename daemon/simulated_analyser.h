@@ -6,6 +6,7 @@
 #pragma once
 
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,8 @@
 #include "model/kinetics/virtual_athlete.h"
 
 namespace physiod::daemon {
+
+class SimulatedAthlete;  // simulated_athlete.h
 
 struct PhaseStep {
   double t_s;  // session time from which the phase holds
@@ -26,6 +29,9 @@ struct SimulatedAnalyserOptions {
   double repeat_s = 0.0;   // > 0: the schedule repeats with this period (daemon's endless session)
   double rate = 1.0;       // simulated seconds per wall-clock second
   std::string link;        // if set: a symlink kept pointing at the current pty
+  // Set: the virtual athlete's phase is this athlete's activity at its now_s() (closed
+  // loop: it obeys the coach), and `schedule` is not used.
+  std::shared_ptr<SimulatedAthlete> follow;
 };
 
 class SimulatedAnalyser {
@@ -45,7 +51,7 @@ class SimulatedAnalyser {
   void step();
 
   // Live control and faults.
-  void set_phase(std::optional<ExercisePhase> phase);  // nullopt: back to the schedule
+  void set_phase(std::optional<ExercisePhase> phase);  // nullopt: back to the schedule (or `follow`)
   void send_garbage(std::size_t bytes);
   void garble_for(std::chrono::milliseconds d);           // as a wrong baud rate would
   void resend_header();

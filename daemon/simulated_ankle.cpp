@@ -63,4 +63,24 @@ SimulatedAnkleMotion simulated_ankle_motion(const SimulatedAnkleCycle& cycle) {
   return {drivers::imu::looped_motion(std::move(states), kRateHz), {}, std::move(truth)};
 }
 
+drivers::imu::MotionTrajectory athlete_ankle_motion(std::shared_ptr<SimulatedAthlete> athlete) {
+  struct Clock {
+    std::shared_ptr<SimulatedAthlete> athlete;
+    bool set = false;
+    double offset_s = 0.0, latest_s = 0.0;  // athlete time - model time; the latest model time
+  };
+  auto clock = std::make_shared<Clock>(Clock{std::move(athlete)});
+  return [clock](double t_s) {
+    // The model's accelerometer and magnetometer ask at their own times, a little out of
+    // order: only a large step back is a restart.
+    if (!clock->set || t_s < clock->latest_s - kClockRestart_s) {
+      clock->offset_s = clock->athlete->now_s() - t_s;
+      clock->latest_s = t_s;
+      clock->set = true;
+    }
+    clock->latest_s = std::max(clock->latest_s, t_s);
+    return clock->athlete->motion_at(t_s + clock->offset_s);
+  };
+}
+
 }  // namespace physiod::daemon

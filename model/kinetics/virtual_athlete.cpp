@@ -10,8 +10,6 @@ namespace {
 
 constexpr double kDt = 0.1;             // integration step, s
 constexpr double kMlPerKgMinPerMet = 3.5;
-constexpr double kVo2MaxMlKgMin = 45.0;
-constexpr double kHrRestBpm = 65.0;
 constexpr double kRerRest = 0.82, kRerMax = 1.0;
 
 }  // namespace
@@ -31,7 +29,7 @@ VirtualAthlete::VirtualAthlete(const AthleteOptions& options)
       rng_(options.seed),
       hr_max_(208.0 - 0.7 * options.age_years),
       vo2_rest_(1.3 * kMlPerKgMinPerMet * options.mass_kg),
-      vo2_max_(kVo2MaxMlKgMin * options.mass_kg),
+      vo2_max_(options.vo2max_ml_kg_min * options.mass_kg),
       vo2_{15.0, 30.0},
       vco2_{18.0, 45.0},
       hr_{5.0, 25.0} {
@@ -58,7 +56,7 @@ double VirtualAthlete::vco2_ml_min() const {
   return vo2 * (kRerRest + (kRerMax - kRerRest) * r);
 }
 
-double VirtualAthlete::hr_bpm() const { return kHrRestBpm + (hr_max_ - kHrRestBpm) * hr_.value; }
+double VirtualAthlete::hr_bpm() const { return options_.hr_rest_bpm + (hr_max_ - options_.hr_rest_bpm) * hr_.value; }
 
 signal::BreathRecord VirtualAthlete::breathe() {
   signal::BreathRecord b;

@@ -11,7 +11,9 @@
 // Activities: stair ascent ~8.8 MET, descent ~3.5 MET, level walking ~3.5 MET, standing
 // ~1.3 MET; 1 MET = 3.5 ml/kg/min): VO2_ss = MET * 3.5 * mass. HR by the fraction of VO2
 // reserve (Swain and Leutholtz 1997: %HRR ~ %VO2R), HRmax = 208 - 0.7 age (Tanaka et al.
-// 2001), HR_rest 65 bpm, VO2max 45 ml/kg/min. RER rises from 0.82 at rest to 1.0 at VO2max.
+// 2001), HR_rest and VO2max options (65 bpm and 45 ml/kg/min by default: a climb then
+// holds HR near 77 % of HRmax; 70 bpm and 38 ml/kg/min, a less fit athlete, near 86 %).
+// RER rises from 0.82 at rest to 1.0 at VO2max.
 // Time constants: VO2 TD 15 s, tau 30 s; VCO2 TD 18 s, tau 45 s (CO2 stores slow it);
 // HR TD 5 s, tau 25 s.
 //
@@ -32,6 +34,8 @@ namespace physiod::kinetics {
 struct AthleteOptions {
   double age_years = 30.0;
   double mass_kg = 70.0;
+  double vo2max_ml_kg_min = 45.0;  // aerobic capacity: the fitter, the lower HR for a given effort
+  double hr_rest_bpm = 65.0;
   std::uint32_t seed = 1;
   bool artefacts = true;
 };

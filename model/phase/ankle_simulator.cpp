@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <numbers>
 #include <random>
 
@@ -11,6 +12,7 @@ namespace physiod::phase {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kDiffStep_s = 1e-5;  // central difference of the body rate (angular acceleration)
 constexpr int kChannels = 6;  // ankle x, y, z (m), yaw, pitch, roll (rad)
 using Vec6 = Eigen::Matrix<double, kChannels, 1>;
 
@@ -27,7 +29,9 @@ struct Pose {
   Vec6 x, v, a;
 };
 
-Pose evaluate(const std::vector<Knot>& knots, double t) {
+using Knots = std::deque<Knot>;
+
+Pose evaluate(const Knots& knots, double t) {
   auto it = std::upper_bound(knots.begin(), knots.end(), t, [](double tt, const Knot& k) { return tt < k.t_s; });
   if (it == knots.begin()) return {knots.front().x, Vec6::Zero(), Vec6::Zero()};
   if (it == knots.end()) return {knots.back().x, Vec6::Zero(), Vec6::Zero()};
@@ -140,7 +144,16 @@ class Choreographer {
   }
 
   double time_s() const { return t_; }
-  const std::vector<Knot>& knots() const { return knots_; }
+  const Knots& knots() const { return knots_; }
+
+  // Drops the knots and the truth no sample at or after t_s needs (the stream's memory
+  // stays bounded): the knots before the last one at or before t_s - kDiffStep_s, and
+  // the strides (the stream keeps no ground truth).
+  void forget_before(double t_s) {
+    while (knots_.size() > 2 && knots_[1].t_s < t_s - kDiffStep_s) knots_.pop_front();
+    strides_.clear();
+    after_stand_.clear();
+  }
   const std::vector<TrueStride>& strides() const { return strides_; }
 
   // Phase segments: standing from the last heel strike before a stand (or 0) to the next
@@ -191,7 +204,7 @@ class Choreographer {
 
   const AnkleSimulatorOptions& o_;
   Noise& noise_;
-  std::vector<Knot> knots_;
+  Knots knots_;
   std::vector<TrueStride> strides_;
   std::vector<bool> after_stand_;
   double t_ = 0.0, yaw_ = 0.0;
@@ -199,6 +212,41 @@ class Choreographer {
   Eigen::Vector3d ankle_ = Eigen::Vector3d::Zero();
   bool upright_ = true;
   bool just_stood_ = true;
+};
+
+// The sensor on the shank: what it reads at t from the knots (exact kinematics, then
+// bias and noise; the header's equations).
+class SensorModel {
+ public:
+  explicit SensorModel(const AnkleSimulatorOptions& o)
+      : o_(o),
+        mount_(rz(o.mount_yaw_deg * kDeg) * ry(o.mount_pitch_deg * kDeg) * rx(o.mount_roll_deg * kDeg)),
+        field_nav_(o.field_uT * Eigen::Vector3d(std::cos(o.inclination_deg * kDeg), 0.0,
+                                                -std::sin(o.inclination_deg * kDeg))) {}
+
+  ImuSample sense(const Knots& knots, double t, Noise& noise) const {
+    const Pose p = evaluate(knots, t);
+    const Eigen::Matrix3d R = shank_attitude(p.x);
+    const Eigen::Vector3d w = shank_rate_body(p.x, p.v);
+    const Pose pm = evaluate(knots, t - kDiffStep_s), pp = evaluate(knots, t + kDiffStep_s);
+    const Eigen::Vector3d alpha = (shank_rate_body(pp.x, pp.v) - shank_rate_body(pm.x, pm.v)) / (2 * kDiffStep_s);
+    const Eigen::Vector3d& r = o_.sensor_offset_m;
+    // Sensor acceleration: ankle + R (alpha x r + w x (w x r)) (rigid shank, body-frame rates).
+    const Eigen::Vector3d a_sensor = p.a.head<3>() + R * (alpha.cross(r) + w.cross(w.cross(r)));
+    const Eigen::Matrix3d Rs = R * mount_;
+    ImuSample s;
+    s.t_s = t;
+    s.accel_mps2 = Rs.transpose() * (a_sensor + o_.gravity_mps2 * Eigen::Vector3d::UnitZ()) + o_.accel_bias_mps2 +
+                   noise.normal3(o_.accel_noise_mps2);
+    s.gyro_rads = mount_.transpose() * w + o_.gyro_bias_rads + noise.normal3(o_.gyro_noise_rads);
+    s.field_uT = Rs.transpose() * field_nav_ + o_.field_bias_uT + noise.normal3(o_.field_noise_uT);
+    return s;
+  }
+
+ private:
+  const AnkleSimulatorOptions& o_;
+  Eigen::Matrix3d mount_;
+  Eigen::Vector3d field_nav_;
 };
 
 }  // namespace
@@ -257,33 +305,59 @@ SimulatedSession simulate_ankle_session(const std::vector<SessionSegment>& scrip
   out.strides = c.strides();
   out.phases = c.phases();
 
-  const Eigen::Matrix3d mount = rz(o.mount_yaw_deg * kDeg) * ry(o.mount_pitch_deg * kDeg) * rx(o.mount_roll_deg * kDeg);
-  const double incl = o.inclination_deg * kDeg;
-  const Eigen::Vector3d field_nav = o.field_uT * Eigen::Vector3d(std::cos(incl), 0.0, -std::sin(incl));
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  const double h = 1e-5;  // s, central difference of the body rate (angular acceleration)
+  const SensorModel sensor(o);
   const auto n = static_cast<long>(std::floor(out.duration_s * o.rate_hz)) + 1;
   out.samples.reserve(static_cast<std::size_t>(n));
-  for (long k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / o.rate_hz;
-    const Pose p = evaluate(c.knots(), t);
-    const Eigen::Matrix3d R = shank_attitude(p.x);
-    const Eigen::Vector3d w = shank_rate_body(p.x, p.v);
-    const Pose pm = evaluate(c.knots(), t - h), pp = evaluate(c.knots(), t + h);
-    const Eigen::Vector3d alpha = (shank_rate_body(pp.x, pp.v) - shank_rate_body(pm.x, pm.v)) / (2 * h);
-    const Eigen::Vector3d& r = o.sensor_offset_m;
-    // Sensor acceleration: ankle + R (alpha x r + w x (w x r)) (rigid shank, body-frame rates).
-    const Eigen::Vector3d a_sensor = p.a.head<3>() + R * (alpha.cross(r) + w.cross(w.cross(r)));
-    const Eigen::Matrix3d Rs = R * mount;
-    ImuSample s;
-    s.t_s = t;
-    s.accel_mps2 = Rs.transpose() * (a_sensor + o.gravity_mps2 * up) + o.accel_bias_mps2 + noise.normal3(o.accel_noise_mps2);
-    s.gyro_rads = mount.transpose() * w + o.gyro_bias_rads + noise.normal3(o.gyro_noise_rads);
-    s.field_uT = Rs.transpose() * field_nav + o.field_bias_uT + noise.normal3(o.field_noise_uT);
-    out.samples.push_back(s);
-  }
+  for (long k = 0; k < n; ++k) out.samples.push_back(sensor.sense(c.knots(), static_cast<double>(k) / o.rate_hz, noise));
   out.ok = true;
   return out;
+}
+
+struct AnkleStream::State {
+  explicit State(const AnkleSimulatorOptions& o)
+      : options(o), jitter(o.seed), sensor_noise(o.seed + 1), choreographer(options, jitter), sensor(options) {}
+  const AnkleSimulatorOptions options;  // before the members that refer to it
+  Noise jitter, sensor_noise;
+  Choreographer choreographer;
+  SensorModel sensor;
+  long next_k = 0;
+};
+
+AnkleStream::AnkleStream(const AnkleSimulatorOptions& options) : state_(std::make_unique<State>(options)) {}
+AnkleStream::AnkleStream(AnkleStream&&) noexcept = default;
+AnkleStream& AnkleStream::operator=(AnkleStream&&) noexcept = default;
+AnkleStream::~AnkleStream() = default;
+
+bool AnkleStream::append(const SessionSegment& s) {
+  Choreographer& c = state_->choreographer;
+  if (s.kind == SegmentKind::stand) {
+    if (!positive(s.duration_s)) return false;
+    c.stand(s.duration_s);
+    return true;
+  }
+  if (s.strides < 1) return false;
+  const double dyaw = s.kind == SegmentKind::turn ? state_->options.turn_deg * kDeg / s.strides : 0.0;
+  for (int i = 0; i < s.strides; ++i) c.stride(s.kind, dyaw);
+  return true;
+}
+
+double AnkleStream::planned_until_s() const { return state_->choreographer.time_s(); }
+
+bool AnkleStream::next(ImuSample& out) {
+  const double t = static_cast<double>(state_->next_k) / state_->options.rate_hz;
+  // The central difference looks kDiffStep_s ahead: it must stay inside the planned knots.
+  if (t + kDiffStep_s >= planned_until_s()) return false;
+  state_->choreographer.forget_before(t);
+  out = state_->sensor.sense(state_->choreographer.knots(), t, state_->sensor_noise);
+  ++state_->next_k;
+  return true;
+}
+
+void AnkleStream::skip_to(double t_s) {
+  const auto k = static_cast<long>(std::ceil(t_s * state_->options.rate_hz));
+  if (k <= state_->next_k) return;
+  state_->next_k = k;
+  state_->choreographer.forget_before(static_cast<double>(k) / state_->options.rate_hz);
 }
 
 std::vector<SessionSegment> stair_session_script(int flights, int strides_per_flight) {

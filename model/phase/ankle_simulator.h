@@ -40,6 +40,7 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,39 @@ struct SimulatedSession {
 // empty script, a stand with a non-positive duration, a walking segment with no strides.
 SimulatedSession simulate_ankle_session(const std::vector<SessionSegment>& script,
                                         const AnkleSimulatorOptions& options);
+
+// The same ankle generated as it goes, for a closed-loop simulator that decides each
+// segment from what happened so far: segments are appended one at a time and samples taken
+// in order. The kinematics are those of simulate_ankle_session on the concatenated script
+// (the same knots: a stride appended after a stride continues its gait, with no pause),
+// but the random numbers differ: the stride jitter draws from `seed` and the sensor noise
+// from `seed + 1` (two mt19937 streams, since here the two interleave). No ground truth is
+// kept (the caller knows what it appended) and memory stays bounded however long it runs.
+// The athlete starts standing upright, as in simulate_ankle_session.
+class AnkleStream {
+ public:
+  // The options must pass validate().
+  explicit AnkleStream(const AnkleSimulatorOptions& options);
+  AnkleStream(AnkleStream&&) noexcept;
+  AnkleStream& operator=(AnkleStream&&) noexcept;
+  ~AnkleStream();
+
+  // Appends one segment; false (nothing appended) when a stand's duration is not positive
+  // or a walking segment has no strides.
+  bool append(const SessionSegment& segment);
+  // The end of the appended motion, s: every sample before it is final.
+  double planned_until_s() const;
+  // The next sample (t_s = k / rate_hz, k counting from 0) when it lies before
+  // planned_until_s(); otherwise false and nothing is taken.
+  bool next(ImuSample& out);
+  // Skips the samples before t_s (and forgets the motion they needed): for a caller that
+  // stopped taking samples, so that memory stays bounded.
+  void skip_to(double t_s);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // A canned stair session: stand 5 s, 10 level strides, then `flights` flights of
 // `strides_per_flight` strides up (each but the last followed by a 2-stride landing turn),
