@@ -1,7 +1,7 @@
 // The ankle IMU inside physiod: a thread that opens the ICM-20948 stream
 // (drivers/imu/imu_stream.h: the driver, its bus and its data-ready line, polled on this
-// thread's loop) and runs it, and in --simulate mode first builds the simulated
-// stair-session ankle the device model is fed (simulated_ankle.h). A bus or line that
+// thread's loop) and runs it, and in --simulate mode feeds the device model the simulated
+// athlete's ankle (simulated_ankle.h; without an athlete, first builds the open-loop one). A bus or line that
 // cannot be opened (a missing /dev/i2c-N, a GPIO line in use) is retried every
 // kReopenInterval with the reason in the status, so a gateway that boots before its
 // i2c-dev module loads still comes up. It drives the device and nothing else: each

@@ -115,6 +115,19 @@ TEST(SimulatedAthlete, ObeysTheProtocolOverATwelveMinuteSession) {
   EXPECT_LT(r.hr_max_pct, 90.0);  // the safety stop never needed
 }
 
+TEST(SimulatedAthlete, ASlowAthleteIsCaughtNotFollowing) {
+  // The measure above can fail: an athlete who takes longer than the controller's 20 s to
+  // react is reported, and HR leaves the band.
+  constexpr double kSlowReaction_s = 30.0;
+  SimulatedAthleteOptions o;
+  o.reaction_min_s = o.reaction_max_s = kSlowReaction_s;
+  SimulatedAthlete athlete(o);
+  const ClosedLoop r = run_protocol(athlete);
+  EXPECT_GE(r.not_followed, 2);
+  EXPECT_GT(r.worst_latency_s, 20.0);
+  EXPECT_LT(r.in_band_fraction, 0.9);
+}
+
 TEST(SimulatedAthlete, WithoutCuesPlaysTheOpenLoopScript) {
   SimulatedAthlete athlete;
   // Second by second over two cycles, away from the switches (a stride or a landing late).
