@@ -1,7 +1,7 @@
 // The ankle IMU inside physiod: a thread that opens the ICM-20948 stream
 // (drivers/imu/imu_stream.h: the driver, its bus and its data-ready line, polled on this
-// thread's loop) and runs it, and in --simulate mode first builds the simulated
-// stair-session ankle the device model is fed (simulated_ankle.h). A bus or line that
+// thread's loop) and runs it, and in --simulate mode feeds the device model the simulated
+// athlete's ankle (simulated_ankle.h; without an athlete, first builds the open-loop one). A bus or line that
 // cannot be opened (a missing /dev/i2c-N, a GPIO line in use) is retried every
 // kReopenInterval with the reason in the status, so a gateway that boots before its
 // i2c-dev module loads still comes up. It drives the device and nothing else: each
@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -22,6 +23,7 @@
 #include "api/fault_counters.h"
 #include "daemon/log.h"
 #include "daemon/session/input_queue.h"
+#include "daemon/simulated_athlete.h"
 #include "drivers/device_state.h"
 #include "drivers/imu/icm20948/icm20948.h"
 #include "drivers/imu/imu_stream.h"
@@ -30,7 +32,9 @@ namespace physiod::daemon {
 
 struct ImuServiceOptions {
   drivers::imu::ImuStreamOptions stream;  // `simulate` left empty: filled here when simulated
-  bool simulated = false;                 // the device model, fed simulated_ankle_motion()
+  bool simulated = false;                 // the device model, fed the athlete's ankle, or
+                                          // simulated_ankle_motion() when there is no athlete
+  std::shared_ptr<SimulatedAthlete> athlete;  // simulated: the closed-loop athlete whose ankle it wears
   session::InputQueue* pipeline = nullptr;  // where the samples and states go; none: nowhere
 };
 
