@@ -13,7 +13,6 @@
 #include "api/static_files.h"
 #include "api/watch_hub.h"
 #include "daemon/config.h"
-#include "daemon/cue_listener.h"
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
 #include "daemon/gas_service.h"
@@ -21,6 +20,7 @@
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
 #include "daemon/simulated_athlete.h"
+#include "daemon/session/cue_sink.h"
 #include "daemon/session/fan_out_sink.h"
 #include "daemon/session/session_manager.h"
 #include "daemon/session/session_pipeline.h"
@@ -163,9 +163,15 @@ int run_daemon(const CommandLine& args, Logger& log) {
     log.error(std::string("physiod: ") + e.what());
     return 1;
   }
+  // --simulate: one athlete both simulated devices follow, and who obeys the coach's cues
+  // (a real athlete hears the coach).
+  const std::shared_ptr<SimulatedAthlete> athlete = config.simulate ? std::make_shared<SimulatedAthlete>() : nullptr;
   session::WatchSink watch_sink(watch);
   session::StoreSink store_sink(*writer);
-  session::FanOutSink sinks({&watch_sink, &store_sink});
+  std::optional<session::CueSink> cue_sink;
+  std::vector<session::PipelineSink*> sink_list{&watch_sink, &store_sink};
+  if (athlete) sink_list.push_back(&cue_sink.emplace(*athlete));
+  session::FanOutSink sinks(std::move(sink_list));
   session::SessionPipelineOptions pipeline_options;
   pipeline_options.t0_ns = drivers::imu::monotonic_now_ns();
   auto pipeline = std::make_unique<session::SessionPipeline>(pipeline_options, sinks, log, *faults);
@@ -173,10 +179,6 @@ int run_daemon(const CommandLine& args, Logger& log) {
   if (sessions.interrupted_at_start() > 0)
     log.warning("physiod: " + std::to_string(sessions.interrupted_at_start()) +
                 " session(s) left running by an unclean stop marked interrupted");
-  // --simulate: one athlete both simulated devices follow, and who obeys the coach's cues
-  // through cue_listener (null with hardware: a real athlete hears the coach).
-  const std::shared_ptr<SimulatedAthlete> athlete = config.simulate ? std::make_shared<SimulatedAthlete>() : nullptr;
-  [[maybe_unused]] CueListener* const cue_listener = athlete.get();
   std::string gas_error;
   std::unique_ptr<GasService> gas = GasService::create(
       gas_options(config), config.simulate ? std::optional(simulated_gas(athlete)) : std::nullopt, log, *faults,

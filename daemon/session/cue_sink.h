@@ -1,0 +1,33 @@
+// The protocol's cues to whoever carries them out besides the coach: in physiod
+// --simulate, the simulated athlete (daemon/simulated_athlete.h), who obeys them after a
+// reaction time, so that a simulated session runs the protocol's loop closed. Every other
+// result is ignored. Called on the pipeline's thread; the listener returns at once.
+#pragma once
+
+#include "daemon/cue_listener.h"
+#include "daemon/session/pipeline_sink.h"
+
+namespace physiod::daemon::session {
+
+class CueSink final : public PipelineSink {
+ public:
+  explicit CueSink(CueListener& listener) : listener_(listener) {}
+
+  void imu_sample(double, const drivers::imu::ImuSample&) override {}
+  void stride(const phase::StrideEvent&) override {}
+  void phase_change(const phase::PhaseChange&) override {}
+  void breath(double, const signal::BreathRecord&, const BreathCleaning&) override {}
+  void device_status(double, const DeviceStatusInput&) override {}
+  void protocol_event(const protocol::ProtocolEvent& e) override {
+    if (e.kind == protocol::EventKind::cue) listener_.cue(e.cue);
+  }
+  void zone(const ZoneReport&) override {}
+  void model_snapshot(const LiveSnapshot&) override {}
+  void session_started(std::int64_t, std::int64_t, double) override {}
+  void session_stopped(std::int64_t, double, const std::string&) override {}
+
+ private:
+  CueListener& listener_;
+};
+
+}  // namespace physiod::daemon::session
