@@ -66,7 +66,13 @@ const LiveSnapshot* last_of(const SessionRun& r, LiveOutput o) {
 // The issue's criterion: the live VO2 model's gain within 10 % and its time index within
 // 15 % of the athlete's descent-to-ascent step. NOT MET yet, so disabled: measured with
 // seeds 11 and 12, gain 752 and 765 ml/min per input unit against 1298.5 (58 %), time
-// index 47 s against 56.6 s with seed 12. Open in issue 14's note.
+// index 47 s against 56.6 s with seed 12. The live estimator is not the cause: on the
+// athlete's noise-free VO2 on this schedule, LiveFir ends at gain 773 and the batch
+// fit_fir of the same 720 s at 771 (baseline or constant offset alike). The athlete is
+// not linear in the phase code (rest to descent 2.2 MET per unit, descent to ascent 5.3
+// MET), and a model anchored at the rest baseline fits a compromise slope. Meeting it
+// needs the live model to forget the rest: a constant offset estimated on the forgotten
+// data (an unregularised column in LiveFir), not the fixed rest baseline.
 TEST(LiveIdentification, DISABLED_TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
   for (std::uint32_t seed : {11u, 12u}) {
     const SessionRun r = run_session(LiveIdentificationOptions{}, seed);
