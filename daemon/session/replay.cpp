@@ -8,6 +8,7 @@
 
 #include "daemon/session/imu_chunker.h"
 #include "daemon/session/session_stages.h"
+#include "daemon/session/stored_breath.h"
 #include "db/imu_chunk.h"
 #include "db/session_reader.h"
 #include "db/session_store.h"
@@ -50,23 +51,6 @@ std::optional<std::int64_t> session_ns(double t_s) {
   const auto ns = static_cast<std::int64_t>(std::llround(t_s * kNsPerS));
   if (static_cast<double>(ns) * 1e-9 != t_s) return std::nullopt;
   return ns;
-}
-
-signal::BreathRecord breath_of(const db::StoredBreath& b, std::int64_t received_ns) {
-  signal::BreathRecord r;
-  r.t_s = b.analyser_t_s.value_or(0.0);
-  r.received_ns = received_ns;
-  r.vo2_ml_min = b.vo2_ml_min;
-  r.vco2_ml_min = b.vco2_ml_min;
-  r.hr_bpm = b.hr_bpm;
-  r.rf_bpm = b.rf_bpm;
-  r.vt_l = b.vt_l;
-  r.ve_l_min = b.ve_l_min;
-  r.rer = b.rer;
-  r.feo2_pct = b.feo2_pct;
-  r.feco2_pct = b.feco2_pct;
-  r.flags = b.flags;
-  return r;
 }
 
 ReplayResult failure(std::string message) {
@@ -139,7 +123,7 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
       if (error.empty()) error = "breath " + std::to_string(b.seq) + "'s t_s is not a whole ns of the session clock";
       return;
     }
-    merge.add(BreathInput{breath_of(b, *ns)});
+    merge.add(BreathInput{breath_record(b, *ns)});
   });
   if (stop_t_s) {
     const std::optional<std::int64_t> ns = session_ns(*stop_t_s);

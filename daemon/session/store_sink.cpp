@@ -5,6 +5,7 @@
 #include "daemon/imu_json.h"
 #include "daemon/session/event_rows.h"
 #include "daemon/session/session_json.h"
+#include "daemon/session/stored_breath.h"
 
 namespace physiod::daemon::session {
 
@@ -24,27 +25,12 @@ void StoreSink::phase_change(const phase::PhaseChange& c) { event(event_row(c));
 
 void StoreSink::breath(double t_s, const signal::BreathRecord& b, const BreathCleaning& cleaning) {
   if (!session_id_) return;
-  db::StoredBreath r;
-  r.session_id = *session_id_;
-  r.seq = ++seq_;
-  r.t_s = t_s;
-  r.analyser_t_s = b.t_s;
-  r.vo2_ml_min = b.vo2_ml_min;
-  r.vco2_ml_min = b.vco2_ml_min;
-  r.hr_bpm = b.hr_bpm;
-  r.rf_bpm = b.rf_bpm;
-  r.vt_l = b.vt_l;
-  r.ve_l_min = b.ve_l_min;
-  r.rer = b.rer;
-  r.feo2_pct = b.feo2_pct;
-  r.feco2_pct = b.feco2_pct;
-  r.flags = b.flags;
   // A value outside the driver's plausible range makes the breath invalid; one outside
   // the live cleaning's band (either output) an outlier; both are stored, neither modelled.
-  r.verdict = !b.flags.empty()      ? db::BreathVerdict::invalid
-              : cleaning.outlier() ? db::BreathVerdict::outlier
-                                   : db::BreathVerdict::kept;
-  writer_.push(std::move(r));
+  const db::BreathVerdict verdict = !b.flags.empty()      ? db::BreathVerdict::invalid
+                                    : cleaning.outlier() ? db::BreathVerdict::outlier
+                                                         : db::BreathVerdict::kept;
+  writer_.push(stored_breath(b, *session_id_, ++seq_, t_s, verdict));
 }
 
 void StoreSink::device_status(double t_s, const DeviceStatusInput& s) {

@@ -20,6 +20,7 @@
 #include "model/signal/resample.h"
 #include "tests/support/rng.h"
 #include "tests/support/test_data.h"
+#include "tests/support/whippr_record.h"
 
 namespace physiod::signal {
 namespace {
@@ -187,26 +188,7 @@ TEST(OnlineBreathFilter, AcceptsASustainedStepWithinHalfAWindow) {
 // ---------------------------------------------------------------------------------------
 // Agreement with the offline cleaning.
 
-// VO2 of whippr's example_cosmed record (t_s, VO2_mlmin: columns 1 and 5).
-Series whippr_vo2() {
-  std::istringstream in(test::read_test_data("whippr/example_cosmed_bxb.csv"));
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "t_s,Rf_bpm,VT_l,VE_lmin,VO2_mlmin,VCO2_mlmin") << "changed: tests/data/whippr/example_cosmed_bxb.csv";
-  Series s;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string cell;
-    double v[6];
-    for (double& x : v) {
-      std::getline(row, cell, ',');
-      x = std::stod(cell);
-    }
-    s.t_s.push_back(v[0]);
-    s.value.push_back(v[4]);
-  }
-  return s;
-}
+using test::whippr_vo2;
 
 std::set<std::size_t> offline_local_sd_outliers(const Series& s, double k) {
   const Cleaned c = clean_local_sd(s, {5, k});

@@ -13,6 +13,7 @@
 #include "model/signal/resample.h"
 #include "tests/support/rng.h"
 #include "tests/support/test_data.h"
+#include "tests/support/whippr_record.h"
 
 namespace physiod::signal {
 namespace {
@@ -102,26 +103,7 @@ TEST(StreamingResampler, RefusesBadOptionsAndBadBreaths) {
   EXPECT_EQ(r.feed(3.0, 3.0).points.size(), 2u);  // from 1.2 still: points 2 and 3
 }
 
-// t_s and VO2_mlmin of whippr's example_cosmed record.
-Series whippr_vo2() {
-  std::istringstream in(test::read_test_data("whippr/example_cosmed_bxb.csv"));
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "t_s,Rf_bpm,VT_l,VE_lmin,VO2_mlmin,VCO2_mlmin") << "changed: tests/data/whippr/example_cosmed_bxb.csv";
-  Series s;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string cell;
-    double v[6];
-    for (double& x : v) {
-      std::getline(row, cell, ',');
-      x = std::stod(cell);
-    }
-    s.t_s.push_back(v[0]);
-    s.value.push_back(v[4]);
-  }
-  return s;
-}
+using test::whippr_vo2;
 
 // The stream and the batch give the same bits on every grid point from the first breath
 // to the last (the batch holds the end values outside; the stream emits none there).
