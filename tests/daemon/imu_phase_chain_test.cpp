@@ -13,10 +13,8 @@
 #include <vector>
 
 #include "daemon/simulated_ankle.h"
-#include "drivers/i2c/simulated_bus.h"
-#include "drivers/imu/icm20948/icm20948.h"
-#include "drivers/imu/icm20948/icm20948_model.h"
 #include "model/phase/phase_detector.h"
+#include "tests/support/simulated_imu.h"
 
 namespace physiod::daemon {
 namespace {
@@ -41,33 +39,13 @@ TEST(ImuPhaseChain, DriverSamplesOfTheSimulatedAnkleGiveTheTruePhases) {
   ASSERT_TRUE(ankle.motion) << ankle.message;
   SimulatedAnkleCycle cycle;
 
-  imu::Icm20948Model model(ankle.motion);
-  drivers::i2c::SimulatedBus bus;
-  ASSERT_TRUE(bus.attach(imu::kIcm20948AddressAd0Low, model));
-  imu::Icm20948Config config;
-  config.rate_hz = 100.0;
-  imu::Icm20948 driver(bus, config);
-  std::vector<drivers::gpio::Edge> edges;
-  model.set_data_ready_callback([&edges](std::int64_t t) { edges.push_back({t}); });
+  test::SimulatedImu chip(ankle.motion);
+  for (std::int64_t now = 0; now < static_cast<std::int64_t>(cycle.period_s * 1000) * kMs; now += kMs) chip.step(now);
+  ASSERT_EQ(chip.driver->state(), imu::Icm20948::State::streaming) << chip.driver->status_message();
+  EXPECT_EQ(chip.driver->counters().transfer_errors, 0u);
+  ASSERT_GT(chip.samples.size(), 48'000u);
 
-  std::vector<imu::ImuSample> samples;
-  for (std::int64_t now = 0; now < static_cast<std::int64_t>(cycle.period_s * 1000) * kMs; now += kMs) {
-    model.advance_to(now);
-    driver.poll(now);
-    driver.on_data_ready(edges, 0, now, samples);
-    edges.clear();
-  }
-  ASSERT_EQ(driver.state(), imu::Icm20948::State::streaming) << driver.status_message();
-  EXPECT_EQ(driver.counters().transfer_errors, 0u);
-  ASSERT_GT(samples.size(), 48'000u);
-
-  std::vector<phase::ImuSample> fed;
-  fed.reserve(samples.size());
-  for (const imu::ImuSample& s : samples)
-    fed.push_back({static_cast<double>(s.t_ns) / 1e9, s.accel_mps2, s.gyro_rps, s.mag_uT});
-  phase::PhaseDetectorOptions options;
-  options.rate_hz = driver.odr_hz();
-  const phase::PhaseTrack track = phase::detect_phases(fed, options);
+  const phase::PhaseTrack track = chip.detect();
   ASSERT_TRUE(track.ok) << track.message;
   ASSERT_FALSE(track.segments.empty());
 
@@ -86,7 +64,7 @@ TEST(ImuPhaseChain, DriverSamplesOfTheSimulatedAnkleGiveTheTruePhases) {
   const double agreement = static_cast<double>(agree) / total;
   std::printf("[ measured ] model -> driver (102.27 Hz) -> phase detector over one 480-s cycle: %zu samples, "
               "%ld strides, %zu phase changes, time agreement %.1f %% (%d of %d points)\n",
-              samples.size(), track.counters.strides, track.changes.size(), 100.0 * agreement, agree, total);
+              chip.samples.size(), track.counters.strides, track.changes.size(), 100.0 * agreement, agree, total);
   EXPECT_GE(agreement, 0.90);
   EXPECT_TRUE(seen[static_cast<int>(ExercisePhase::rest)]);
   EXPECT_TRUE(seen[static_cast<int>(ExercisePhase::ascending)]);

@@ -16,12 +16,10 @@
 #include <cstdio>
 #include <vector>
 
-#include "drivers/i2c/simulated_bus.h"
-#include "drivers/imu/icm20948/icm20948.h"
-#include "drivers/imu/icm20948/icm20948_model.h"
 #include "model/kinetics/virtual_athlete.h"
 #include "model/phase/phase_detector.h"
 #include "model/protocol/controller.h"
+#include "tests/support/simulated_imu.h"
 
 namespace physiod::daemon {
 namespace {
@@ -194,15 +192,7 @@ TEST(SimulatedAthlete, StitchedAnkleGivesThePhaseDetectorTheAthletesPhases) {
       {60.0, protocol::Cue::go_up},   {125.0, protocol::Cue::go_down}, {170.0, protocol::Cue::go_up},
       {215.0, protocol::Cue::stop},   {245.0, protocol::Cue::go_up},   {290.0, protocol::Cue::go_down}};
   constexpr double kRun_s = 340.0;
-  imu::Icm20948Model model([athlete](double t_s) { return athlete->motion_at(t_s); });
-  drivers::i2c::SimulatedBus bus;
-  ASSERT_TRUE(bus.attach(imu::kIcm20948AddressAd0Low, model));
-  imu::Icm20948Config config;
-  config.rate_hz = 100.0;
-  imu::Icm20948 driver(bus, config);
-  std::vector<drivers::gpio::Edge> edges;
-  model.set_data_ready_callback([&edges](std::int64_t t) { edges.push_back({t}); });
-  std::vector<imu::ImuSample> samples;
+  test::SimulatedImu chip([athlete](double t_s) { return athlete->motion_at(t_s); });
   // The athlete's phase on a 0.1 s grid, kept as it goes (the athlete keeps 30 s of it).
   constexpr std::int64_t kGridMs = 100;
   std::vector<ExercisePhase> truth;
@@ -211,18 +201,10 @@ TEST(SimulatedAthlete, StitchedAnkleGivesThePhaseDetectorTheAthletesPhases) {
     const double t_s = static_cast<double>(now) / 1e9;
     if (next_cue < cues.size() && t_s >= cues[next_cue].first) athlete->cue_at(cues[next_cue++].second, t_s);
     if (now % (kGridMs * kMs) == 0) truth.push_back(athlete->phase_at(t_s));
-    model.advance_to(now);
-    driver.poll(now);
-    driver.on_data_ready(edges, 0, now, samples);
-    edges.clear();
+    chip.step(now);
   }
-  ASSERT_EQ(driver.state(), imu::Icm20948::State::streaming) << driver.status_message();
-  std::vector<phase::ImuSample> fed;
-  for (const imu::ImuSample& s : samples)
-    fed.push_back({static_cast<double>(s.t_ns) / 1e9, s.accel_mps2, s.gyro_rps, s.mag_uT});
-  phase::PhaseDetectorOptions options;
-  options.rate_hz = driver.odr_hz();
-  const phase::PhaseTrack track = phase::detect_phases(fed, options);
+  ASSERT_EQ(chip.driver->state(), imu::Icm20948::State::streaming) << chip.driver->status_message();
+  const phase::PhaseTrack track = chip.detect();
   ASSERT_TRUE(track.ok) << track.message;
   ASSERT_FALSE(track.segments.empty());
 
