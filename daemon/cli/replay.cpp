@@ -19,11 +19,13 @@ namespace physiod::cli {
 namespace {
 
 constexpr std::string_view kUsage =
-    "--db FILE --session ID [--json OUT] [--verbose]\n"
+    "--db FILE --session ID [--json OUT] [--csv OUT] [--verbose]\n"
     "  Replays session ID of the physiod database FILE (read, never written) and compares\n"
     "  what the stages compute with what the session stored. --json writes the recomputed\n"
-    "  rows as one JSON object per line ({\"t_s\",\"class\",\"payload\"}). --verbose shows\n"
-    "  the stages' log on stderr.";
+    "  rows as one JSON object per line ({\"t_s\",\"class\",\"payload\"}). --csv writes the\n"
+    "  session's identification grid as a session CSV (phase and the two outputs, per kg when\n"
+    "  the mass is known), from which `physio fit` gives the stored whole-session models.\n"
+    "  --verbose shows the stages' log on stderr.";
 
 int usage(Io& io, const std::string& m) { return usage_failure(io, "replay", m); }
 
@@ -38,14 +40,15 @@ std::string ndjson(const std::vector<daemon::session::EventRow>& rows) {
 }
 
 int run(const Args& args, Io& io) {
-  static constexpr OptionSpec kOptions[] = {{"--db"}, {"--session"}, {"--json"}, {"--verbose", false}};
-  std::string db_path, json_path;
+  static constexpr OptionSpec kOptions[] = {{"--db"}, {"--session"}, {"--json"}, {"--csv"}, {"--verbose", false}};
+  std::string db_path, json_path, csv_path;
   std::optional<int> session_id;
   bool verbose = false;
   try {
     for (const ParsedOption& o : parse_options(args, kOptions).options) {
       if (o.name == "--db") db_path = o.value;
       if (o.name == "--json") json_path = o.value;
+      if (o.name == "--csv") csv_path = o.value;
       if (o.name == "--verbose") verbose = true;
       if (o.name == "--session") {
         session_id = to_int(o.value);
@@ -75,6 +78,12 @@ int run(const Args& args, Io& io) {
     std::string error;
     if (!write_file_atomically(json_path, ndjson(r.replayed), io.err, error))
       return report_failure(io, "physio replay", error);
+  }
+  if (!csv_path.empty()) {
+    if (r.grid_csv.empty())
+      return report_failure(io, "physio replay", r.message + "; no identification grid (the session did not stop, or had no breath)");
+    std::string error;
+    if (!write_file_atomically(csv_path, r.grid_csv, io.err, error)) return report_failure(io, "physio replay", error);
   }
   io.out << r.message << '\n';
   if (r.status != daemon::session::ReplayStatus::different) return kExitOk;

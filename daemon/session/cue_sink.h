@@ -24,7 +24,7 @@ class CueSink final : public PipelineSink {
   void zone(const ZoneReport&) override {}
   void model_snapshot(const LiveSnapshot&) override {}
   void session_started(std::int64_t, std::int64_t, double) override {}
-  void session_stopped(std::int64_t, double, const std::string&) override {}
+  void session_stopped(std::int64_t, double, const std::string&, const SessionResults&) override {}
 
  private:
   CueListener& listener_;

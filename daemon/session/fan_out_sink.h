@@ -25,8 +25,8 @@ class FanOutSink final : public PipelineSink {
   void session_started(std::int64_t id, std::int64_t t0_ns, double imu_rate_hz) override {
     each(&PipelineSink::session_started, id, t0_ns, imu_rate_hz);
   }
-  void session_stopped(std::int64_t id, double t_s, const std::string& ended_utc) override {
-    each(&PipelineSink::session_stopped, id, t_s, ended_utc);
+  void session_stopped(std::int64_t id, double t_s, const std::string& ended_utc, const SessionResults& r) override {
+    each(&PipelineSink::session_stopped, id, t_s, ended_utc, r);
   }
 
  private:

@@ -77,7 +77,14 @@ std::optional<signal::BreathJudgement> LiveIdentification::feed(Channel& c, doub
   if (j.verdict != signal::BreathVerdict::accepted && j.verdict != signal::BreathVerdict::warming_up) return j;
   const signal::ResampleFeed points = c.grid.feed(t_s, *value);
   for (const signal::GridPoint& p : points.points) {
-    c.fir.feed(c.input.at(p.t_s), p.value);
+    const double u = c.input.at(p.t_s);
+    c.fir.feed(u, p.value);
+    c.grid_u.t_s.push_back(p.t_s);
+    c.grid_u.value.push_back(u);
+    if (std::isfinite(p.value)) {
+      c.grid_y.t_s.push_back(p.t_s);
+      c.grid_y.value.push_back(options_.mass_kg ? p.value / *options_.mass_kg : p.value);
+    }
     if (c.fir.state() != identification::LiveState::tracking || p.index % options_.snapshot_period_samples != 0)
       continue;
     LiveSnapshot s;
@@ -96,6 +103,47 @@ std::optional<signal::BreathJudgement> LiveIdentification::feed(Channel& c, doub
     snapshots.push_back(std::move(s));
   }
   return j;
+}
+
+identification::FirOptions LiveIdentification::final_options() const {
+  identification::FirOptions o;
+  o.kernel = options_.fir.kernel;
+  o.order = options_.fir.order;
+  o.baseline_samples = options_.fir.baseline_samples;
+  o.prewindow = options_.fir.prewindow;
+  o.tune = options_.fir.tune;
+  o.sample_time_s = options_.grid.period_s;
+  return o;
+}
+
+SessionResults LiveIdentification::finish() const {
+  SessionResults r;
+  // The grid's input is the same for both outputs where both have points; the CSV's phase
+  // is the VO2 channel's (an output's gaps leave its cells empty, never its input's).
+  std::vector<signal::Channel> csv{{"phase", channels_[0].grid_u}};
+  for (const Channel& c : channels_) csv.push_back({c.column, c.grid_y});
+  const signal::CsvText text = signal::format_session_csv(csv);
+  if (text.status == signal::CsvStatus::ok && !channels_[0].grid_u.t_s.empty()) r.grid_csv = text.text;
+  // Each model from the CSV's own channels, as physio fit reads them back (the CSV's
+  // numbers are the shortest forms that read back to the same doubles).
+  for (const Channel& c : channels_) {
+    const signal::GriddedPair g = signal::grid_input_output(csv[0].series, c.grid_y, options_.grid.period_s);
+    if (g.status != signal::GridStatus::ok) continue;
+    const Eigen::VectorXd u = Eigen::Map<const Eigen::VectorXd>(g.input.data(), static_cast<Eigen::Index>(g.input.size()));
+    const Eigen::VectorXd y =
+        Eigen::Map<const Eigen::VectorXd>(g.output.data(), static_cast<Eigen::Index>(g.output.size()));
+    FinalModel m;
+    m.output = c.output;
+    m.column = c.column;
+    m.options = final_options();
+    m.model = identification::fit_fir(u, y, m.options);
+    // A session too short for the order (fit_fir wants N - n samples of residual) has no
+    // whole-session model.
+    if (m.model.status == identification::FitStatus::failed) continue;
+    m.software = options_.software;
+    r.models.push_back(std::move(m));
+  }
+  return r;
 }
 
 }  // namespace physiod::daemon::session

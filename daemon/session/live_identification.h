@@ -9,6 +9,13 @@
 // and a snapshot of each estimate every snapshot_period_samples grid points once it
 // tracks. One object per session: a new session starts from nothing.
 //
+// At the session's end: the session's grid as a session CSV (DESIGN.md contract; the
+// columns phase, vo2_ml_min, vco2_ml_min, and their _kg twins when the mass is known; a
+// grid point over a gap has no cell), and per output the whole-session batch model, fitted
+// from that CSV's channels exactly as `physio fit --csv` fits them (grid_input_output then
+// fit_fir, with the options recorded beside the model), so that physio fit on the CSV
+// gives the same numbers.
+//
 // The live options (kLiveFirDefaults below) and why:
 //   order n = 150 s: the FIR must cover TD + 4 tau of VO2 on-kinetics, up to about
 //     20 + 4 x 30 = 140 s for an untrained adult on stairs (METHOD.md section 2; phase II
@@ -32,6 +39,7 @@
 #include "model/identification/live.h"
 #include "model/signal/breath_record.h"
 #include "model/signal/online_breath_filter.h"
+#include "model/signal/session_csv.h"
 #include "model/signal/streaming_resampler.h"
 
 namespace physiod::daemon::session {
@@ -66,6 +74,22 @@ struct LiveSnapshot {
   std::string software;            // the options'
 };
 
+// A whole-session model, and the `physio fit` options that reproduce it from the
+// session's grid CSV.
+struct FinalModel {
+  LiveOutput output = LiveOutput::vo2;
+  std::string column;
+  identification::FirModel model;
+  identification::FirOptions options;
+  std::string software;
+};
+
+// What a session leaves when it ends (none for a session without live identification).
+struct SessionResults {
+  std::string grid_csv;  // empty when the grid has no point
+  std::vector<FinalModel> models;
+};
+
 // A breath's cleaning verdicts, per output (none when the breath lacks the value).
 struct BreathCleaning {
   std::optional<signal::BreathJudgement> vo2, vco2;
@@ -83,6 +107,12 @@ class LiveIdentification {
   // A breath at its receive time t_s: its verdicts; the snapshots its grid points made.
   BreathCleaning breath(double t_s, const signal::BreathRecord& b, std::vector<LiveSnapshot>& snapshots);
 
+  // The session's end: its grid CSV and whole-session models (O(n^3) per fit: seconds).
+  SessionResults finish() const;
+
+  // The batch fit's options: the live model's kernel, order and baseline.
+  identification::FirOptions final_options() const;
+
   const LiveIdentificationOptions& options() const { return options_; }
 
  private:
@@ -93,6 +123,7 @@ class LiveIdentification {
     signal::StreamingResampler grid;
     signal::PhaseHold input;
     identification::LiveFir fir;
+    signal::Series grid_u, grid_y;  // the grid points fed (y: those with a value)
   };
   explicit LiveIdentification(const LiveIdentificationOptions& options, std::vector<Channel> channels);
   std::optional<signal::BreathJudgement> feed(Channel& c, double t_s, std::optional<double> value,

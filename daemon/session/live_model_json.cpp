@@ -33,6 +33,22 @@ json live_model_json(const LiveSnapshot& s) {
           {"model", api::model_to_json(s.model, api::ModelChannels{"phase", s.column}, s.software)}};
 }
 
+json final_model_json(const FinalModel& m) {
+  return api::model_to_json(m.model, api::ModelChannels{"phase", m.column}, m.software);
+}
+
+json final_options_json(const FinalModel& m) {
+  return {{"input", "phase"},
+          {"output", m.column},
+          {"kernel", identification::to_string(m.options.kernel)},
+          {"order", m.options.order},
+          {"baseline_samples", m.options.baseline_samples},
+          {"offset", api::offset_name(m.options.offset)},
+          {"prewindow", api::prewindow_name(m.options.prewindow)},
+          {"tune", api::tuning_name(m.options.tune.tuning)},
+          {"noise", api::noise_name(m.options.tune.noise)}};
+}
+
 json cleaning_json(const BreathCleaning& c) { return {{"vo2", judgement_json(c.vo2)}, {"vco2", judgement_json(c.vco2)}}; }
 
 }  // namespace physiod::daemon::session

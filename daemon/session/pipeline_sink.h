@@ -44,7 +44,8 @@ class PipelineSink {
   // A session began, its clock's 0 at t0_ns (CLOCK_MONOTONIC), the phase detector at
   // imu_rate_hz; or it ended at t_s.
   virtual void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) = 0;
-  virtual void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) = 0;
+  virtual void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
+                               const SessionResults& results) = 0;
 };
 
 }  // namespace physiod::daemon::session

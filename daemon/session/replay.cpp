@@ -6,7 +6,9 @@
 #include <utility>
 #include <nlohmann/json.hpp>
 
+#include "api/json_text.h"
 #include "daemon/session/imu_chunker.h"
+#include "daemon/session/live_model_json.h"
 #include "daemon/session/session_stages.h"
 #include "daemon/session/stored_breath.h"
 #include "db/imu_chunk.h"
@@ -31,9 +33,13 @@ class RowRecorder final : public PipelineSink {
   void zone(const ZoneReport&) override {}
   void model_snapshot(const LiveSnapshot& s) override { rows_.push_back(event_row(s)); }
   void session_started(std::int64_t, std::int64_t, double) override {}
-  void session_stopped(std::int64_t, double, const std::string&) override {}
+  void session_stopped(std::int64_t, double t_s, const std::string&, const SessionResults& r) override {
+    for (const FinalModel& m : r.models) rows_.push_back({t_s, "final_model", api::json_text(final_model_json(m))});
+    grid_csv = r.grid_csv;
+  }
 
   std::uint64_t imu_samples = 0, breaths = 0;
+  std::string grid_csv;
 
  private:
   std::vector<EventRow>& rows_;
@@ -88,6 +94,15 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
     for (const db::StoredSnapshot& m : page) stored.push_back({m.seq, {m.t_s, "model", m.json}});
     after = page.back().seq;
   }
+  for (std::int64_t after = 0;;) {
+    const std::vector<db::StoredModel> page = db::read_models(db, session_id, after, db::kDefaultRowsPerRead);
+    if (page.empty()) break;
+    for (const db::StoredModel& m : page) {
+      if (m.kind != "whole_session") continue;
+      stored.push_back({m.seq, {0.0, "final_model", m.json}});  // dated at the stop, below
+    }
+    after = page.back().seq;
+  }
   db::for_each_event(db, session_id, [&](const db::StoredEvent& e) {
     if (compared(e.event_class)) stored.push_back({e.seq, {e.t_s, e.event_class, e.payload_json}});
     if (e.event_class != "session") return;
@@ -97,6 +112,8 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
       rate_hz = p["imu_rate_hz"].get<double>();
     if (p.value("state", "") == "stopped") stop_t_s = e.t_s;
   });
+  for (auto& [seq, row] : stored)
+    if (row.event_class == "final_model") row.t_s = stop_t_s.value_or(0.0);
   std::sort(stored.begin(), stored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [seq, row] : stored) result.stored.push_back(std::move(row));
   if (!rate_hz) return failure(id_text + " has no start event with its IMU rate: it cannot be replayed");
@@ -146,6 +163,7 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
   merge.release_all(run);
 
   result.imu_samples = recorder.imu_samples;
+  result.grid_csv = recorder.grid_csv;
   result.breaths = recorder.breaths;
   result.replayed = std::move(replayed);
   const std::size_t common = std::min(result.replayed.size(), result.stored.size());

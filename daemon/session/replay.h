@@ -1,8 +1,8 @@
 // A stored session run again through the session's stages (session_stages.h), from its
 // raw inputs alone: the IMU chunks (the chip's counts, db/imu_chunk.h, back into the
 // driver's samples bit for bit by imu_chunker.h) and the breaths at their receive times,
-// between the session's start and stop. The stored phases, strides, cues and live model
-// snapshots are ignored and recomputed, then compared with the stored ones row by row
+// between the session's start and stop. The stored phases, strides, cues, live model
+// snapshots and whole-session models are ignored and recomputed, then compared with the stored ones row by row
 // (class, t_s, payload text) in the order they were made: equal when the stages computed
 // the same numbers, since the payloads print doubles in their shortest round-trip form.
 //
@@ -42,6 +42,7 @@ struct ReplayResult {
   std::vector<EventRow> replayed;  // the recomputed stride, phase, cue and model rows, in order
   std::vector<EventRow> stored;    // the stored rows of those kinds, in seq order
   std::optional<std::size_t> first_difference;  // index into both, when they differ
+  std::string grid_csv;  // the session's identification grid (live_identification.h), when it stopped
 };
 
 ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Logger& log);

@@ -84,7 +84,8 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
   } else if (session_id_ == c.session_id) {
     const double t_s = session_time_s(t_ns);
     tick(t_s);
-    sink_.session_stopped(c.session_id, t_s, c.ended_utc);
+    const SessionResults results = live_ ? live_->finish() : SessionResults{};
+    sink_.session_stopped(c.session_id, t_s, c.ended_utc, results);
     log_.info("physiod: session " + std::to_string(c.session_id) + " stopped");
     session_id_.reset();
     protocol_.reset();

@@ -4,6 +4,7 @@
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
 #include "daemon/session/event_rows.h"
+#include "daemon/session/live_model_json.h"
 #include "daemon/session/session_json.h"
 #include "daemon/session/stored_breath.h"
 
@@ -64,11 +65,18 @@ void StoreSink::session_started(std::int64_t session_id, std::int64_t t0_ns, dou
   event({0.0, "session", api::json_text(payload)});
 }
 
-void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) {
+void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
+                                const SessionResults& results) {
   if (session_id_ != session_id) return;
   if (const std::optional<db::ImuChunk> c = chunker_->flush()) store_chunk(*c);
   chunker_.reset();
   event({t_s, "session", api::json_text(session_json(session_id, "stopped", t_s))});
+  // The whole-session models, behind the stop and before the state change, so that a
+  // session reads as stopped only with its models stored.
+  for (const FinalModel& m : results.models)
+    writer_.push(db::StoredModel{session_id, ++seq_, m.output == LiveOutput::vo2 ? db::ModelOutput::vo2 : db::ModelOutput::vco2,
+                                 "whole_session", api::json_text(final_model_json(m)),
+                                 api::json_text(final_options_json(m))});
   writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped, ended_utc});
   session_id_.reset();
 }

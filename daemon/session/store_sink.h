@@ -33,7 +33,8 @@ class StoreSink final : public PipelineSink {
   void zone(const ZoneReport& zone) override;
   void model_snapshot(const LiveSnapshot& snapshot) override;
   void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) override;
-  void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
+  void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
+                       const SessionResults& results) override;
 
  private:
   void event(EventRow row);

@@ -44,8 +44,11 @@ void WatchSink::session_started(std::int64_t session_id, std::int64_t, double) {
   hub_.publish(api::json_text(session_json(session_id, "running", 0.0)));
 }
 
-void WatchSink::session_stopped(std::int64_t session_id, double t_s, const std::string&) {
+void WatchSink::session_stopped(std::int64_t session_id, double t_s, const std::string&, const SessionResults& results) {
   session_id_.reset();
+  for (const FinalModel& m : results.models)
+    hub_.publish(api::json_text(nlohmann::ordered_json{
+        {"class", "model"}, {"output", m.column}, {"t_s", t_s}, {"state", "final"}, {"model", final_model_json(m)}}));
   hub_.publish(api::json_text(session_json(session_id, "stopped", t_s)));
 }
 

@@ -27,7 +27,8 @@ class WatchSink final : public PipelineSink {
   void zone(const ZoneReport& zone) override;
   void model_snapshot(const LiveSnapshot& snapshot) override;
   void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) override;
-  void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc) override;
+  void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
+                       const SessionResults& results) override;
 
   static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone
 

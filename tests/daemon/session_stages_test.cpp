@@ -32,7 +32,8 @@ class Recorder final : public PipelineSink {
   void zone(const ZoneReport& z) override { zones.push_back(z); }
   void model_snapshot(const LiveSnapshot& s) override { snapshots.push_back(s); }
   void session_started(std::int64_t id, std::int64_t, double) override { sessions.push_back("start " + std::to_string(id)); }
-  void session_stopped(std::int64_t id, double, const std::string&) override {
+  void session_stopped(std::int64_t id, double, const std::string&, const SessionResults& r) override {
+    results = r;
     sessions.push_back("stop " + std::to_string(id));
   }
 
@@ -48,6 +49,7 @@ class Recorder final : public PipelineSink {
   std::vector<ZoneReport> zones;
   std::vector<BreathCleaning> cleaning;
   std::vector<LiveSnapshot> snapshots;
+  SessionResults results;
   std::vector<std::string> sessions;
 };
 
