@@ -16,3 +16,8 @@ target_link_libraries(physiod_calibration_study PRIVATE physiod_model physiod_wa
 # The session store's cost: commit latency (fsync), bytes to disk per session-minute, CPU.
 add_executable(physiod_store_study store_cost_study.cpp)
 target_link_libraries(physiod_store_study PRIVATE physiod_db physiod_warnings)
+
+# The session stages' cost per session-second (issue 14): a recorded closed-loop session
+# run again through the stages at the live order and at n = 400.
+add_executable(physiod_session_cost session_cost_study.cpp)
+target_link_libraries(physiod_session_cost PRIVATE physiod_daemon physiod_warnings)

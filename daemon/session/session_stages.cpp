@@ -21,8 +21,9 @@ std::optional<phase::PhaseDetector> make_detector(double rate_hz, Logger& log) {
 
 }  // namespace
 
-SessionStages::SessionStages(double imu_rate_hz, std::int64_t t0_ns, PipelineSink& sink, Logger& log)
-    : sink_(sink), log_(log), t0_ns_(t0_ns), rate_hz_(imu_rate_hz), detector_(make_detector(rate_hz_, log_)) {}
+SessionStages::SessionStages(double imu_rate_hz, std::int64_t t0_ns, PipelineSink& sink, Logger& log,
+                             LiveIdentificationOptions live)
+    : sink_(sink), log_(log), live_options_(std::move(live)), t0_ns_(t0_ns), rate_hz_(imu_rate_hz), detector_(make_detector(rate_hz_, log_)) {}
 
 void SessionStages::set_imu_rate(double rate_hz) {
   if (rate_hz <= 0.0 || rate_hz == rate_hz_) return;
@@ -75,7 +76,7 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
     if (!protocol_) log_.error("physiod: session " + std::to_string(c.session_id) + " runs without cues: " + p.message);
     next_tick_s_ = kTickPeriod_s;
     if (protocol_) publish(protocol_->start(0.0));
-    LiveIdentificationOptions live;
+    LiveIdentificationOptions live = live_options_;
     live.mass_kg = c.mass_kg;
     live.software = c.software;
     LiveIdentificationCreated l = LiveIdentification::create(live);

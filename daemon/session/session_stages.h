@@ -38,7 +38,10 @@ struct StagesStatus {
 
 class SessionStages {
  public:
-  SessionStages(double imu_rate_hz, std::int64_t t0_ns, PipelineSink& sink, Logger& log);
+  // live: the live identification's options of every session (the start sets the mass
+  // and the software); the defaults are the live ones (live_identification.h).
+  SessionStages(double imu_rate_hz, std::int64_t t0_ns, PipelineSink& sink, Logger& log,
+                LiveIdentificationOptions live = {});
 
   // The IMU's output data rate changed (a new detector at that rate).
   void set_imu_rate(double rate_hz);
@@ -59,6 +62,7 @@ class SessionStages {
 
   PipelineSink& sink_;
   Logger& log_;
+  const LiveIdentificationOptions live_options_;
   std::int64_t t0_ns_;
   std::optional<std::int64_t> session_id_;
   double rate_hz_;

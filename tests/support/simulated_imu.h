@@ -1,12 +1,11 @@
-// An ICM-20948 model on a simulated I2C bus, read by the real driver: for the tests that
-// run a motion (the simulated ankle, the simulated athlete) through the chip and the
-// driver into the phase detector.
+// An ICM-20948 model on a simulated I2C bus, read by the real driver: for the tests (and
+// the session cost study, bench/session_cost_study.cpp) that run a motion (the simulated
+// ankle, the simulated athlete) through the chip and the driver into the phase detector.
 #pragma once
-
-#include <gtest/gtest.h>
 
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include "drivers/i2c/simulated_bus.h"
@@ -18,7 +17,7 @@ namespace physiod::test {
 
 struct SimulatedImu {
   explicit SimulatedImu(drivers::imu::MotionTrajectory motion, double rate_hz = 100.0) : model(std::move(motion)) {
-    EXPECT_TRUE(bus.attach(drivers::imu::kIcm20948AddressAd0Low, model));
+    if (!bus.attach(drivers::imu::kIcm20948AddressAd0Low, model)) throw std::runtime_error("cannot attach the chip model");
     drivers::imu::Icm20948Config config;
     config.rate_hz = rate_hz;
     driver.emplace(bus, config);
