@@ -225,7 +225,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
     return 1;
   }
   listener->start();
-  integrity.emplace(*database, log);
+  integrity.emplace(database->path(), log);
   const std::string url = url_for(listener->local_endpoint());
   log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") + "; dashboard at " + url);
 

@@ -3,16 +3,17 @@
 
 namespace physiod::daemon {
 
-IntegrityCheck::IntegrityCheck(const db::Database& database, Logger& log)
-    : thread_([this, &database, &log] {
+IntegrityCheck::IntegrityCheck(std::filesystem::path path, Logger& log)
+    : thread_([this, path = std::move(path), &log] {
         std::string r;
         try {
-          r = db::check_integrity(database, db::CheckKind::quick);
+          const db::Database own = db::Database::open(path, db::OpenOptions{db::CheckKind::none});
+          r = db::check_integrity(own, db::CheckKind::quick);
         } catch (const std::exception& e) {
           r = e.what();
         }
-        if (r == "ok") log.info("physiod: database " + database.path().string() + " quick_check ok");
-        else log.error("physiod: database " + database.path().string() + " quick_check failed: " + r);
+        if (r == "ok") log.info("physiod: database " + path.string() + " quick_check ok");
+        else log.error("physiod: database " + path.string() + " quick_check failed: " + r);
         std::lock_guard lock(mutex_);
         result_ = std::move(r);
       }) {}
