@@ -158,4 +158,16 @@ void for_each_imu_chunk(const Database& db, std::int64_t session_id,
       db, rows_per_read, [&](std::int64_t after) { return read_imu_chunks(db, session_id, after, rows_per_read); }, fn);
 }
 
+void for_each_snapshot(const Database& db, std::int64_t session_id,
+                       const std::function<void(const StoredSnapshot&)>& fn, std::size_t rows_per_read) {
+  for_each<StoredSnapshot>(
+      db, rows_per_read, [&](std::int64_t after) { return read_snapshots(db, session_id, after, rows_per_read); }, fn);
+}
+
+void for_each_model(const Database& db, std::int64_t session_id, const std::function<void(const StoredModel&)>& fn,
+                    std::size_t rows_per_read) {
+  for_each<StoredModel>(
+      db, rows_per_read, [&](std::int64_t after) { return read_models(db, session_id, after, rows_per_read); }, fn);
+}
+
 }  // namespace physiod::db

@@ -41,5 +41,10 @@ void for_each_event(const Database& db, std::int64_t session_id, const std::func
 void for_each_imu_chunk(const Database& db, std::int64_t session_id,
                         const std::function<void(const StoredImuChunk&)>& fn,
                         std::size_t rows_per_read = kDefaultRowsPerRead);
+void for_each_snapshot(const Database& db, std::int64_t session_id,
+                       const std::function<void(const StoredSnapshot&)>& fn,
+                       std::size_t rows_per_read = kDefaultRowsPerRead);
+void for_each_model(const Database& db, std::int64_t session_id, const std::function<void(const StoredModel&)>& fn,
+                    std::size_t rows_per_read = kDefaultRowsPerRead);
 
 }  // namespace physiod::db

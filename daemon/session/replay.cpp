@@ -88,21 +88,11 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
   // The compared rows in the order they were made: events and model snapshots share the
   // session's sequence numbers (store_sink.h).
   std::vector<std::pair<std::int64_t, EventRow>> stored;
-  for (std::int64_t after = 0;;) {
-    const std::vector<db::StoredSnapshot> page = db::read_snapshots(db, session_id, after, db::kDefaultRowsPerRead);
-    if (page.empty()) break;
-    for (const db::StoredSnapshot& m : page) stored.push_back({m.seq, {m.t_s, "model", m.json}});
-    after = page.back().seq;
-  }
-  for (std::int64_t after = 0;;) {
-    const std::vector<db::StoredModel> page = db::read_models(db, session_id, after, db::kDefaultRowsPerRead);
-    if (page.empty()) break;
-    for (const db::StoredModel& m : page) {
-      if (m.kind != "whole_session") continue;
-      stored.push_back({m.seq, {0.0, "final_model", m.json}});  // dated at the stop, below
-    }
-    after = page.back().seq;
-  }
+  db::for_each_snapshot(db, session_id,
+                        [&](const db::StoredSnapshot& m) { stored.push_back({m.seq, {m.t_s, "model", m.json}}); });
+  db::for_each_model(db, session_id, [&](const db::StoredModel& m) {
+    if (m.kind == "whole_session") stored.push_back({m.seq, {0.0, "final_model", m.json}});  // dated at the stop, below
+  });
   db::for_each_event(db, session_id, [&](const db::StoredEvent& e) {
     if (compared(e.event_class)) stored.push_back({e.seq, {e.t_s, e.event_class, e.payload_json}});
     if (e.event_class != "session") return;
