@@ -1,6 +1,9 @@
 // Parsing of physiod's options: --name VALUE or --name=VALUE.
 #include "daemon/command_line.h"
 
+#include <exception>
+#include <string>
+
 #include "daemon/config.h"
 
 namespace physiod::daemon {
@@ -19,10 +22,26 @@ CommandLineResult parse_command_line(const std::vector<std::string>& argv) {
       if (i + 1 < argv.size()) return argv[++i];
       return std::nullopt;
     };
+    if (name == "--speed") {
+      const std::optional<std::string> v = value();
+      if (!v) return {std::nullopt, "option --speed needs a value"};
+      std::size_t used = 0;
+      double k = 0;
+      try {
+        k = std::stod(*v, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != v->size() || !(k >= 1.0 && k <= kMaxSpeed))
+        return {std::nullopt, "option --speed: '" + *v + "' is not a number from 1 to " + std::to_string(static_cast<int>(kMaxSpeed))};
+      c.speed = k;
+      continue;
+    }
     std::optional<std::string>* target = nullptr;
     if (name == "--config") target = &c.config_path;
     else if (name == "--db") target = &c.database;
     else if (name == "--listen") target = &c.listen;
+    else if (name == "--simulate-truth") target = &c.simulate_truth;
     if (target) {
       *target = value();
       if (!*target) return {std::nullopt, "option " + name + " needs a value"};
@@ -40,12 +59,15 @@ CommandLineResult parse_command_line(const std::vector<std::string>& argv) {
 }
 
 std::string usage() {
-  return "usage: physiod [--config FILE] [--db FILE] [--listen HOST:PORT] [--simulate] [--version] [--help]\n"
+  return "usage: physiod [--config FILE] [--db FILE] [--listen HOST:PORT] [--simulate [--speed K] [--simulate-truth FILE]]\n"
+         "               [--version] [--help]\n"
          "\n"
          "  --config FILE       JSON configuration (keys below; all optional)\n"
          "  --db FILE           SQLite database (overrides 'database')\n"
          "  --listen HOST:PORT  HTTP/WebSocket address (overrides 'listen'; port 0: any free port)\n"
          "  --simulate          simulated IMU and gas analyser (overrides 'simulate')\n"
+         "  --speed K           with --simulate: devices and session clock K times real time (1-100)\n"
+         "  --simulate-truth F  with --simulate: write what the simulators did to F (JSON lines)\n"
          "  --version           print the version and exit\n"
          "\n"
          "configuration keys and defaults (nested JSON objects for dotted keys):\n" +

@@ -20,6 +20,7 @@
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
 #include "daemon/simulated_athlete.h"
+#include "daemon/simulation_truth.h"
 #include "daemon/session/cue_sink.h"
 #include "daemon/session/fan_out_sink.h"
 #include "daemon/session/session_manager.h"
@@ -56,8 +57,9 @@ LogLevel level_from(const std::string& name) {
   return LogLevel::info;
 }
 
-ImuServiceOptions imu_options(const Config& c) {
+ImuServiceOptions imu_options(const Config& c, drivers::MonotonicClock clock) {
   ImuServiceOptions o;
+  o.stream.clock = clock;
   o.simulated = c.simulate;
   o.stream.bus = c.imu.i2c_bus;
   if (c.imu.drdy_line >= 0) o.stream.drdy = c.imu.drdy_chip + ":" + std::to_string(c.imu.drdy_line);
@@ -66,8 +68,9 @@ ImuServiceOptions imu_options(const Config& c) {
   return o;
 }
 
-drivers::gas::GasReaderOptions gas_options(const Config& c) {
+drivers::gas::GasReaderOptions gas_options(const Config& c, drivers::MonotonicClock clock) {
   drivers::gas::GasReaderOptions o;
+  o.clock = clock;
   o.port = {c.gas.port, c.gas.baud};
   o.protocol = c.gas.protocol;
   o.protocol_options.column_map = c.gas.columns;
@@ -78,8 +81,11 @@ drivers::gas::GasReaderOptions gas_options(const Config& c) {
 // simulated_athlete.h), a 30-year-old, 70-kg, moderately fit one (VO2max 38 ml/kg/min,
 // HR at rest 70 bpm), so that a continued climb takes HR over the protocol's 80 % of HRmax
 // (to ~87 %) and descending or standing brings it under 60 %.
-SimulatedAnalyserOptions simulated_gas(std::shared_ptr<SimulatedAthlete> athlete) {
+SimulatedAnalyserOptions simulated_gas(std::shared_ptr<SimulatedAthlete> athlete, drivers::MonotonicClock clock,
+                                       SimulationTruth* truth) {
   SimulatedAnalyserOptions o;
+  o.clock = clock;
+  if (truth) o.on_sent = [truth](std::int64_t ns, const signal::BreathRecord& b) { truth->breath(ns, b); };
   o.athlete.vo2max_ml_kg_min = 38.0;
   o.athlete.hr_rest_bpm = 70.0;
   o.follow = std::move(athlete);
@@ -99,6 +105,14 @@ int run_daemon(const CommandLine& args, Logger& log) {
   if (args.listen) config.listen = *args.listen;
   if (args.simulate) config.simulate = true;
   log.set_threshold(level_from(config.log_level));
+  if (!config.simulate && (args.speed != 1.0 || args.simulate_truth)) {
+    log.error(std::string("physiod: ") + (args.simulate_truth ? "--simulate-truth" : "--speed") +
+              " needs the simulated devices (--simulate): hardware runs in real time");
+    return 2;
+  }
+  // The one clock of every device timestamp and session time (monotonic_clock.h).
+  const drivers::MonotonicClock clock =
+      args.speed == 1.0 ? drivers::MonotonicClock{} : drivers::MonotonicClock::scaled(args.speed);
 
   const auto endpoint = parse_endpoint(config.listen);
   if (!endpoint) {
@@ -111,7 +125,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
               " is not a standard baud rate");
     return 2;
   }
-  ImuServiceOptions imu_service_options = imu_options(config);
+  ImuServiceOptions imu_service_options = imu_options(config, clock);
   if (!imu_service_options.stream.drdy.empty()) {
     if (const auto p = drivers::gpio::parse_gpio_line_spec(imu_service_options.stream.drdy); !p.error.empty()) {
       log.error("physiod: configuration error: key 'imu.drdy_chip': " + p.error);
@@ -165,7 +179,22 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
   // --simulate: one athlete both simulated devices follow, and who obeys the coach's cues
   // (a real athlete hears the coach).
-  const std::shared_ptr<SimulatedAthlete> athlete = config.simulate ? std::make_shared<SimulatedAthlete>() : nullptr;
+  std::optional<SimulationTruth> truth;
+  if (args.simulate_truth) {
+    try {
+      truth.emplace(*args.simulate_truth);
+    } catch (const std::runtime_error& e) {
+      log.error(std::string("physiod: ") + e.what());
+      return 1;
+    }
+  }
+  std::shared_ptr<SimulatedAthlete> athlete;
+  if (config.simulate) {
+    SimulatedAthleteOptions o;
+    o.clock = clock;
+    if (truth) o.on_plan = [t = &*truth](std::int64_t a, std::int64_t b, ExercisePhase p) { t->plan(a, b, p); };
+    athlete = std::make_shared<SimulatedAthlete>(o);
+  }
   session::WatchSink watch_sink(watch);
   session::StoreSink store_sink(*writer);
   std::optional<session::CueSink> cue_sink;
@@ -173,15 +202,18 @@ int run_daemon(const CommandLine& args, Logger& log) {
   if (athlete) sink_list.push_back(&cue_sink.emplace(*athlete));
   session::FanOutSink sinks(std::move(sink_list));
   session::SessionPipelineOptions pipeline_options;
-  pipeline_options.t0_ns = drivers::imu::monotonic_now_ns();
+  pipeline_options.clock = clock;
+  pipeline_options.t0_ns = clock.now_ns();
   auto pipeline = std::make_unique<session::SessionPipeline>(pipeline_options, sinks, log, *faults);
-  session::SessionManager sessions(*database, pipeline->input(), kVersion);
+  session::SessionManager sessions(*database, pipeline->input(), kVersion, clock);
   if (sessions.interrupted_at_start() > 0)
     log.warning("physiod: " + std::to_string(sessions.interrupted_at_start()) +
                 " session(s) left running by an unclean stop marked interrupted");
   std::string gas_error;
   std::unique_ptr<GasService> gas = GasService::create(
-      gas_options(config), config.simulate ? std::optional(simulated_gas(athlete)) : std::nullopt, log, *faults,
+      gas_options(config, clock),
+      config.simulate ? std::optional(simulated_gas(athlete, clock, truth ? &*truth : nullptr)) : std::nullopt, log,
+      *faults,
       &pipeline->input(), gas_error);
   if (!gas) {  // the configuration was checked above: only the simulator's pty can fail here
     log.error("physiod: gas analyser: " + gas_error);
@@ -227,7 +259,9 @@ int run_daemon(const CommandLine& args, Logger& log) {
   listener->start();
   integrity.emplace(database->path(), log);
   const std::string url = url_for(listener->local_endpoint());
-  log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") + "; dashboard at " + url);
+  log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") +
+           (clock.speed() != 1.0 ? " at " + text::fixed(clock.speed(), 1) + " times real time" : std::string()) +
+           "; dashboard at " + url);
 
   Notifier notifier;
   notifier.send("READY=1\nSTATUS=serving " + url);

@@ -51,7 +51,7 @@ void GasService::poll_once() {
   for (const gas::GasEvent& e : events) {
     if (pipeline_ && e.kind == gas::GasEvent::Kind::breath) pipeline_->push(session::BreathInput{e.breath});
     if (pipeline_ && e.kind == gas::GasEvent::Kind::state)
-      pipeline_->push(session::DeviceStatusInput{"gas", e.state, e.message, drivers::imu::monotonic_now_ns()});
+      pipeline_->push(session::DeviceStatusInput{"gas", e.state, e.message, reader_.options().clock.now_ns()});
     switch (e.kind) {
       case gas::GasEvent::Kind::state:
         log_.log(e.state == drivers::DeviceState::reconnecting || e.state == drivers::DeviceState::failed

@@ -49,7 +49,7 @@ void ImuService::publish(DeviceState state, std::string detail) {
     detail_ = std::move(detail);
   }
   if (changed && options_.pipeline)
-    options_.pipeline->push(session::DeviceStatusInput{"imu", state, detail_, imu::monotonic_now_ns()});
+    options_.pipeline->push(session::DeviceStatusInput{"imu", state, detail_, options_.stream.clock.now_ns()});
   if (changed) {
     const LogLevel level =
         state == DeviceState::reconnecting || state == DeviceState::failed ? LogLevel::warning : LogLevel::info;

@@ -85,11 +85,11 @@ std::optional<SimulatedAnalyser> SimulatedAnalyser::open(const SimulatedAnalyser
 
 SimulatedAnalyser::SimulatedAnalyser(const SimulatedAnalyserOptions& options, int master, std::string path)
     : options_(options), master_(master), path_(std::move(path)), athlete_(options.athlete),
-      noise_(options.athlete.seed + 1) {}
+      noise_(options.athlete.seed + 1), start_ns_(options.clock.now_ns()) {}
 
 SimulatedAnalyser::SimulatedAnalyser(SimulatedAnalyser&& o) noexcept
     : options_(std::move(o.options_)), master_(std::exchange(o.master_, -1)), path_(std::move(o.path_)),
-      athlete_(std::move(o.athlete_)), noise_(o.noise_), live_phase_(o.live_phase_), start_(o.start_),
+      athlete_(std::move(o.athlete_)), noise_(o.noise_), live_phase_(o.live_phase_), start_ns_(o.start_ns_),
       reader_since_(o.reader_since_), garble_until_(o.garble_until_), had_reader_(o.had_reader_),
       header_due_(o.header_due_), breaths_since_header_(o.breaths_since_header_) {
   o.options_.link.clear();
@@ -104,7 +104,7 @@ SimulatedAnalyser::~SimulatedAnalyser() {
 }
 
 double SimulatedAnalyser::session_time_s() const {
-  return std::chrono::duration<double>(Clock::now() - start_).count() * options_.rate;
+  return static_cast<double>(options_.clock.now_ns() - start_ns_) * 1e-9;
 }
 
 bool SimulatedAnalyser::reader_present() const {
@@ -113,13 +113,13 @@ bool SimulatedAnalyser::reader_present() const {
   return ::poll(&p, 1, 0) >= 0 && !(p.revents & POLLHUP);
 }
 
-void SimulatedAnalyser::write(const std::string& bytes) {
+bool SimulatedAnalyser::write(const std::string& bytes) {
   std::string out = bytes;
   if (Clock::now() < garble_until_) {
     for (char& c : out) c = static_cast<char>(noise_.below(256));
   }
   // What the pty does not take now is lost, as on a line with nobody listening.
-  if (::write(master_, out.data(), out.size()) < 0) return;
+  return ::write(master_, out.data(), out.size()) == static_cast<ssize_t>(out.size());
 }
 
 void SimulatedAnalyser::step() {
@@ -141,7 +141,10 @@ void SimulatedAnalyser::step() {
   if (live_phase_) phase = *live_phase_;
   for (const signal::BreathRecord& b : athlete_.advance_to(t_s, phase)) {
     if (!reader || header_due_) continue;
-    write(drivers::gas::format_breath_line(as_printed(b)) + "\r\n");
+    const signal::BreathRecord printed = as_printed(b);
+    const bool garbled = Clock::now() < garble_until_;
+    const bool sent = write(drivers::gas::format_breath_line(printed) + "\r\n");
+    if (sent && !garbled && options_.on_sent) options_.on_sent(options_.clock.now_ns(), printed);
     if (++breaths_since_header_ >= 100) header_due_ = true;
   }
   char sink[256];  // discard anything the slave side wrote

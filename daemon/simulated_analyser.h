@@ -6,11 +6,14 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "drivers/monotonic_clock.h"
 #include "model/common/rng.h"
 #include "model/kinetics/virtual_athlete.h"
 
@@ -27,11 +30,14 @@ struct SimulatedAnalyserOptions {
   kinetics::AthleteOptions athlete;
   std::vector<PhaseStep> schedule{{0, ExercisePhase::rest}};
   double repeat_s = 0.0;   // > 0: the schedule repeats with this period (daemon's endless session)
-  double rate = 1.0;       // simulated seconds per wall-clock second
+  drivers::MonotonicClock clock;  // session_time_s()'s (accelerated for physiod --simulate --speed)
   std::string link;        // if set: a symlink kept pointing at the current pty
   // Set: the virtual athlete's phase is this athlete's activity at its now_s() (closed
   // loop: it obeys the coach), and `schedule` is not used.
   std::shared_ptr<SimulatedAthlete> follow;
+  // Set: told every breath written to the pty (as printed), with the clock's ns when it
+  // was written (the truth a simulated session is checked against).
+  std::function<void(std::int64_t sent_ns, const signal::BreathRecord& b)> on_sent;
 };
 
 class SimulatedAnalyser {
@@ -60,7 +66,7 @@ class SimulatedAnalyser {
 
  private:
   SimulatedAnalyser(const SimulatedAnalyserOptions& options, int master, std::string path);
-  void write(const std::string& bytes);
+  bool write(const std::string& bytes);  // false when the pty did not take them all
   bool reader_present() const;
 
   SimulatedAnalyserOptions options_;
@@ -69,7 +75,7 @@ class SimulatedAnalyser {
   kinetics::VirtualAthlete athlete_;
   Rng noise_;
   std::optional<ExercisePhase> live_phase_;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::int64_t start_ns_ = 0;  // options_.clock at construction: session time 0
   std::chrono::steady_clock::time_point reader_since_{}, garble_until_{};
   bool had_reader_ = false, header_due_ = true;
   int breaths_since_header_ = 0;

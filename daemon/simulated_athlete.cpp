@@ -34,7 +34,6 @@ std::string validate(const SimulatedAthleteOptions& o) {
   if (o.strides_per_flight < 1 || o.landing_strides < 1) return "flights and landings need at least one stride";
   if (!(o.stand_chunk_s > 0 && std::isfinite(o.stand_chunk_s))) return "stand_chunk_s must be positive";
   if (!(o.history_s > 0 && std::isfinite(o.history_s))) return "history_s must be positive";
-  if (!(o.rate > 0 && std::isfinite(o.rate))) return "rate must be positive";
   return {};
 }
 
@@ -45,7 +44,7 @@ SimulatedAthlete::SimulatedAthlete(const SimulatedAthleteOptions& options)
 }
 
 double SimulatedAthlete::now_s() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() * options_.rate;
+  return static_cast<double>(options_.clock.now_ns() - start_ns_) * 1e-9;
 }
 
 void SimulatedAthlete::cue(protocol::Cue c) { cue_at(c, now_s()); }
@@ -89,6 +88,10 @@ void SimulatedAthlete::append(const phase::SessionSegment& s, double t_start_s, 
                               ExercisePhase phase) {
   ankle_.append(s);  // validated options and segments: always taken
   segments_.push_back({t_start_s, ankle_.planned_until_s(), activity, phase, following_});
+  if (options_.on_plan) {
+    const auto ns = [this](double t_s) { return start_ns_ + std::llround(t_s * 1e9); };
+    options_.on_plan(ns(t_start_s), ns(segments_.back().t_end_s), phase);
+  }
   while (segments_.size() > 1 && segments_[1].t_end_s < t_start_s - options_.history_s) segments_.pop_front();
 }
 

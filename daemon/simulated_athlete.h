@@ -20,21 +20,23 @@
 // the tread (landing_strides turning strides) and walks back the part of the flight it
 // did. A stop: it stands where it is (on the stairs or a landing).
 //
-// Times: seconds on the athlete's clock (now_s(): steady clock since construction, times
-// `rate`). The query functions take a time, advance the athlete to it (deciding the
-// strides on the way) and answer; a time earlier than history_s before the latest query
+// Times: seconds on the athlete's clock (now_s(): options.clock since construction). The
+// query functions take a time, advance the athlete to it (deciding the strides on the way)
+// and answer; a time earlier than history_s before the latest query
 // gets the oldest answer kept. Thread-safe: one mutex around the state.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
 
 #include "daemon/cue_listener.h"
 #include "drivers/imu/motion.h"
+#include "drivers/monotonic_clock.h"
 #include "model/common/exercise_phase.h"
 #include "model/common/rng.h"
 #include "model/phase/ankle_simulator.h"
@@ -66,9 +68,13 @@ struct SimulatedAthleteOptions {
   int landing_strides = 2;       // a 180-degree landing turn in two strides
   double stand_chunk_s = 1.0;    // standing is decided this often
   double history_s = 30.0;       // how far behind the latest query answers are kept
-  double rate = 1.0;             // simulated seconds per wall-clock second (now_s())
+  drivers::MonotonicClock clock;  // now_s()'s (accelerated for physiod --simulate --speed)
   std::uint32_t seed = 5;        // the reaction delays (the ankle's seed is ankle.seed)
   phase::AnkleSimulatorOptions ankle;  // rate_hz is the motion's sample rate
+  // Set: told every segment of the plan as it is made, in time order, on the clock's ns
+  // (the truth a simulated session is checked against). Called under the athlete's lock:
+  // it must return at once and not call back.
+  std::function<void(std::int64_t start_ns, std::int64_t end_ns, ExercisePhase phase)> on_plan;
 };
 
 // Empty when usable, else the first problem found.
@@ -115,7 +121,7 @@ class SimulatedAthlete final : public CueListener {
   const Segment& segment_at(double t_s);
 
   const SimulatedAthleteOptions options_;
-  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  const std::int64_t start_ns_ = options_.clock.now_ns();  // now_s() = 0
   std::mutex mutex_;  // guards what follows
   phase::AnkleStream ankle_;
   Rng rng_;

@@ -116,7 +116,7 @@ int run(const Args& args, Io& io) {
   if (o.simulate) so.simulate = imu::slow_tumble(0.5);
   if (const std::string why = imu::check_config(imu::stream_driver_config(so)); !why.empty()) return usage(io, why);
 
-  const std::int64_t t0_ns = imu::monotonic_now_ns();
+  const std::int64_t t0_ns = drivers::monotonic_now_ns();
   imu::ImuStreamOpened opened = imu::open_imu_stream(so);
   if (!opened.stream) {
     io.err << "physio imu-read: " << opened.message << "\n";

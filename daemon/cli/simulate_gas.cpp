@@ -84,7 +84,7 @@ int run_gas(const Args& args, Io& io) {
       } else if (opt.name == "--link") {
         o.link = opt.value;
       } else if (opt.name == "--rate") {
-        o.rate = in_range(1e-3, 1000, "simulated seconds per second, up to 1000");
+        o.clock = drivers::MonotonicClock::scaled(in_range(1e-3, 1000, "simulated seconds per second, up to 1000"));
       } else if (opt.name == "--seconds") {
         seconds = in_range(1e-3, HUGE_VAL, "seconds > 0");
       } else if (opt.name == "--age") {

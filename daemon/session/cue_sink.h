@@ -1,6 +1,7 @@
 // The protocol's cues to whoever carries them out besides the coach: in physiod
 // --simulate, the simulated athlete (daemon/simulated_athlete.h), who obeys them after a
-// reaction time, so that a simulated session runs the protocol's loop closed. Every other
+// reaction time, so that a simulated session runs the protocol's loop closed; and the
+// session's start, when the athlete is told to stand for the rest baseline. Every other
 // result is ignored. Called on the pipeline's thread; the listener returns at once.
 #pragma once
 
@@ -20,6 +21,9 @@ class CueSink final : public PipelineSink {
   void device_status(double, const DeviceStatusInput&) override {}
   void protocol_event(const protocol::ProtocolEvent& e) override {
     if (e.kind == protocol::EventKind::cue) listener_.cue(e.cue);
+    // A session opens with the rest baseline (controller.h): the coach has the athlete
+    // stand, which to the athlete is what a stop is.
+    if (e.kind == protocol::EventKind::session_started) listener_.cue(protocol::Cue::stop);
   }
   void zone(const ZoneReport&) override {}
   void model_snapshot(const LiveSnapshot&) override {}

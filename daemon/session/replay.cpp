@@ -116,11 +116,16 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
   SessionStages stages(*rate_hz, 0, recorder, log);
   TimeMerge merge(0);  // everything is at hand: the order alone matters
   SessionControl start{SessionControl::Kind::start, session_id, 0, "", {}};
-  start.protocol.hr_max_bpm = protocol["hr_max_bpm"].get<double>();
   start.software = "physiod " + session->session.software_version;  // as session_manager.cpp gives it
-  if (session->session.athlete_id)
-    if (const std::optional<db::StoredAthlete> a = db::find_athlete(db, *session->session.athlete_id))
-      start.mass_kg = a->athlete.mass_kg;
+  std::optional<db::StoredAthlete> athlete;
+  if (session->session.athlete_id) athlete = db::find_athlete(db, *session->session.athlete_id);
+  if (athlete) start.mass_kg = athlete->athlete.mass_kg;
+  // As session_manager.cpp gives them: a measured HRmax, or the age the controller takes
+  // its own from (the same number, stored; its events say which).
+  if (protocol.value("hr_max_source", "") == "age" && athlete && athlete->athlete.age_years)
+    start.protocol.age_years = athlete->athlete.age_years;
+  else
+    start.protocol.hr_max_bpm = protocol["hr_max_bpm"].get<double>();
   merge.add(start);
 
   std::string error;

@@ -5,7 +5,6 @@
 
 #include "api/json_text.h"
 #include "db/session_store.h"
-#include "drivers/imu/imu_stream.h"
 #include "model/protocol/controller.h"
 
 namespace physiod::daemon::session {
@@ -26,8 +25,9 @@ std::string protocol_json(double hr_max_bpm, const char* source) {
 
 }  // namespace
 
-SessionManager::SessionManager(db::Database& database, InputQueue& pipeline, std::string software_version)
-    : database_(database), pipeline_(pipeline), software_version_(std::move(software_version)) {
+SessionManager::SessionManager(db::Database& database, InputQueue& pipeline, std::string software_version,
+                               drivers::MonotonicClock clock)
+    : database_(database), pipeline_(pipeline), software_version_(std::move(software_version)), clock_(clock) {
   interrupted_at_start_ = db::mark_live_sessions_interrupted(database_, now_utc());
 }
 
@@ -59,8 +59,8 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     s.protocol_json = protocol_json(*athlete.hr_max_bpm, db::to_text(*athlete.hr_max_source));
     s.software_version = software_version_;
     const std::int64_t id = db::create_session(database_, s);
-    SessionControl start{SessionControl::Kind::start, id, drivers::imu::monotonic_now_ns(), "", {}};
-    start.protocol.hr_max_bpm = athlete.hr_max_bpm;
+    SessionControl start{SessionControl::Kind::start, id, clock_.now_ns(), "", {}};
+    start.protocol.hr_max_bpm = r.hr_max_bpm;  // measured only; else the controller's own from age
     start.protocol.age_years = r.age_years;
     start.mass_kg = r.mass_kg;
     start.software = "physiod " + software_version_;
@@ -80,7 +80,7 @@ api::SessionReply SessionManager::stop(std::int64_t id) {
     return {api::SessionOutcome::conflict, "session " + std::to_string(id) + " is not running (" + state + ")", {}};
   }
   const std::string ended = now_utc();
-  pipeline_.push(SessionControl{SessionControl::Kind::stop, id, drivers::imu::monotonic_now_ns(), ended, {}});
+  pipeline_.push(SessionControl{SessionControl::Kind::stop, id, clock_.now_ns(), ended, {}});
   live_.reset();
   // The store records the stop behind the session's last rows (within a commit interval);
   // the reply says what it will hold.

@@ -15,12 +15,15 @@
 #include "api/backend.h"
 #include "daemon/session/input_queue.h"
 #include "db/database.h"
+#include "drivers/monotonic_clock.h"
 
 namespace physiod::daemon::session {
 
 class SessionManager {
  public:
-  SessionManager(db::Database& database, InputQueue& pipeline, std::string software_version);
+  // `clock` times the start and stop it hands the pipeline (the pipeline's own clock).
+  SessionManager(db::Database& database, InputQueue& pipeline, std::string software_version,
+                 drivers::MonotonicClock clock = {});
 
   api::SessionReply start(const api::SessionStart& request);
   api::SessionReply stop(std::int64_t id);
@@ -35,6 +38,7 @@ class SessionManager {
   db::Database& database_;
   InputQueue& pipeline_;
   const std::string software_version_;
+  const drivers::MonotonicClock clock_;
   int interrupted_at_start_ = 0;
   // The session the pipeline was told to run: the store's state lags it by up to one
   // commit interval, so a stop answered from the store alone could be repeated.

@@ -1,10 +1,10 @@
 // The session pipeline's thread (see session_pipeline.h).
 #include "daemon/session/session_pipeline.h"
 
+#include <cmath>
 #include <utility>
 
 #include "daemon/device_thread.h"
-#include "drivers/imu/imu_stream.h"
 
 namespace physiod::daemon::session {
 
@@ -14,7 +14,8 @@ SessionPipeline::SessionPipeline(SessionPipelineOptions options, PipelineSink& s
       log_(log),
       faults_(faults),
       queue_(options_.imu_queue_batches),
-      merge_(std::chrono::nanoseconds(options_.watermark).count()),
+      merge_(std::llround(static_cast<double>(std::chrono::nanoseconds(options_.watermark).count()) *
+                          options_.clock.speed())),
       stages_(options_.imu_rate_hz, options_.t0_ns, sink, log_),
       thread_([this](std::stop_token stop) { run(stop); }) {}
 
@@ -43,7 +44,7 @@ void SessionPipeline::step(std::stop_token stop) {
     if (const auto* b = std::get_if<ImuBatch>(&in)) stages_.set_imu_rate(b->rate_hz);
     merge_.add(std::move(in));
   }
-  merge_.release(drivers::imu::monotonic_now_ns(), [this](const MergedInput& m) { stages_.process(m); });
+  merge_.release(options_.clock.now_ns(), [this](const MergedInput& m) { stages_.process(m); });
   const StagesStatus st = stages_.status();
   std::lock_guard lock(mutex_);
   status_.late_items = merge_.late_items();

@@ -21,15 +21,18 @@
 #include "daemon/session/pipeline_sink.h"
 #include "daemon/session/session_stages.h"
 #include "daemon/session/time_merge.h"
+#include "drivers/monotonic_clock.h"
 
 namespace physiod::daemon::session {
 
 struct SessionPipelineOptions {
-  std::int64_t t0_ns = 0;  // CLOCK_MONOTONIC of session time 0 (outside a session: the daemon's start)
+  drivers::MonotonicClock clock;  // what the devices stamp their inputs with (the same clock)
+  std::int64_t t0_ns = 0;         // `clock` at session time 0 (outside a session: the daemon's start)
   // The merge's watermark. An IMU sample waits for its thread's next step (20 ms) and a
   // breath for the gas thread's next poll (20 ms) before either is queued; 250 ms covers
   // a dozen such steps of scheduling delay on a loaded 4-core gateway and is far below
-  // the protocol's time scales (its cues are debounced over seconds, METHOD.md).
+  // the protocol's time scales (its cues are debounced over seconds, METHOD.md). Wall time:
+  // on an accelerated clock the merge waits speed times as long in clock time.
   std::chrono::milliseconds watermark{250};
   // IMU batches waiting at most: the IMU thread queues one per 20-ms step, so 250 is 5 s
   // of samples (about 1.2 MB at 1125 Hz) before the newest are dropped.

@@ -62,6 +62,9 @@ void StoreSink::session_started(std::int64_t session_id, std::int64_t t0_ns, dou
   chunker_.emplace(t0_ns);
   nlohmann::ordered_json payload = session_json(session_id, "running", 0.0);
   payload["imu_rate_hz"] = imu_rate_hz;  // the detector's rate, which a replay runs it at
+  // The daemon's monotonic clock at t_s = 0 (ns): aligns the session with the log and, under
+  // --simulate, with the simulators' truth record (daemon/simulation_truth.h).
+  payload["clock_ns"] = t0_ns;
   event({0.0, "session", api::json_text(payload)});
 }
 

@@ -13,10 +13,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
-}
-
 // Garbage is reported at most this often, so that a wrong baud rate is one line per few
 // seconds in the log, not one per read.
 constexpr std::chrono::seconds kGarbageReportEvery{5};
@@ -88,7 +84,7 @@ void GasReader::read_available(std::vector<GasEvent>& out) {
       break;
     }
     events_.clear();
-    protocol_->feed(std::span<const std::uint8_t>(buffer.data(), r.n), now_ns(), events_);
+    protocol_->feed(std::span<const std::uint8_t>(buffer.data(), r.n), options_.clock.now_ns(), events_);
     for (ProtocolEvent& pe : events_) {
       GasEvent e;
       switch (pe.kind) {

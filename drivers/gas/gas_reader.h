@@ -21,6 +21,7 @@
 
 #include "drivers/device_state.h"
 #include "drivers/gas/protocol.h"
+#include "drivers/monotonic_clock.h"
 #include "drivers/serial/serial_port.h"
 
 namespace physiod::drivers::gas {
@@ -31,6 +32,7 @@ struct GasReaderOptions {
   ProtocolOptions protocol_options;
   std::chrono::milliseconds first_retry{500};
   std::chrono::milliseconds max_retry{5000};
+  MonotonicClock clock;  // a breath's receive time (accelerated only for a simulated analyser)
 };
 
 struct GasCounters {

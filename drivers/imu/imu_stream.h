@@ -1,18 +1,21 @@
 // The ankle IMU as one source of samples for a loop: the ICM-20948 driver
 // (icm20948/icm20948.h) with its bus and its data-ready line, opened together and run
-// in real time (CLOCK_MONOTONIC). Two setups, one loop:
+// on the daemon's clock (drivers/monotonic_clock.h: CLOCK_MONOTONIC, or accelerated for a
+// simulation). Two setups, one loop:
 //  - hardware: /dev/i2c-N through the i2c-dev backend; the INT pin on a libgpiod line
 //    when one is named, otherwise a timer at the driver's FIFO read rate (the timer's
 //    ticks are not samples, so the driver reads the FIFO and its count);
 //  - simulated: the register-level device model (icm20948/icm20948_model.h) on a
 //    simulated bus, fed a motion trajectory; a timer at kSimulationStepHz advances the
 //    model to now, and the model's INT edges reach the driver through a virtual line,
-//    as the pin's would.
+//    as the pin's would. On an accelerated clock the model makes K times as many samples
+//    per wall second; the virtual line's queue grows with them (virtual_line_capacity).
 // Used by `physio imu-read` and by physiod's IMU thread (daemon/imu_service.h).
 //
 // Thread-compatible, not thread-safe: one owner thread calls step().
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -27,6 +30,7 @@
 #include "drivers/imu/icm20948/icm20948_model.h"
 #include "drivers/imu/imu_sample.h"
 #include "drivers/imu/motion.h"
+#include "drivers/monotonic_clock.h"
 
 namespace physiod::drivers::imu {
 
@@ -40,15 +44,19 @@ struct ImuStreamOptions {
   Icm20948Config driver;           // address, rate, ranges (edges_are_samples: see stream_driver_config)
   std::optional<MotionTrajectory> simulate;  // set: the device model, fed this motion
   std::string consumer = "physiod";          // the GPIO line's consumer label
+  MonotonicClock clock;                      // accelerated only with `simulate` (refused otherwise)
 };
 
 // The driver configuration a stream runs: options.driver with edges_are_samples set (the
-// model's INT edges, or a named pin, are one edge per sample; a timer's ticks are not).
+// model's INT edges, or a named pin, are one edge per sample; a timer's ticks are not),
+// and on a scaled clock the FIFO rule and read rate in wall time (see the .cpp).
 // Check it with check_config() to refuse a bad one before opening anything.
 Icm20948Config stream_driver_config(const ImuStreamOptions& options);
 
-// CLOCK_MONOTONIC in ns: the clock of the GPIO line events and of every sample's t_ns.
-std::int64_t monotonic_now_ns();
+// The simulated INT line's queue: the kernel's 16 events at real time, 16 K on a clock K
+// times as fast, so that the queue holds the same wall time of edges (16 sample periods)
+// and a thread scheduled late loses what it would lose on the gateway, not more.
+std::size_t virtual_line_capacity(double clock_speed);
 
 class ImuStream;
 struct ImuStreamOpened {
@@ -75,13 +83,15 @@ class ImuStream {
 
  private:
   friend ImuStreamOpened open_imu_stream(ImuStreamOptions options);
-  ImuStream(std::unique_ptr<Icm20948Model> model, std::unique_ptr<i2c::I2cBus> bus, const Icm20948Config& config);
+  ImuStream(std::unique_ptr<Icm20948Model> model, std::unique_ptr<i2c::I2cBus> bus, const Icm20948Config& config,
+            MonotonicClock clock);
 
   std::unique_ptr<Icm20948Model> model_;  // simulated only; before the bus that points at it
   std::unique_ptr<i2c::I2cBus> bus_;
   Icm20948 driver_;                        // holds a reference to *bus_
   std::unique_ptr<gpio::VirtualLine> model_int_;  // simulated: the model's INT pin
   std::unique_ptr<gpio::DataReadyLine> line_;     // what step() polls
+  MonotonicClock clock_;
   std::string error_;
 };
 

@@ -128,6 +128,8 @@ std::string validate(const ProtocolOptions& o) {
   if (!std::isfinite(o.follow_timeout_s) || !(o.follow_timeout_s > 0.0))
     return "follow_timeout_s must be positive and finite";
   if (!std::isfinite(o.min_bout_s) || !(o.min_bout_s > 0.0)) return "min_bout_s must be positive and finite";
+  if (!std::isfinite(o.baseline_s) || o.baseline_s < 0.0 || o.baseline_s >= o.session_s)
+    return "baseline_s must be finite, >= 0 and shorter than the session";
   return {};
 }
 
@@ -273,6 +275,18 @@ void ProtocolController::advance(double t_s, FeedResult& r) {
                std::string(to_string(outstanding_)) + " cue (expected " +
                std::string(to_string(cued_phase(outstanding_))) + ")";
     r.events.push_back(std::move(e));
+  }
+
+  if (!baseline_done_ && t >= start_s_ + options_.baseline_s) {
+    baseline_done_ = true;
+    if (last_cue_ == Cue::none && !stop_standing_ && phase_ != ExercisePhase::ascending) {
+      ProtocolEvent e = event(EventKind::cue, start_s_ + options_.baseline_s);
+      e.cue = Cue::go_up;
+      e.ref_t_s = start_s_;
+      e.duration_s = options_.baseline_s;
+      e.reason = "rest baseline of " + text::fixed(options_.baseline_s, 1) + " s done: go_up";
+      issue_event(std::move(e), r);
+    }
   }
 
   update_periods(t, r);
@@ -472,6 +486,12 @@ void ProtocolController::issue(Cue cue, double t_s, double threshold_bpm, const 
   e.duration_s = hold.held_s(t_s);
   e.reason = "smoothed HR " + text::fixed(smoothed_bpm_, 1) + " bpm " + reason + " for " + text::fixed(hold.held_s(t_s), 1) +
              " s while " + std::string(to_string(phase_)) + ": " + std::string(to_string(cue));
+  issue_event(std::move(e), r);
+}
+
+void ProtocolController::issue_event(ProtocolEvent e, FeedResult& r) {
+  const Cue cue = e.cue;
+  const double t_s = e.t_s;
   r.events.push_back(std::move(e));
   last_cue_ = cue;
   cue_t_s_ = t_s;

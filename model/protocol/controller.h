@@ -37,6 +37,10 @@
 //     stop     ceiling, in any phase, held debounce_s. Priority: it supersedes an outstanding
 //              go cue, and no go cue is issued while the stop stands. The stop stands until
 //              the ceiling has been off for debounce_s ("stop_cleared").
+//   Rest baseline: the session opens with baseline_s (150 s) of rest, the pre-exercise
+//   baseline the identification subtracts (METHOD.md, offsets: the seed's first 150
+//   samples); when it has passed, the first go_up is given ("rest baseline of 150 s
+//   done"), unless a cue was given meanwhile, a stop stands or the athlete already climbs.
 //   A cue is outstanding until the phase changes to its direction (go_down: descending,
 //   go_up: ascending, stop: rest; a stop given at rest has nothing to follow) ->
 //   "cue_followed", or another cue supersedes it. If the phase has not changed to the cued
@@ -98,6 +102,7 @@ struct ProtocolOptions {
   double session_s = 720.0;              // session length: 12 min (METHOD.md 4)
   double follow_timeout_s = 20.0;        // cue_not_followed when the phase has not turned by then
   double min_bout_s = 5.0;               // shortest ascent / descent counted for periods (> 0)
+  double baseline_s = 150.0;             // rest before the first go_up (>= 0; 0: go_up at the start)
 };
 
 // Empty when the options are usable, else why not (the first problem found).
@@ -247,6 +252,7 @@ class ProtocolController {
   void update_go_holds(double t_s);
   void breath(double t_s, double hr_bpm, FeedResult& r);
   void issue(Cue cue, double t_s, double threshold_bpm, const Hold& hold, std::string reason, FeedResult& r);
+  void issue_event(ProtocolEvent e, FeedResult& r);
   ProtocolEvent event(EventKind kind, double t_s) const;
 
   ProtocolOptions options_;
@@ -271,6 +277,7 @@ class ProtocolController {
   double stop_t_s_ = 0.0;
   bool not_followed_flagged_ = false;
   bool stop_standing_ = false;
+  bool baseline_done_ = false;       // the baseline's end has been handled
 
   // ExercisePhase and periods.
   ExercisePhase phase_ = ExercisePhase::rest;

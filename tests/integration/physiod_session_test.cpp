@@ -6,7 +6,6 @@
 // before the kill still there and the file's integrity intact.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sqlite3.h>
 
 #include <chrono>
 #include <fstream>
@@ -15,6 +14,7 @@
 
 #include "tests/support/daemon.h"
 #include "tests/support/process.h"
+#include "tests/support/sqlite_rows.h"
 #include "tests/support/temp_dir.h"
 
 namespace physiod::test {
@@ -22,49 +22,6 @@ namespace {
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
-
-nlohmann::json session_json(const RunResult& r) {
-  const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
-  return j.is_discarded() ? nlohmann::json() : j;
-}
-
-// physio session status ID every 200 ms until `done` holds or `timeout` passes.
-nlohmann::json wait_for_session(const std::string& url, int id, std::chrono::milliseconds timeout,
-                                const std::function<bool(const nlohmann::json&)>& done) {
-  nlohmann::json j;
-  for (auto end = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < end;) {
-    j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url}));
-    if (!j.is_null() && done(j)) return j;
-    std::this_thread::sleep_for(200ms);
-  }
-  return j;
-}
-
-// Runs one SQL statement on a connection of its own; true when it succeeded.
-bool execute(const fs::path& db, const std::string& sql) {
-  sqlite3* h = nullptr;
-  bool ok = sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK &&
-            sqlite3_busy_timeout(h, 5000) == SQLITE_OK && sqlite3_exec(h, sql.c_str(), nullptr, nullptr, nullptr) == SQLITE_OK;
-  sqlite3_close(h);
-  return ok;
-}
-
-// One SQL query's first row, as text columns ("" for NULL), on a read-only connection.
-std::vector<std::string> query(const fs::path& db, const std::string& sql) {
-  sqlite3* h = nullptr;
-  std::vector<std::string> row;
-  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
-      for (int i = 0; i < sqlite3_column_count(st); ++i) {
-        const unsigned char* t = sqlite3_column_text(st, i);
-        row.emplace_back(t ? reinterpret_cast<const char*>(t) : "");
-      }
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(h);
-  return row;
-}
 
 TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   TempDir dir;

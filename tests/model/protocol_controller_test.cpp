@@ -133,6 +133,8 @@ TEST(ProtocolController, RefusesBadOptionsWithAMessage) {
   const std::vector<std::function<void(ProtocolOptions&)>> bad = {
       [](ProtocolOptions& o) { o.hr_max_bpm.reset(); },
       [](ProtocolOptions& o) { o.age_years = -3.0; },
+      [](ProtocolOptions& o) { o.baseline_s = -1.0; },
+      [](ProtocolOptions& o) { o.baseline_s = o.session_s; },
       [](ProtocolOptions& o) { o.age_years = std::nan(""); },
       [](ProtocolOptions& o) { o.hr_max_bpm = 40.0; },
       [](ProtocolOptions& o) { o.upper_fraction = 0.55; },
@@ -241,6 +243,41 @@ TEST(ProtocolController, NoGoCueOnLevelOrAtRest) {
     s.end_s = 100.0;
     const std::vector<ProtocolEvent> ev = run(c, s);
     EXPECT_TRUE(of_kind(ev, EventKind::cue).empty()) << to_string(p);
+  }
+}
+
+// The rest baseline: resting at 80 bpm, the first go_up comes exactly baseline_s after
+// the start (its own reason, HR not involved), is followed when the athlete climbs, and
+// is not given when a cue came first (here: the athlete climbs early and its HR crosses
+// the upper threshold) or the athlete already climbs.
+TEST(ProtocolController, FirstGoUpWhenTheRestBaselineEnds) {
+  for (const double baseline_s : {150.0, 60.0}) {
+    ProtocolOptions o = options_hr_max_200();
+    o.baseline_s = baseline_s;
+    ProtocolController c = make(o);
+    Script s;
+    s.phases = {{0.0, ExercisePhase::rest}, {baseline_s + 4.0, ExercisePhase::ascending}};
+    s.hr = breaths(1.0, 3.0, baseline_s + 30.0, [](double) { return 80.0; });
+    s.end_s = baseline_s + 30.0;
+    const std::vector<ProtocolEvent> ev = run(c, s);
+    const std::vector<ProtocolEvent> ups = cues(ev, Cue::go_up);
+    ASSERT_EQ(ups.size(), 1u) << baseline_s;
+    EXPECT_EQ(ups[0].t_s, baseline_s);
+    EXPECT_EQ(ups[0].duration_s, baseline_s);
+    EXPECT_NE(ups[0].reason.find("rest baseline"), std::string::npos) << ups[0].reason;
+    const std::vector<ProtocolEvent> followed = of_kind(ev, EventKind::cue_followed);
+    ASSERT_EQ(followed.size(), 1u);
+    EXPECT_EQ(followed[0].t_s, baseline_s + 4.0);
+  }
+  {  // climbing before the baseline ends: no go_up, the climb's own go_down instead
+    ProtocolController c = make(options_hr_max_200());
+    Script s;
+    s.phases = {{0.0, ExercisePhase::rest}, {60.0, ExercisePhase::ascending}};
+    s.hr = breaths(1.0, 3.0, 200.0, [](double t) { return t < 60.0 ? 80.0 : 80.0 + (t - 60.0); });
+    s.end_s = 200.0;
+    const std::vector<ProtocolEvent> ev = run(c, s);
+    EXPECT_TRUE(cues(ev, Cue::go_up).empty());
+    EXPECT_EQ(cues(ev, Cue::go_down).size(), 1u);
   }
 }
 

@@ -31,4 +31,20 @@ nlohmann::json wait_for_device(const std::string& url, const std::string& name, 
   return d;
 }
 
+nlohmann::json session_json(const RunResult& r) {
+  const nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
+  return j.is_discarded() ? nlohmann::json() : j;
+}
+
+nlohmann::json wait_for_session(const std::string& url, int id, std::chrono::milliseconds timeout,
+                                const std::function<bool(const nlohmann::json&)>& done) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  nlohmann::json j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url}));
+  while (!(!j.is_null() && done(j)) && std::chrono::steady_clock::now() < deadline) {
+    usleep(200000);
+    j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url}));
+  }
+  return j;
+}
+
 }  // namespace physiod::test

@@ -23,4 +23,12 @@ nlohmann::json device_health(const std::string& url, const std::string& name);
 nlohmann::json wait_for_device(const std::string& url, const std::string& name, std::chrono::milliseconds timeout,
                                const std::function<bool(const nlohmann::json&)>& done);
 
+// The JSON a `physio session` command printed; null when it printed none.
+nlohmann::json session_json(const RunResult& r);
+
+// `physio session status ID` every 200 ms until `done` holds for its JSON or `timeout`
+// passes; the last JSON read.
+nlohmann::json wait_for_session(const std::string& url, int id, std::chrono::milliseconds timeout,
+                                const std::function<bool(const nlohmann::json&)>& done);
+
 }  // namespace physiod::test

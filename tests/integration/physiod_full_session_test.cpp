@@ -1,0 +1,318 @@
+// A whole simulated stair session on the real physiod (issue 14): physiod --simulate
+// --speed K runs its simulated devices and its session clock K times faster than real
+// time; the session is started and stopped with the real `physio session` client; the
+// daemon writes what its simulators did (--simulate-truth, daemon/simulation_truth.h);
+// and everything is checked from the outside, against that truth: the SQLite file the
+// daemon wrote, `physio replay` and `physio fit`.
+//
+// Release: 12 minutes of protocol and 2 of recovery at 20 times real time (about 45 s
+// of wall time). Under the sanitizers (5 to 10 times slower): a 3-minute session at 5
+// times, enough for the rest baseline, its go_up and a climb, not for the live model,
+// whose check is left out there.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/daemon.h"
+#include "tests/support/process.h"
+#include "tests/support/sqlite_rows.h"
+#include "tests/support/temp_dir.h"
+
+namespace physiod::test {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
+// The protocol's 720 s, then the 120-s recovery (issue 14); 180 s under the sanitizers.
+constexpr double kSession_s = kSanitized ? 180.0 : 840.0;
+constexpr double kSettle_s = 4.0;  // left out after each true phase change (issue 14)
+constexpr double kMassKg = 70.0;
+
+// The virtual athlete's VO2 kinetics (model/kinetics/virtual_athlete.h: ascent 8.8 MET,
+// descent 3.5 MET, 1 MET = 3.5 ml/kg/min; TD 15 s, tau 30 s). Its descent-to-ascent step
+// per input unit (code 1 -> 2), per kg as the session's model is (mass known), and the
+// time the delayed mono-exponential reaches 75 % of it (the time index, fir.h).
+constexpr double kAscentMet = 8.8, kDescentMet = 3.5, kMlPerKgMinPerMet = 3.5, kTd_s = 15.0, kTau_s = 30.0;
+
+struct PlanSegment {
+  double start_s, end_s;  // session time
+  std::string phase;
+};
+struct SentBreath {
+  double sent_s;      // session time
+  double analyser_s;  // the analyser's clock, as printed
+  double vo2_ml_min;
+};
+
+// What the one session run leaves for the tests below.
+struct SessionRun {
+  std::unique_ptr<TempDir> dir;
+  fs::path db;
+  std::string daemon_log;
+  double stop_s = 0;  // the stored stop's session time
+  std::vector<PlanSegment> plan;
+  std::vector<SentBreath> sent;
+  std::string state_before_stop;  // the session's state just before the stop
+  std::string failure;            // set when the run itself failed
+};
+
+SessionRun& the_run() {
+  static SessionRun r;
+  return r;
+}
+
+void run_session() {
+  SessionRun& run_state = the_run();
+  run_state.dir = std::make_unique<TempDir>();
+  run_state.db = run_state.dir->path() / "s.db";
+  const fs::path truth = run_state.dir->path() / "truth.ndjson";
+  auto fail = [&](std::string why) { run_state.failure = std::move(why); };
+
+  Process daemon({PHYSIOD_BIN, "--simulate", "--speed", std::to_string(kSpeed), "--simulate-truth", truth.string(), "--db",
+                  run_state.db.string(), "--listen", "127.0.0.1:0"});
+  std::string url = daemon_url(daemon);
+  if (url.empty()) return fail("no URL: " + daemon.output());
+  url.pop_back();
+  // The devices stream before the session starts, as a coach would check them.
+  const json imu = wait_for_device(url, "imu", 20s, [](const json& d) { return d["state"] == "streaming"; });
+  const json gas = wait_for_device(url, "gas", 20s, [](const json& d) { return d["state"] == "streaming"; });
+  if (imu["state"] != "streaming" || gas["state"] != "streaming") return fail("devices: " + imu.dump() + gas.dump());
+
+  const RunResult start = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--mass-kg",
+                               std::to_string(kMassKg), "--url", url});
+  if (start.exit_code != 0) return fail("start: " + start.err);
+  const auto started = std::chrono::steady_clock::now();
+  const auto wall = std::chrono::duration<double>(kSession_s / kSpeed);
+  std::this_thread::sleep_until(started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(wall));
+  run_state.state_before_stop = session_json(run({PHYSIO_BIN, "session", "status", "1", "--url", url})).value("state", "");
+  const RunResult stop = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  if (stop.exit_code != 0) return fail("stop: " + stop.err);
+  // Stopped in the store once the whole-session models are in (they come before the state).
+  const json s = wait_for_session(url, 1, 60s, [](const json& j) { return j["state"] == "stopped"; });
+  if (s["state"] != "stopped") return fail("never stopped: " + s.dump());
+  daemon.signal(SIGTERM);
+  daemon.wait(10s);
+  run_state.daemon_log = daemon.output();
+
+  // The truth, on the session clock: the start event stores the daemon's clock at t_s = 0.
+  const std::vector<std::string> start_event = query(
+      run_state.db, "SELECT json_extract(payload_json, '$.clock_ns') FROM events WHERE session_id = 1 AND class = 'session' "
+                    "AND json_extract(payload_json, '$.state') = 'running'");
+  if (start_event.empty() || start_event[0].empty()) return fail("no clock_ns in the start event");
+  const long long t0_ns = std::stoll(start_event[0]);
+  const std::vector<std::string> stop_event = query(
+      run_state.db, "SELECT t_s FROM events WHERE session_id = 1 AND class = 'session' AND "
+                    "json_extract(payload_json, '$.state') = 'stopped'");
+  if (stop_event.empty()) return fail("no stop event");
+  run_state.stop_s = std::stod(stop_event[0]);
+  std::ifstream in(truth);
+  for (std::string line; std::getline(in, line);) {
+    const json j = json::parse(line, nullptr, false);
+    if (j.is_discarded()) return fail("truth line is not JSON: " + line);
+    const auto session_s = [t0_ns](long long ns) { return static_cast<double>(ns - t0_ns) * 1e-9; };
+    if (j["class"] == "plan")
+      run_state.plan.push_back({session_s(j["start_ns"]), session_s(j["end_ns"]), j["phase"]});
+    else if (j["class"] == "breath" && j["vo2_ml_min"].is_number())
+      run_state.sent.push_back({session_s(j["sent_ns"]), j["t_s"], j["vo2_ml_min"]});
+  }
+  if (run_state.plan.empty() || run_state.sent.empty()) return fail("empty truth");
+}
+
+const SessionRun& r() { return the_run(); }
+
+// The athlete's true phase at session time t: the plan segment holding t.
+std::string true_phase(const std::vector<PlanSegment>& plan, double t) {
+  auto it = std::upper_bound(plan.begin(), plan.end(), t, [](double v, const PlanSegment& s) { return v < s.start_s; });
+  return it == plan.begin() ? plan.front().phase : std::prev(it)->phase;
+}
+
+void ThePhaseAgreesWithTheAthleteAtLeast98PercentOfTheTime() {
+  // The detector's phase over time: its stored changes (rest before the first).
+  const auto changes = query_rows(r().db, "SELECT t_s, json_extract(payload_json, '$.phase') FROM events "
+                                          "WHERE session_id = 1 AND class = 'phase' ORDER BY seq");
+  ASSERT_GT(changes.size(), 2u);
+  // The athlete's true changes, for the settling time left out after each.
+  std::vector<double> true_changes;
+  for (std::size_t i = 1; i < r().plan.size(); ++i)
+    if (r().plan[i].phase != r().plan[i - 1].phase) true_changes.push_back(r().plan[i].start_s);
+  int agree = 0, total = 0;
+  std::size_t next_change = 0;
+  std::string detected = "rest";
+  for (double t = 0.0; t < r().stop_s; t += 0.1) {
+    while (next_change < changes.size() && std::stod(changes[next_change][0]) <= t) detected = changes[next_change++][1];
+    const auto after = std::upper_bound(true_changes.begin(), true_changes.end(), t);
+    if (after != true_changes.begin() && t - *std::prev(after) < kSettle_s) continue;
+    ++total;
+    agree += detected == true_phase(r().plan, t);
+  }
+  const double agreement = static_cast<double>(agree) / total;
+  std::printf("[ measured ] %.0f s at %.0fx: phase agreement %.2f %% (%d of %d points), %zu detected changes, %zu true\n",
+              r().stop_s, kSpeed, 100.0 * agreement, agree, total, changes.size(), true_changes.size());
+  EXPECT_GE(agreement, 0.98);
+}
+
+void TheCuesAlternateAndTheAthleteFollowsThem() {
+  const auto rows = query_rows(r().db, "SELECT t_s, json_extract(payload_json, '$.event'), json_extract(payload_json, '$.cue') "
+                                       "FROM events WHERE session_id = 1 AND class = 'cue' ORDER BY seq");
+  std::vector<std::string> cues;
+  std::vector<double> cue_t;
+  int followed = 0, not_followed = 0, ended = 0;
+  for (const auto& row : rows) {
+    if (row[1] == "cue") {
+      cues.push_back(row[2]);
+      cue_t.push_back(std::stod(row[0]));
+    }
+    followed += row[1] == "cue_followed";
+    not_followed += row[1] == "cue_not_followed";
+    ended += row[1] == "session_ended";
+  }
+  // The rest baseline's go_up first, 150 s in (controller.h), then go_down / go_up in turn.
+  ASSERT_FALSE(cues.empty());
+  EXPECT_EQ(cues.front(), "go_up");
+  EXPECT_DOUBLE_EQ(cue_t.front(), 150.0);
+  for (std::size_t i = 1; i < cues.size(); ++i) EXPECT_NE(cues[i], cues[i - 1]) << "cue " << i << " at " << cue_t[i];
+  for (const std::string& c : cues) EXPECT_TRUE(c == "go_up" || c == "go_down") << c;
+  // The obeying athlete follows every cue (the last may be cut by the session's end).
+  EXPECT_EQ(not_followed, 0);
+  EXPECT_GE(followed, static_cast<int>(cues.size()) - 1);
+  if (!kSanitized) {
+    EXPECT_GE(cues.size(), 6u) << "a 12-minute session of 60-80 % HRmax alternates several times";
+    EXPECT_EQ(ended, 1);
+    EXPECT_EQ(r().state_before_stop, "recovering") << "after the protocol's 12 minutes";
+  }
+  std::printf("[ measured ] %zu cues, %d followed, %d not followed\n", cues.size(), followed, not_followed);
+}
+
+void EveryBreathTheAnalyserSentIsStored() {
+  const auto stored = query_rows(r().db, "SELECT analyser_t_s, vo2_ml_min FROM breaths WHERE session_id = 1 ORDER BY seq");
+  ASSERT_GT(stored.size(), 20u);
+  // The breaths sent while the session ran (1 s of margin at each end for the ones in
+  // flight at the start and the stop) are all stored, with the same values.
+  std::vector<std::pair<double, double>> sent, kept;
+  for (const SentBreath& b : r().sent)
+    if (b.sent_s > 1.0 && b.sent_s < r().stop_s - 1.0) sent.emplace_back(b.analyser_s, b.vo2_ml_min);
+  for (const auto& row : stored) kept.emplace_back(std::stod(row[0]), row[1].empty() ? NAN : std::stod(row[1]));
+  const double first = sent.front().first, last = sent.back().first;
+  std::vector<std::pair<double, double>> kept_in;
+  for (const auto& k : kept)
+    if (k.first >= first && k.first <= last) kept_in.push_back(k);
+  ASSERT_EQ(kept_in.size(), sent.size());
+  double sum_sent = 0, sum_kept = 0;
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    EXPECT_EQ(kept_in[i].first, sent[i].first) << i;
+    sum_sent += sent[i].second;
+    sum_kept += kept_in[i].second;
+  }
+  EXPECT_EQ(sum_kept, sum_sent);
+  std::printf("[ measured ] %zu breaths sent in the session, %zu stored in all; VO2 sums %.1f and %.1f ml/min\n", sent.size(),
+              stored.size(), sum_sent, sum_kept);
+}
+
+void TheLiveVo2ModelEndsAtTheAthletesOwnStep() {
+  if (kSanitized) return;  // a 3-minute session ends before the live model tracks
+  const auto last = query(r().db, "SELECT json FROM model_snapshots WHERE session_id = 1 AND output = 'vo2' "
+                                  "ORDER BY seq DESC LIMIT 1");
+  ASSERT_FALSE(last.empty());
+  const json snap = json::parse(last[0]);
+  const json& m = snap["model"];
+  EXPECT_EQ(m["output"], "vo2_ml_min_kg");
+  const double gain = (kAscentMet - kDescentMet) * kMlPerKgMinPerMet;  // ml/kg/min per unit
+  const double time_index = kTd_s + kTau_s * std::log(4.0);
+  std::printf("[ measured ] live VO2 at %.0f s: gain %.2f ml/kg/min per unit (athlete %.2f), time index %.1f s (%.1f)\n",
+              snap["t_s"].get<double>(), m["gain"].get<double>(), gain, m["time_index_s"].get<double>(), time_index);
+  EXPECT_NEAR(m["gain"].get<double>(), gain, 0.10 * gain);
+  EXPECT_NEAR(m["time_index_s"].get<double>(), time_index, 0.15 * time_index);
+}
+
+void TheWholeSessionModelsArePhysioFitOnTheExportedCsv() {
+  const fs::path csv = r().dir->path() / "session.csv";
+  RunResult rr = run({PHYSIO_BIN, "replay", "--db", r().db.string(), "--session", "1", "--csv", csv.string()});
+  ASSERT_EQ(rr.exit_code, 0) << rr.out << rr.err;
+  const auto models = query_rows(r().db, "SELECT output, json, options_json FROM models WHERE session_id = 1 AND "
+                                         "kind = 'whole_session' ORDER BY seq");
+  ASSERT_EQ(models.size(), 2u);
+  for (const auto& row : models) {
+    const json stored = json::parse(row[1]);
+    const json options = json::parse(row[2]);
+    // The recorded options, as physio fit's flags (fit --help: --baseline-samples, ...).
+    std::vector<std::string> argv{PHYSIO_BIN, "fit", "--csv", csv.string()};
+    for (const auto& [key, value] : options.items()) {
+      std::string flag = "--" + key;
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      argv.push_back(flag);
+      argv.push_back(value.is_string() ? value.get<std::string>() : value.dump());
+    }
+    const fs::path out = r().dir->path() / (row[0] + ".json");
+    argv.insert(argv.end(), {"--json", out.string()});
+    rr = run(argv);
+    ASSERT_EQ(rr.exit_code, 0) << rr.err;
+    std::ifstream in(out);
+    const json fit = json::parse(in, nullptr, false);
+    ASSERT_FALSE(fit.is_discarded());
+    const auto close = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); };
+    for (const char* k : {"gain", "time_index_s", "noise_variance"})
+      EXPECT_TRUE(close(fit[k].get<double>(), stored[k].get<double>())) << row[0] << " " << k << ": " << fit[k] << " vs "
+                                                                        << stored[k];
+    ASSERT_EQ(fit["impulse_response"].size(), stored["impulse_response"].size());
+    for (std::size_t i = 0; i < fit["impulse_response"].size(); ++i)
+      ASSERT_TRUE(close(fit["impulse_response"][i].get<double>(), stored["impulse_response"][i].get<double>()))
+          << row[0] << " g" << i;
+  }
+}
+
+void TheStoredSessionReplaysIdentically() {
+  const RunResult rr = run({PHYSIO_BIN, "replay", "--db", r().db.string(), "--session", "1"});
+  EXPECT_EQ(rr.exit_code, 0) << rr.out << rr.err;
+  EXPECT_NE(rr.out.find(": identical"), std::string::npos) << rr.out;
+  EXPECT_EQ(query(r().db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
+}
+
+// One session, several checks: a session costs 45 s of wall time, so it runs once and
+// each check says its name when it fails.
+TEST(PhysiodFullSession, TwelveMinutesAtSpeedAgainstTheSimulatorsTruth) {
+  run_session();
+  ASSERT_TRUE(r().failure.empty()) << r().failure << "\n" << r().daemon_log;
+  {
+    SCOPED_TRACE("ThePhaseAgreesWithTheAthleteAtLeast98PercentOfTheTime");
+    ThePhaseAgreesWithTheAthleteAtLeast98PercentOfTheTime();
+  }
+  {
+    SCOPED_TRACE("TheCuesAlternateAndTheAthleteFollowsThem");
+    TheCuesAlternateAndTheAthleteFollowsThem();
+  }
+  {
+    SCOPED_TRACE("EveryBreathTheAnalyserSentIsStored");
+    EveryBreathTheAnalyserSentIsStored();
+  }
+  {
+    SCOPED_TRACE("TheLiveVo2ModelEndsAtTheAthletesOwnStep");
+    TheLiveVo2ModelEndsAtTheAthletesOwnStep();
+  }
+  {
+    SCOPED_TRACE("TheWholeSessionModelsArePhysioFitOnTheExportedCsv");
+    TheWholeSessionModelsArePhysioFitOnTheExportedCsv();
+  }
+  {
+    SCOPED_TRACE("TheStoredSessionReplaysIdentically");
+    TheStoredSessionReplaysIdentically();
+  }
+}
+
+}  // namespace
+}  // namespace physiod::test
