@@ -59,6 +59,7 @@ struct LiveIdentificationOptions {
     o.order = 150;
     o.window_samples = 400.0;
     o.warmup_samples = 250;
+    o.offset = identification::OffsetMode::constant;
     return o;
   }
 };

@@ -52,7 +52,8 @@ std::string validate(const LiveFirOptions& o) {
     return "window_samples W = " + number(o.window_samples) + " is below 2n = " + number(two_n) +
            ": the forgetting window must stay well above the order n = " + std::to_string(o.order) +
            " (METHOD.md, online identification)";
-  if (o.baseline_samples < 1)
+  if (o.offset != OffsetMode::baseline && o.offset != OffsetMode::constant) return "offset must be baseline or constant";
+  if (o.offset == OffsetMode::baseline && o.baseline_samples < 1)
     return "baseline_samples must be at least 1 (got " + std::to_string(o.baseline_samples) + ")";
   if (o.warmup_samples < 0 || (o.warmup_samples != 0 && o.warmup_samples <= o.order))
     return "warmup_samples must exceed the order n = " + std::to_string(o.order) + " (got " +
@@ -80,15 +81,23 @@ LiveFirCreated LiveFir::create(const LiveFirOptions& options) {
 }
 
 LiveFir::LiveFir(const LiveFirOptions& o)
-    : options_(o), n_(o.order), warmup_(o.warmup_samples > 0 ? o.warmup_samples : 2 * o.order) {
+    : options_(o),
+      n_(o.order),
+      p0_(o.offset == OffsetMode::constant ? 1 : 0),
+      warmup_(o.warmup_samples > 0 ? o.warmup_samples : 2 * o.order) {
   f_ = std::isinf(o.window_samples) ? 1.0 : 1.0 - 1.0 / o.window_samples;
   sqrt_f_ = std::sqrt(f_);
   next_tune_at_ = warmup_;
-  R_.setZero(n_ + 1, n_ + 1);
+  R_.setZero(p0_ + n_ + 1, p0_ + n_ + 1);
   reg_.setZero(n_);
-  row_.setZero(n_ + 1);
-  buffer_u_.reserve(static_cast<std::size_t>(o.baseline_samples));
-  buffer_y_.reserve(static_cast<std::size_t>(o.baseline_samples));
+  row_.setZero(p0_ + n_ + 1);
+  if (p0_ > 0) {
+    // Constant mode: no baseline; the raw samples enter from the first (header, Offsets).
+    state_ = LiveState::warming_up;
+  } else {
+    buffer_u_.reserve(static_cast<std::size_t>(o.baseline_samples));
+    buffer_y_.reserve(static_cast<std::size_t>(o.baseline_samples));
+  }
   hyper_ = Hyper{o.kernel_params, o.sigma2.value_or(1.0)};
 }
 
@@ -131,6 +140,11 @@ FeedStatus LiveFir::feed(double u, double y) {
       ++counters_.inputs_held;
       status = FeedStatus::input_held;
     }
+    if (!have_u_) {
+      // Constant mode's first input: the prewindow (fit_fir's on the raw record).
+      reg_.setConstant(options_.prewindow == Prewindow::hold ? u : 0.0);
+      have_u_ = true;
+    }
     last_u_ = u;
     if (!y_ok) {
       ++counters_.outputs_missing;
@@ -150,19 +164,20 @@ FeedStatus LiveFir::feed(double u, double y) {
 
   // Warming up: tune once enough samples are in and the least-squares noise variance exists.
   if (state_ == LiveState::warming_up && counters_.samples_used >= next_tune_at_ &&
-      n_eff_ > static_cast<double>(n_) + 1.0)
+      n_eff_ - p0_ > static_cast<double>(n_) + 1.0)
     start_tracking();
   return status;
 }
 
 void LiveFir::absorb(double u, double y) {
-  const int m = n_ + 1;
+  const int m = p0_ + n_ + 1;
   double* R = R_.data();  // row-major: row i starts at R + i * m
   if (std::isfinite(y)) {
-    row_.head(n_) = reg_;
-    row_(n_) = y;
+    if (p0_ > 0) row_(0) = 1.0;
+    row_.segment(p0_, n_) = reg_;
+    row_(m - 1) = y;
     double* x = row_.data();
-    // Forget (scale by sqrt f) and rotate [phi_t, y_t] into the factor, row by row:
+    // Forget (scale by sqrt f) and rotate [1, phi_t, y_t] into the factor, row by row:
     // the rotation in the (i, new) plane zeroes x_i against R_ii (kept >= 0).
     for (int i = 0; i < m; ++i) {
       double* Ri = R + static_cast<std::ptrdiff_t>(i) * m;
@@ -196,24 +211,30 @@ void LiveFir::absorb(double u, double y) {
 }
 
 QrData LiveFir::qr_data() const {
+  // Constant mode: the trailing block, i.e. the factor with the constant projected out
+  // (header, Offsets), one effective sample fewer, as fit_fir's constant mode.
+  const int m = p0_ + n_ + 1;
   QrData d;
-  d.R1 = R_.topLeftCorner(n_, n_);
-  d.r2 = R_.col(n_).head(n_);
-  d.r3 = std::abs(R_(n_, n_));
-  d.n_samples = n_eff_;
+  d.R1 = R_.block(p0_, p0_, n_, n_);
+  d.r2 = R_.col(m - 1).segment(p0_, n_);
+  d.r3 = std::abs(R_(m - 1, m - 1));
+  d.n_samples = n_eff_ - p0_;
   return d;
 }
 
 double LiveFir::sigma2_now() const {
   if (options_.sigma2) return *options_.sigma2;
   if (options_.tune.tuning == Tuning::ml && options_.tune.noise == NoiseMode::joint) return hyper_.sigma2;
-  const double dof = n_eff_ - static_cast<double>(n_);
-  const double r3 = R_(n_, n_);
+  const int m = p0_ + n_ + 1;
+  const double dof = n_eff_ - p0_ - static_cast<double>(n_);
+  const double r3 = R_(m - 1, m - 1);
   double s2 = dof > 0 ? r3 * r3 / dof : kNaN;
   if (!(s2 > 0) || !std::isfinite(s2)) {
     // An exact least-squares fit (noise-free data): as fit_fir, a tiny fraction of the
     // output energy.
-    s2 = std::max(1e-12 * sum_yy_ / std::max(n_eff_, 1.0), 1e-300);
+    // Constant mode: the energy about the weighted mean (the projected block's last column).
+    const double energy = p0_ > 0 ? R_.col(m - 1).segment(1, n_ + 1).squaredNorm() : sum_yy_;
+    s2 = std::max(1e-12 * energy / std::max(n_eff_, 1.0), 1e-300);
   }
   return s2;
 }
@@ -385,9 +406,19 @@ LiveEstimate LiveFir::snapshot(bool with_sd) const {
   double acc = 0.0;
   for (int k = 0; k < n_; ++k) out.step_response(k) = acc += e.theta(k);
   out.gain = acc;
+  const int m = p0_ + n_ + 1;
+  double spread = 0.0;
+  if (p0_ > 0) {
+    // The first row of the factor: rho0 c0 + rho1^T theta = rhoy (|W^1/2 (Y - 1 c0 - Phi theta)|^2
+    // is minimised over the unregularised c0 given theta), rho0 = sqrt(sum of weights) > 0.
+    out.intercept = (R_(0, m - 1) - R_.row(0).segment(1, n_).dot(e.theta)) / R_(0, 0);
+    // |y - weighted mean y|^2 from the projected block: |r2|^2 + r3^2 (no cancellation).
+    spread = R_.col(m - 1).segment(1, n_ + 1).squaredNorm();
+  } else {
+    spread = sum_yy_ - (n_eff_ > 0 ? sum_y_ * sum_y_ / n_eff_ : 0.0);
+  }
   out.neg2_log_marglik = e.neg2_log_marglik;
   out.rss = e.rss;
-  const double spread = sum_yy_ - (n_eff_ > 0 ? sum_y_ * sum_y_ / n_eff_ : 0.0);
   out.fit = spread > 0 ? 1.0 - std::sqrt(std::max(e.rss, 0.0) / spread) : kNaN;
   out.dof = e.dof;
   out.factor = e.factor;
@@ -413,11 +444,13 @@ FirModel LiveFir::fir_model(bool with_sd) const {
   m.hyper = e.hyper;
   m.order = n_;
   m.sample_time_s = options_.sample_time_s;
-  m.offset = OffsetMode::baseline;
+  m.offset = options_.offset;
   m.prewindow = options_.prewindow;
-  m.baseline_samples = options_.baseline_samples;
+  // As fit_fir: baseline mode records K and the baseline; constant mode the constant term
+  // on the raw input (predict() then adds it to Phi(u) theta).
+  m.baseline_samples = p0_ > 0 ? 0 : options_.baseline_samples;
   m.baseline_input = baseline_u_;
-  m.baseline_output = baseline_y_;
+  m.baseline_output = p0_ > 0 ? e.intercept : baseline_y_;
   m.impulse_response = e.theta;
   m.impulse_response_sd = e.theta_sd;
   m.step_response = e.step_response;

@@ -10,10 +10,43 @@
 //   rotations (Golub and Van Loan, 4th ed., 6.5.3), and n_samples <- f n_samples + 1
 //   (the effective sample count sum_k f^k, tending to W).
 // R^T R = sum_t f^(T-t) [phi_t y_t]^T [phi_t y_t], so every figure of marginal_likelihood.h
-// and tuning.h applies unchanged to the forgotten data.
+// and tuning.h applies unchanged to the forgotten data. (Constant mode: the row is
+// [1, phi_t, y_t] and R is (n+2) x (n+2); see Offsets.)
+//
+// Offsets (LiveFirOptions::offset, the same two as fit_fir, METHOD.md "Offsets"):
+//   baseline  the mean of the first K samples of u and y is subtracted (the rest
+//             baseline); the FIR is anchored there for the whole session.
+//   constant  an unregularised constant term, estimated on the forgotten data: the factor
+//             is that of [1 Phi Y] ((n+2) x (n+2)), the column of ones first. Its first row
+//             [rho0, rho1^T, rhoy] holds the constant, its trailing (n+1) x (n+1) block is
+//             the triangular factor of [Phi Y] with the forgotten weighted mean projected
+//             out (partitioned QR: Q = [q0 Q1], q0 the weighted ones vector normalised, so
+//             the block is the factor of (I - q0 q0^T) W^1/2 [Phi Y]; Golub and Van Loan,
+//             4th ed., 5.2 and 6.5.3). Every figure of marginal_likelihood.h is computed on
+//             that block with N -> N - 1 (effective N): with a flat prior on the constant
+//             (the limit of N(0, s^2), s -> inf) the marginal likelihood of y is the
+//             restricted likelihood of the error contrasts (Patterson and Thompson 1971,
+//             Biometrika 58(3); Harville 1974, Biometrika 61(2)), up to -log(1^T W 1), a
+//             term free of the hyperparameters. This is what fit_fir does with offset =
+//             constant (fir.h): at f = 1 the two factors agree to rounding. Why this and
+//             not exponentially forgotten means of u and y subtracted as they arrive: a
+//             row centred on the running mean at its own time stays centred on a stale
+//             mean once it has entered the factor, so the factor would be that of no batch
+//             problem, and centring u does not centre the lagged columns of Phi at the
+//             window's start. The ones column projects the CURRENT weighted mean of every
+//             column out of every row, for O(n) more work per sample.
+//             Why it matters (tests/daemon/live_identification_test.cpp): a response
+//             nonlinear in the input code (the virtual athlete's rest 1.3 MET, descent 3.5,
+//             ascent 8.8 for codes 0, 1, 2) is fitted by a line through the rest baseline
+//             in baseline mode, a compromise of the rest-to-exercise and descent-to-ascent
+//             slopes; with the constant on the forgotten data, the line is the one of the
+//             levels the window holds.
+//             No baseline is collected: the state machine starts in warming_up, with raw u
+//             and y (the ones column absorbs any level, and the hold prewindow is the first
+//             input, as fit_fir's on the raw record).
 //
 // States (LiveState):
-//   collecting_baseline  the first K samples (option, default 60) are buffered; their mean
+//   collecting_baseline  (offset = baseline) the first K samples (option, default 60) are buffered; their mean
 //                        input and output are the rest baseline (METHOD.md, offsets).
 //                        Once K samples are in, the baseline is subtracted from them and
 //                        they are rotated into the factor in time order, with their
@@ -74,7 +107,8 @@ struct LiveFirOptions {
   // Effective window W (samples); forgetting factor f = 1 - 1/W. Must be >= 2n (METHOD.md:
   // the window must stay well above n). +infinity: no forgetting (f = 1).
   double window_samples = 600.0;
-  int baseline_samples = 60;             // K: rest samples whose mean is the offset
+  OffsetMode offset = OffsetMode::baseline;  // see the header comment (Offsets)
+  int baseline_samples = 60;             // K: rest samples whose mean is the offset (baseline mode)
   // Samples used (baseline included) before the first batch tune; 0: 2n. Must exceed n.
   int warmup_samples = 0;
   Prewindow prewindow = Prewindow::hold;
@@ -124,9 +158,13 @@ struct LiveEstimate {
   Eigen::VectorXd theta_sd;    // posterior sd; only with_sd
   Eigen::VectorXd step_response;  // cumulative sum of theta
   double gain = 0.0;           // sum of theta
+  // offset = constant: the constant term c0 (output units), y_hat = c0 + Phi theta on the
+  // raw input; baseline mode: 0 (the baseline output is the level).
+  double intercept = 0.0;
   double neg2_log_marglik = 0.0;
   double rss = 0.0;            // forgotten residual sum of squares, output units^2
   double fit = 0.0;            // seed eq. 4.12 on the forgotten data: 1 - sqrt(RSS / forgotten |y - mean y|^2)
+                               // (constant mode: RSS with the constant, the mean the weighted one)
   double dof = 0.0;            // only with_sd
   double n_samples = 0.0;      // effective sample count
   FactorStatus factor = FactorStatus::cholesky;
@@ -148,10 +186,11 @@ class LiveFir {
   const std::string& message() const { return message_; }  // the batch tune's report, or a failure
   const LiveFirOptions& options() const { return options_; }
   double forgetting() const { return f_; }
-  double baseline_input() const { return baseline_u_; }
-  double baseline_output() const { return baseline_y_; }
+  double baseline_input() const { return baseline_u_; }   // 0 in constant mode
+  double baseline_output() const { return baseline_y_; }  // 0 in constant mode (see intercept)
 
-  // The compressed forgotten problem (copied out of the factor, O(n^2)).
+  // The compressed forgotten problem (copied out of the factor, O(n^2)); constant mode:
+  // the block with the constant projected out, n_samples the effective N - 1.
   QrData qr_data() const;
   // The current hyperparameters (sigma^2 as used by the last update).
   const Hyper& hyper() const { return hyper_; }
@@ -164,7 +203,7 @@ class LiveFir {
 
  private:
   explicit LiveFir(const LiveFirOptions& options);
-  void absorb(double u, double y);  // u, y baseline-subtracted; y NaN: the row is skipped
+  void absorb(double u, double y);  // u, y baseline-subtracted (raw in constant mode); y NaN: the row is skipped
   void start_tracking();
   void step();
   void propose(const Eigen::VectorXd& g);
@@ -173,6 +212,7 @@ class LiveFir {
 
   LiveFirOptions options_;
   int n_ = 0;
+  int p0_ = 0;                               // offset columns before Phi: 1 in constant mode, else 0
   int warmup_ = 0;
   long next_tune_at_ = 0;                    // samples used at which the batch tune is (re)tried
   double f_ = 1.0, sqrt_f_ = 1.0;
@@ -188,7 +228,7 @@ class LiveFir {
   // Row-major so that each Givens rotation runs along contiguous rows.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> R_;
   Eigen::VectorXd reg_;                      // phi_t = [u(t-1), ..., u(t-n)], baseline-subtracted
-  Eigen::VectorXd row_;                      // work row [phi_t, y_t]
+  Eigen::VectorXd row_;                      // work row [1 (constant mode), phi_t, y_t]
   double n_eff_ = 0.0;
   double sum_y_ = 0.0, sum_yy_ = 0.0;        // forgotten sums of y (for the fit figure)
 

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "model/common/units.h"
 #include "model/kinetics/virtual_athlete.h"
@@ -73,7 +75,7 @@ const LiveSnapshot* last_of(const SessionRun& r, LiveOutput o) {
 // MET), and a model anchored at the rest baseline fits a compromise slope. Meeting it
 // needs the live model to forget the rest: a constant offset estimated on the forgotten
 // data (an unregularised column in LiveFir), not the fixed rest baseline.
-TEST(LiveIdentification, DISABLED_TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
+TEST(LiveIdentification, TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
   for (std::uint32_t seed : {11u, 12u}) {
     const SessionRun r = run_session(LiveIdentificationOptions{}, seed);
     const LiveSnapshot* vo2 = last_of(r, LiveOutput::vo2);
@@ -82,6 +84,10 @@ TEST(LiveIdentification, DISABLED_TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
     const double gain = (kAscentMet - kDescentMet) * kMlPerKgMinPerMet * 70.0;
     // The mono-exponential with delay reaches 75 % at TD + tau ln 4.
     const double time_index = kTd_s + kTau_s * std::log(4.0);
+    std::printf("[ measured ] seed %u: live VO2 gain %.1f ml/min per unit (athlete %.1f), time index %.1f s (%.1f), "
+                "offset %s, constant %.1f ml/min\n",
+                seed, vo2->model.gain, gain, vo2->model.time_index_s, time_index,
+                std::string(identification::to_string(vo2->model.offset)).c_str(), vo2->model.baseline_output);
     EXPECT_NEAR(vo2->model.gain, gain, 0.10 * gain) << "seed " << seed;
     EXPECT_NEAR(vo2->model.time_index_s, time_index, 0.15 * time_index) << "seed " << seed;
   }

@@ -16,6 +16,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "model/identification/fir.h"
@@ -88,6 +89,29 @@ QrData forgotten_batch(const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_al
     n_eff += w2;
   }
   return compress(Phi, y, n_eff);
+}
+
+// The same in constant-offset mode: raw u and y (no baseline), the regressor of the raw
+// input, the row weights w_t = f^(T-1-t), and the weighted means of every column of
+// [Phi Y] projected out before the weighting: W^1/2 ([Phi Y] - 1 m^T), m = the weighted
+// means, is (I - q0 q0^T) W^1/2 [Phi Y] with q0 = W^1/2 1 / |W^1/2 1|, whose QR factor is
+// the trailing block of the factor of W^1/2 [1 Phi Y]; n_samples sum w - 1.
+QrData forgotten_batch_constant(const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_all, int n, double f,
+                                Prewindow pre, int T) {
+  Eigen::VectorXd y = y_all.head(T);
+  Eigen::MatrixXd Phi = fir_regressor(u_all.head(T), n, pre);
+  Eigen::VectorXd w(T);
+  for (int t = 0; t < T; ++t) w(t) = std::pow(f, T - 1 - t);
+  const double sw = w.sum();
+  const Eigen::RowVectorXd phi_mean = (w.transpose() * Phi) / sw;
+  const double y_mean = w.dot(y) / sw;
+  Phi.rowwise() -= phi_mean;
+  y.array() -= y_mean;
+  for (int t = 0; t < T; ++t) {
+    Phi.row(t) *= std::sqrt(w(t));
+    y(t) *= std::sqrt(w(t));
+  }
+  return compress(Phi, y, sw - 1.0);
 }
 
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); }
@@ -415,6 +439,158 @@ TEST(LiveFir, AcceptedStepsDescendTheCostOnTheSameData) {
   EXPECT_LT(total, 0.0);             // and the accepted steps descend overall
 }
 
+// Constant-offset mode (live.h, Offsets): the factor of [1 Phi Y] under forgetting, whose
+// trailing block is the forgotten problem with the weighted mean projected out, and with
+// no forgetting the live estimate is fit_fir's with offset = constant (fir.h), to rounding.
+TEST(LiveFir, ConstantOffsetIsTheBatchConstantFit) {
+  // Seed 71: the first-order system (gain 10, tau 20 s) on a phase-like input after 60 s
+  // of rest, output offset 300, SNR 10, N = 800, n = 50; SS kernel.
+  const int n = 50, N = 800;
+  Rng rng(71);
+  const Eigen::VectorXd u0 = phase_input(N, 60, rng);
+  const Simulated s = first_order(u0, std::vector<double>(N, 10.0), 20.0, 300.0, 10.0, rng);
+
+  // (a) W = 100 (f = 0.99): the live factor against the weighted batch with the weighted
+  // mean projected out, mid-stream and at the end, both prewindows.
+  for (Prewindow pre : {Prewindow::hold, Prewindow::zero}) {
+    LiveFirOptions o;
+    o.order = n;
+    o.window_samples = 100.0;
+    o.offset = OffsetMode::constant;
+    o.prewindow = pre;
+    o.tune.tuning = Tuning::fixed;
+    LiveFir live = make(o);
+    EXPECT_EQ(live.state(), LiveState::warming_up);  // no baseline in this mode
+    for (int t = 0; t < N; ++t) {
+      EXPECT_EQ(live.feed(s.u(t), s.y(t)), FeedStatus::used);
+      const int T = t + 1;
+      if (T != 237 && T != N) continue;
+      const QrData a = live.qr_data();
+      const QrData b = forgotten_batch_constant(s.u, s.y, n, live.forgetting(), pre, T);
+      const FactorDiff diff = factor_diff(a, b);
+      EXPECT_LT(diff.gram, 1e-9) << "T = " << T;
+      EXPECT_LT(diff.cross, 1e-9) << "T = " << T;
+      EXPECT_LT(diff.resid, 1e-9) << "T = " << T;
+      EXPECT_NEAR(a.n_samples, b.n_samples, 1e-12 * b.n_samples);
+    }
+    EXPECT_EQ(live.baseline_input(), 0.0);
+    EXPECT_EQ(live.baseline_output(), 0.0);
+  }
+
+  // (b) No forgetting, fixed hyperparameters (lambda 0.95, c = 1, sigma^2 = 4) and ML
+  // tuning: the live estimate is fit_fir's (offset = constant) on the same record.
+  FirOptions bo;
+  bo.order = n;
+  bo.offset = OffsetMode::constant;
+  for (Tuning tuning : {Tuning::fixed, Tuning::ml}) {
+    bo.tune.tuning = tuning;
+    LiveFirOptions o;
+    o.order = n;
+    o.window_samples = std::numeric_limits<double>::infinity();
+    o.offset = OffsetMode::constant;
+    o.tune.tuning = tuning;
+    if (tuning == Tuning::fixed) {
+      bo.kernel_params = o.kernel_params = {1.0, 0.95, 0.0};
+      bo.sigma2 = o.sigma2 = 4.0;
+    } else {
+      bo.kernel_params = o.kernel_params = {1.0, 0.987, 0.0};
+      bo.sigma2.reset();
+      o.sigma2.reset();
+    }
+    const FirModel batch = fit_fir(s.u, s.y, bo);
+    ASSERT_NE(batch.status, FitStatus::failed) << batch.message;
+    LiveFir live = make(o);
+    for (int t = 0; t < N; ++t) live.feed(s.u(t), s.y(t));
+    ASSERT_EQ(live.state(), LiveState::tracking);
+    const FirModel m = live.fir_model(true);
+    ASSERT_NE(m.status, FitStatus::failed) << m.message;
+    const double r = rel(m.impulse_response, batch.impulse_response);
+    std::printf(
+        "[ measured ] constant offset, no forgetting, %s: |theta_live - theta_batch| / |theta_batch| = %.2e, gain "
+        "%.8f vs %.8f, constant %.6f vs %.6f, -2 log p %.6f vs %.6f\n",
+        std::string(to_string(tuning)).c_str(), r, m.gain, batch.gain, m.baseline_output, batch.baseline_output,
+        m.neg2_log_marglik, batch.neg2_log_marglik);
+    EXPECT_EQ(m.offset, OffsetMode::constant);
+    EXPECT_EQ(m.baseline_samples, 0);
+    EXPECT_EQ(m.baseline_input, 0.0);
+    // Fixed: the same estimator on the same data. ML: the per-sample steps end at the
+    // batch optimum to the optimiser's tolerance (GainConvergesToTheBatchEstimate...).
+    const double tol = tuning == Tuning::fixed ? 1e-8 : 1e-3;
+    EXPECT_LT(r, tol);
+    EXPECT_NEAR(m.gain, batch.gain, tol * std::abs(batch.gain));
+    EXPECT_NEAR(m.baseline_output, batch.baseline_output, tol * std::abs(batch.baseline_output));
+    EXPECT_NEAR(m.fit, batch.fit, tuning == Tuning::fixed ? 1e-9 : 1e-4);
+    EXPECT_EQ(m.n_samples, N);
+    if (tuning == Tuning::fixed) {
+      EXPECT_NEAR(m.neg2_log_marglik, batch.neg2_log_marglik, 1e-8 * std::abs(batch.neg2_log_marglik));
+      EXPECT_LT(rel(m.impulse_response_sd, batch.impulse_response_sd), 1e-7);
+      EXPECT_NEAR(m.dof, batch.dof, 1e-7 * batch.dof);
+      EXPECT_EQ(m.time_index_s, batch.time_index_s);
+    } else {
+      EXPECT_LT(m.neg2_log_marglik - batch.neg2_log_marglik, 0.5);
+    }
+    // The same predictions (the constant is the model's output level on the raw input).
+    EXPECT_LT(rel(predict(m, s.u), predict(batch, s.u)), tol);
+  }
+}
+
+// A response nonlinear in the input code, as the virtual athlete's MET levels (rest 1.3,
+// descent 3.5, ascent 8.8 for codes 0, 1, 2): after the rest, the record alternates codes
+// 1 and 2. With the constant estimated on the forgotten data the live model's gain is the
+// 1 -> 2 step; anchored at the rest baseline it is a compromise with the 0 -> 1 slope.
+TEST(LiveFir, ConstantOffsetRecoversTheRecentStepOfANonlinearResponse) {
+  // Seed 81: levels 300, 800 and 2000 (output units) for codes 0, 1, 2 (steps of 500 and
+  // 1200 per unit), a first-order response (tau 25 s) to the level, output noise at SNR
+  // 20 (variance ratio); 150 s of rest, then codes 1 and 2 alternating, each held 60 to
+  // 120 s, N = 1500; n = 100, W = 400, SS kernel, ML tuning, one step per sample.
+  const int n = 100, N = 1500, rest = 150;
+  const double W = 400.0, step_gain = 1200.0, tau = 25.0;
+  Rng rng(81);
+  Eigen::VectorXd code = Eigen::VectorXd::Zero(N);
+  for (int t = rest, c = 2; t < N; c = 3 - c) {
+    const int len = rng.integer(60, 120);
+    for (int k = t; k < std::min(N, t + len); ++k) code(k) = c;
+    t += len;
+  }
+  const double level_of[3] = {300.0, 800.0, 2000.0};
+  Eigen::VectorXd level(N);
+  for (int t = 0; t < N; ++t) level(t) = level_of[static_cast<int>(code(t))];
+  // The response to the level at unit gain; its output offset is 0 (the levels carry it).
+  const Simulated s = first_order(level, std::vector<double>(N, 1.0), tau, 0.0, 20.0, rng);
+  // The true FIR of one code unit on the 1 -> 2 step, truncated to n lags.
+  const double truth = step_gain * (1.0 - std::exp(-n / tau));
+
+  LiveFirOptions o;
+  o.order = n;
+  o.window_samples = W;
+  o.offset = OffsetMode::constant;
+  LiveFir live = make(o);
+  LiveFirOptions ob = o;
+  ob.offset = OffsetMode::baseline;
+  ob.baseline_samples = rest;
+  LiveFir anchored = make(ob);
+  for (int t = 0; t < N; ++t) {
+    live.feed(code(t), s.y(t));
+    anchored.feed(code(t), s.y(t));
+  }
+  const LiveEstimate est = live.snapshot(), base = anchored.snapshot();
+  ASSERT_TRUE(est.available && base.available);
+  // The live estimate against the batch ML tune of its own forgotten factor.
+  const QrData d = live.qr_data();
+  const TuneResult tr = tune(d, KernelKind::ss, Hyper{{1.0, 0.987, 0.0}, least_squares_noise_variance(d)}, {});
+  const double ref_gain = evaluate(d, KernelKind::ss, tr.hyper.kernel, tr.hyper.sigma2).theta.sum();
+  // The level the constant stands for: code 0's output, 2000 - 2 x 1200 = -400 on the line
+  // through the levels of codes 1 and 2.
+  std::printf(
+      "[ measured ] nonlinear levels: live gain with the constant %.1f (batch tune of its factor %.1f), anchored at "
+      "the rest baseline %.1f; truth %.1f; constant %.1f (line through codes 1 and 2: %.1f)\n",
+      est.gain, ref_gain, base.gain, truth, est.intercept, level_of[2] - 2.0 * step_gain);
+  EXPECT_NEAR(est.gain, truth, 0.05 * truth);
+  EXPECT_NEAR(est.gain, ref_gain, 1e-3 * std::abs(ref_gain));
+  EXPECT_NEAR(est.intercept, level_of[2] - 2.0 * step_gain, 0.1 * step_gain);
+  EXPECT_LT(base.gain, 0.9 * truth);  // the anchored model's compromise
+}
+
 TEST(LiveFir, StatesCountersAndSnapshots) {
   // Seed 61: n = 10, K = 5, warm-up 2n = 20 samples used.
   const int n = 10, K = 5;
@@ -498,6 +674,13 @@ TEST(LiveFir, RefusesBadOptionsWithAClearMessage) {
   LiveFirOptions bad_k;
   bad_k.baseline_samples = 0;
   EXPECT_NE(refused(bad_k).find("baseline_samples must be at least 1"), std::string::npos);
+  bad_k.offset = OffsetMode::constant;  // no baseline in this mode: K is not used
+  ASSERT_TRUE(validate(bad_k).empty());
+  LiveFir no_baseline = make(bad_k);
+  EXPECT_EQ(no_baseline.feed(std::nan(""), 1.0), FeedStatus::refused);  // no input to hold yet
+  EXPECT_EQ(no_baseline.feed(1.0, std::nan("")), FeedStatus::output_missing);
+  EXPECT_EQ(no_baseline.feed(std::nan(""), 1.0), FeedStatus::input_held);
+  EXPECT_EQ(no_baseline.counters().samples_used, 1);
 
   LiveFirOptions other;
   other.warmup_samples = 100;  // = n
