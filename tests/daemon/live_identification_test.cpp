@@ -66,30 +66,49 @@ const LiveSnapshot* last_of(const SessionRun& r, LiveOutput o) {
 }
 
 // The criterion: the live VO2 model's gain within 10 % and its time index within
-// 15 % of the athlete's descent-to-ascent step. NOT MET yet, so disabled: measured with
-// seeds 11 and 12, gain 752 and 765 ml/min per input unit against 1298.5 (58 %), time
-// index 47 s against 56.6 s with seed 12. The live estimator is not the cause: on the
-// athlete's noise-free VO2 on this schedule, LiveFir ends at gain 773 and the batch
-// fit_fir of the same 720 s at 771 (baseline or constant offset alike). The athlete is
-// not linear in the phase code (rest to descent 2.2 MET per unit, descent to ascent 5.3
-// MET), and a model anchored at the rest baseline fits a compromise slope. Meeting it
-// needs the live model to forget the rest: a constant offset estimated on the forgotten
-// data (an unregularised column in LiveFir), not the fixed rest baseline.
-TEST(LiveIdentification, TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
+// 15 % of the athlete's descent-to-ascent step. NOT MET, so disabled (run it with
+// --gtest_also_run_disabled_tests: it prints the figures of both offset modes). Measured
+// with seeds 11 and 12 (gain in ml/min per input unit against 1298.5; time index against
+// 56.6 s):
+//   offset = baseline (the rest baseline, before):   751.6 / 52 s and 764.6 / 47 s;
+//   offset = constant (the live default now):        757.2 / 51 s and 769.7 / 47 s.
+// The live estimator is not the cause: on the athlete's noise-free VO2 on this schedule
+// LiveFir ends at 773 (baseline) and 782 (constant), the batch fit_fir of the same 720 s at
+// 771 and 773. The athlete is not linear in the phase code (rest to descent 2.2 MET per
+// unit, descent to ascent 5.3 MET): anchored at the rest baseline the model fits a
+// compromise slope for good. With the constant estimated on the forgotten data (live.h,
+// Offsets) it forgets the rest, but far too slowly for 12 minutes: the 1 <-> 2 alternation
+// tells the constant and the gain apart only through its transients, while the rest rows
+// (misfit ~ 2 MET on the line through descent and ascent, against a noise sd of a few
+// tenths) pin the constant until f^T (misfit / sd)^2 is small, i.e. several W after the
+// rest (LiveFir.ConstantOffsetRecoversTheRecentStepOfANonlinearResponse in
+// tests/model/live_fir_test.cpp: 28 % low 2 W after the rest, within 5 % from 4 W). Here
+// the session ends 630 s = 1.6 W after the rest. Noise-free, the constant-offset live gain
+// on this schedule continued past 720 s: 782 at 12 min, 853 at 24 min, 1231 at 40 min.
+// Two other limits remain even without the rest: the landing (3.5 MET) inside each ascent
+// keeps code 2 (exercise_phase.h), which costs about 8 % of the gain (noise-free, no rest:
+// 1195), and with the rest rows left out altogether (every row whose regressor reaches
+// into the rest) the two cycles of 12 minutes give 1554 (+20 %), noise-free.
+TEST(LiveIdentification, DISABLED_TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
   for (std::uint32_t seed : {11u, 12u}) {
-    const SessionRun r = run_session(LiveIdentificationOptions{}, seed);
-    const LiveSnapshot* vo2 = last_of(r, LiveOutput::vo2);
-    ASSERT_NE(vo2, nullptr) << "seed " << seed;
     // The descent-to-ascent step of one input unit (code 1 -> 2): (8.8 - 3.5) MET.
     const double gain = (kAscentMet - kDescentMet) * kMlPerKgMinPerMet * 70.0;
     // The mono-exponential with delay reaches 75 % at TD + tau ln 4.
     const double time_index = kTd_s + kTau_s * std::log(4.0);
-    std::printf("[ measured ] seed %u: live VO2 gain %.1f ml/min per unit (athlete %.1f), time index %.1f s (%.1f), "
-                "offset %s, constant %.1f ml/min\n",
-                seed, vo2->model.gain, gain, vo2->model.time_index_s, time_index,
-                std::string(identification::to_string(vo2->model.offset)).c_str(), vo2->model.baseline_output);
-    EXPECT_NEAR(vo2->model.gain, gain, 0.10 * gain) << "seed " << seed;
-    EXPECT_NEAR(vo2->model.time_index_s, time_index, 0.15 * time_index) << "seed " << seed;
+    LiveIdentificationOptions anchored;
+    anchored.fir.offset = identification::OffsetMode::baseline;
+    for (const LiveIdentificationOptions& o : {anchored, LiveIdentificationOptions{}}) {
+      const SessionRun r = run_session(o, seed);
+      const LiveSnapshot* vo2 = last_of(r, LiveOutput::vo2);
+      ASSERT_NE(vo2, nullptr) << "seed " << seed;
+      std::printf("[ measured ] seed %u, offset %s: live VO2 gain %.1f ml/min per unit (athlete %.1f), time index %.1f s "
+                  "(%.1f), level %.1f ml/min\n",
+                  seed, std::string(identification::to_string(vo2->model.offset)).c_str(), vo2->model.gain, gain,
+                  vo2->model.time_index_s, time_index, vo2->model.baseline_output);
+      if (o.fir.offset == identification::OffsetMode::baseline) continue;
+      EXPECT_NEAR(vo2->model.gain, gain, 0.10 * gain) << "seed " << seed;
+      EXPECT_NEAR(vo2->model.time_index_s, time_index, 0.15 * time_index) << "seed " << seed;
+    }
   }
 }
 

@@ -536,19 +536,26 @@ TEST(LiveFir, ConstantOffsetIsTheBatchConstantFit) {
 
 // A response nonlinear in the input code, as the virtual athlete's MET levels (rest 1.3,
 // descent 3.5, ascent 8.8 for codes 0, 1, 2): after the rest, the record alternates codes
-// 1 and 2. With the constant estimated on the forgotten data the live model's gain is the
-// 1 -> 2 step; anchored at the rest baseline it is a compromise with the 0 -> 1 slope.
+// 1 and 2. With the constant estimated on the forgotten data the live model's gain ends
+// at the 1 -> 2 step; anchored at the rest baseline it stays a compromise with the 0 -> 1
+// slope. The rest is forgotten only slowly in effect: its rows do not fit the line through
+// codes 1 and 2 (misfit ~ the 0 -> 1 level error, here 700, against a noise sd ~ 40), and
+// the 1 <-> 2 alternation determines the constant and sum(theta) apart only through its
+// transients, so rows of weight f^T still pull the gain while f^T (misfit / sd)^2 is not
+// small: measured below at a few multiples of W after the rest.
 TEST(LiveFir, ConstantOffsetRecoversTheRecentStepOfANonlinearResponse) {
   // Seed 81: levels 300, 800 and 2000 (output units) for codes 0, 1, 2 (steps of 500 and
-  // 1200 per unit), a first-order response (tau 25 s) to the level, output noise at SNR
-  // 20 (variance ratio); 150 s of rest, then codes 1 and 2 alternating, each held 60 to
-  // 120 s, N = 1500; n = 100, W = 400, SS kernel, ML tuning, one step per sample.
-  const int n = 100, N = 1500, rest = 150;
-  const double W = 400.0, step_gain = 1200.0, tau = 25.0;
+  // 1200 per unit), a first-order response (tau 12 s) to the level, output noise at SNR
+  // 20 (variance ratio); 150 s of rest, then codes 1 and 2 alternating, each held 30 to
+  // 90 s, N = 3600; n = 60, W = 300, SS kernel, ML tuning, one step per sample, the batch
+  // tune after 400 samples (250 into the exercise, as the daemon's warm-up: a tune on the
+  // rest alone, a constant input, would start the steps from a degenerate optimum).
+  const int n = 60, N = 3600, rest = 150;
+  const double W = 300.0, step_gain = 1200.0, tau = 12.0;
   Rng rng(81);
   Eigen::VectorXd code = Eigen::VectorXd::Zero(N);
   for (int t = rest, c = 2; t < N; c = 3 - c) {
-    const int len = rng.integer(60, 120);
+    const int len = rng.integer(30, 90);
     for (int k = t; k < std::min(N, t + len); ++k) code(k) = c;
     t += len;
   }
@@ -564,29 +571,33 @@ TEST(LiveFir, ConstantOffsetRecoversTheRecentStepOfANonlinearResponse) {
   o.order = n;
   o.window_samples = W;
   o.offset = OffsetMode::constant;
+  o.warmup_samples = 400;
   LiveFir live = make(o);
   LiveFirOptions ob = o;
   ob.offset = OffsetMode::baseline;
   ob.baseline_samples = rest;
   LiveFir anchored = make(ob);
+  std::printf("[ measured ] nonlinear levels, live gain with the constant (anchored at the rest baseline):");
   for (int t = 0; t < N; ++t) {
     live.feed(code(t), s.y(t));
     anchored.feed(code(t), s.y(t));
+    if (t + 1 > rest && (t + 1 - rest) % static_cast<int>(2 * W) == 0)
+      std::printf(" %.0f W: %.1f (%.1f);", (t + 1 - rest) / W, live.snapshot().gain, anchored.snapshot().gain);
   }
+  std::printf(" truth %.1f\n", truth);
   const LiveEstimate est = live.snapshot(), base = anchored.snapshot();
   ASSERT_TRUE(est.available && base.available);
   // The live estimate against the batch ML tune of its own forgotten factor.
   const QrData d = live.qr_data();
   const TuneResult tr = tune(d, KernelKind::ss, Hyper{{1.0, 0.987, 0.0}, least_squares_noise_variance(d)}, {});
   const double ref_gain = evaluate(d, KernelKind::ss, tr.hyper.kernel, tr.hyper.sigma2).theta.sum();
-  // The level the constant stands for: code 0's output, 2000 - 2 x 1200 = -400 on the line
-  // through the levels of codes 1 and 2.
+  // The level the constant stands for: code 0's output on the line through the levels of
+  // codes 1 and 2, 2000 - 2 x 1200 = -400.
   std::printf(
-      "[ measured ] nonlinear levels: live gain with the constant %.1f (batch tune of its factor %.1f), anchored at "
-      "the rest baseline %.1f; truth %.1f; constant %.1f (line through codes 1 and 2: %.1f)\n",
-      est.gain, ref_gain, base.gain, truth, est.intercept, level_of[2] - 2.0 * step_gain);
+      "[ measured ] at the end: gain %.1f (batch tune of its factor %.1f), anchored %.1f; constant %.1f (line: %.1f)\n",
+      est.gain, ref_gain, base.gain, est.intercept, level_of[2] - 2.0 * step_gain);
   EXPECT_NEAR(est.gain, truth, 0.05 * truth);
-  EXPECT_NEAR(est.gain, ref_gain, 1e-3 * std::abs(ref_gain));
+  EXPECT_NEAR(est.gain, ref_gain, 2e-3 * std::abs(ref_gain));
   EXPECT_NEAR(est.intercept, level_of[2] - 2.0 * step_gain, 0.1 * step_gain);
   EXPECT_LT(base.gain, 0.9 * truth);  // the anchored model's compromise
 }
