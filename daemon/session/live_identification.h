@@ -23,10 +23,21 @@
 //   window W = 400 samples (forgetting f = 1 - 1/400): the smallest the LiveFir accepts
 //     above 2n with margin, about 7 min of memory, so a 12-min session's later periods
 //     outweigh its start;
-//   warm-up 290 samples (baseline 60 included): the first estimate comes 290 grid points
-//     after the first breath, i.e. before minute 5 of the session, as the issue asks;
+//   warm-up 250 samples: the first estimate comes 250 grid points after the first
+//     breath, i.e. before minute 5 of the session, as the issue asks (the warm-up must
+//     end after the rest: a tune on a constant input starts the steps from a degenerate
+//     optimum);
 //   kernel ss (stable spline), ML-tuned once at the end of the warm-up, then one step per
-//     sample (live.h).
+//     sample (live.h);
+//   offset constant: an unregularised constant term on the forgotten data (live.h,
+//     Offsets), not the rest baseline. The VO2 levels are not linear in the phase code
+//     (rest 1.3, descent 3.5, ascent 8.8 MET): a model anchored at rest keeps a
+//     compromise slope for the whole session; one with its own constant moves to the
+//     descent-to-ascent step as the rest is forgotten. Slowly: several W after the rest
+//     (tests/daemon/live_identification_test.cpp has the figures; at 12 minutes the two
+//     are within 1 % of each other). The whole-session batch model keeps the baseline
+//     offset (final_options()), reproduced by physio fit with the recorded options.
+//     baseline_samples is then used by the whole-session model only.
 // Pure of I/O and clock; the pipeline's thread only.
 #pragma once
 
