@@ -39,14 +39,19 @@
 //             nonlinear in the input code (the virtual athlete's rest 1.3 MET, descent 3.5,
 //             ascent 8.8 for codes 0, 1, 2) is fitted by a line through the rest baseline
 //             in baseline mode, a compromise of the rest-to-exercise and descent-to-ascent
-//             slopes; with the constant on the forgotten data, the line is the one of the
-//             levels the window holds.
+//             slopes; with the constant on the forgotten data, the line becomes the one of
+//             the levels the window holds, but only once the old rows are forgotten far
+//             below (noise / misfit)^2: a window of codes 1 and 2 alone tells the constant
+//             and sum(theta) apart through its transients only, so a few rest rows of small
+//             weight still pin the constant (tests/model/live_fir_test.cpp,
+//             ConstantOffsetRecoversTheRecentStepOfANonlinearResponse: 28 % low 2 W after
+//             the rest, within 5 % from 4 W).
 //             No baseline is collected: the state machine starts in warming_up, with raw u
 //             and y (the ones column absorbs any level, and the hold prewindow is the first
 //             input, as fit_fir's on the raw record).
 //
 // States (LiveState):
-//   collecting_baseline  (offset = baseline) the first K samples (option, default 60) are buffered; their mean
+//   collecting_baseline  (baseline mode only) the first K samples (option, default 60) are buffered; their mean
 //                        input and output are the rest baseline (METHOD.md, offsets).
 //                        Once K samples are in, the baseline is subtracted from them and
 //                        they are rotated into the factor in time order, with their
@@ -72,7 +77,8 @@
 //
 // Cost per sample (n = order, p = number of hyperparameters, 2 to 4):
 //   collecting_baseline: O(1), except the K-th sample: K row updates, O(K n^2).
-//   warming_up: O(n^2) (the scaling and Givens rotations, (n+1)^2 multiply-adds each),
+//   warming_up: O(n^2) (the scaling and Givens rotations, (n+1)^2 multiply-adds each;
+//     (n+2)^2 in constant mode),
 //     except the sample that ends it: the batch tune (tens of O(n^3) evaluations) plus
 //     p + 1 gradient evaluations for the starting inverse Hessian.
 //   tracking with ML re-tuning: O(n^2) for the factor, plus one ml_cost_gradient (about
