@@ -2,6 +2,7 @@
 #   build/release/bench/physiod_bench         timings (see each *_bench.cpp for its command)
 #   build/release/bench/physiod_seed_study    the seed's simulation study, as a table
 #   build/release/bench/physiod_calibration_study  the seed's calibration study (bench/reports/)
+#   bench/kill_study [KILLS [SEED]]           kill -9 of a running physiod, 100 times (a script)
 find_package(benchmark REQUIRED)
 file(GLOB physiod_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 add_executable(physiod_bench ${physiod_bench_sources})

@@ -8,9 +8,6 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,47 +20,11 @@
 #include "tests/support/process.h"
 #include "tests/support/raw_http.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/watch_client.h"
 
 namespace physiod::test {
 namespace {
 
-namespace beast = boost::beast;
-namespace websocket = beast::websocket;
-using tcp = boost::asio::ip::tcp;
-using Clock = std::chrono::steady_clock;
-
-int port_of(const std::string& url) {
-  const std::size_t colon = url.rfind(':');
-  return std::stoi(url.substr(colon + 1));
-}
-
-// Connects to the watch and reads frames for `duration`.
-class WatchClient {
- public:
-  explicit WatchClient(int port) : ws_(ioc_) {
-    tcp::resolver resolver(ioc_);
-    beast::get_lowest_layer(ws_).connect(resolver.resolve("127.0.0.1", std::to_string(port)));
-    beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(5));
-    ws_.handshake("127.0.0.1:" + std::to_string(port), "/api/v1/watch");
-  }
-  std::vector<nlohmann::json> read_for(std::chrono::milliseconds duration) {
-    std::vector<nlohmann::json> frames;
-    const auto end = Clock::now() + duration;
-    while (Clock::now() < end) {
-      beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(3));
-      beast::flat_buffer buffer;
-      ws_.read(buffer);
-      EXPECT_TRUE(ws_.got_text());
-      frames.push_back(nlohmann::json::parse(beast::buffers_to_string(buffer.data()), nullptr, false));
-    }
-    return frames;
-  }
-  void close() { ws_.close(websocket::close_code::normal); }
-
- private:
-  boost::asio::io_context ioc_;
-  websocket::stream<beast::tcp_stream> ws_;
-};
 
 TEST(PhysiodWatch, VersionThenStatusThenLiveImuAndBreathFrames) {
   TempDir dir;

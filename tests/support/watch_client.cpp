@@ -1,0 +1,46 @@
+// A WebSocket client of the watch (see watch_client.h).
+#include "tests/support/watch_client.h"
+
+#include <gtest/gtest.h>
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/buffers_to_string.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/websocket.hpp>
+
+namespace physiod::test {
+
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+using tcp = boost::asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+int port_of(const std::string& url) {
+  std::string u = url;
+  if (!u.empty() && u.back() == '/') u.pop_back();
+  return std::stoi(u.substr(u.rfind(':') + 1));
+}
+
+WatchClient::WatchClient(int port) : ws_(ioc_) {
+  tcp::resolver resolver(ioc_);
+  beast::get_lowest_layer(ws_).connect(resolver.resolve("127.0.0.1", std::to_string(port)));
+  beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(5));
+  ws_.handshake("127.0.0.1:" + std::to_string(port), "/api/v1/watch");
+}
+
+std::vector<nlohmann::json> WatchClient::read_for(std::chrono::milliseconds duration) {
+  std::vector<nlohmann::json> frames;
+  const auto end = Clock::now() + duration;
+  while (Clock::now() < end) {
+    beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(3));
+    beast::flat_buffer buffer;
+    ws_.read(buffer);
+    EXPECT_TRUE(ws_.got_text());
+    frames.push_back(nlohmann::json::parse(beast::buffers_to_string(buffer.data()), nullptr, false));
+  }
+  return frames;
+}
+
+void WatchClient::close() { ws_.close(websocket::close_code::normal); }
+
+}  // namespace physiod::test
