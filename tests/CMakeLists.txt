@@ -28,7 +28,15 @@ function(physiod_test_suite name dir)
     PHYSIOD_BIN="$<TARGET_FILE:physiod>"
     PHYSIO_BIN="$<TARGET_FILE:physio>")
   add_dependencies(${name} physiod physio)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  # SERIAL_TESTS (a gtest filter, optional): tests that run alone, below, not discovered here.
+  if(DEFINED PHYSIOD_SERIAL_TESTS_${name})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${PHYSIOD_SERIAL_TESTS_${name}}"
+      PROPERTIES LABELS ${dir})
+    add_test(NAME ${PHYSIOD_SERIAL_TESTS_${name}} COMMAND ${name} --gtest_filter=${PHYSIOD_SERIAL_TESTS_${name}})
+    set_tests_properties(${PHYSIOD_SERIAL_TESTS_${name}} PROPERTIES LABELS ${dir} RUN_SERIAL TRUE TIMEOUT 600)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  endif()
 endfunction()
 
 physiod_test_suite(model_tests model physiod_model)
@@ -38,6 +46,10 @@ physiod_test_suite(db_tests db physiod_db)
 target_sources(db_tests PRIVATE db/power_cut_vfs.cpp)
 physiod_test_suite(api_tests api physiod_api)
 physiod_test_suite(daemon_tests daemon physiod_daemon)
+# The whole simulated session at 20 times real time runs alone: its daemon's threads must
+# keep up with the accelerated devices, which a parallel test starving the 2 cores
+# can prevent (the session's phases then lag its truth).
+set(PHYSIOD_SERIAL_TESTS_integration_tests "PhysiodFullSession.*")
 physiod_test_suite(integration_tests integration physiod_daemon)
 
 # The libFuzzer targets, built with clang (scripts/fuzz), each a fixed number of inputs from

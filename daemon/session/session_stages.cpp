@@ -146,7 +146,20 @@ void SessionStages::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
   sink_.imu_sample(t_s, s);
   ++imu_samples_;
   if (!detector_) return;
+  const long gaps_before = detector_->counters().gaps;
   const phase::FeedResult r = detector_->feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
+  if (detector_->counters().gaps > gaps_before) {
+    // A gap the detector restarted its stance search at (more than its max_gap_s between
+    // two samples: a bus drop, a reopened stream) is an event of the IMU, stored and shown.
+    const double gap_s = previous_imu_s_ ? t_s - *previous_imu_s_ : 0.0;
+    const std::uint64_t lost = s.sequence > previous_sequence_ + 1 ? s.sequence - previous_sequence_ - 1 : 0;
+    const std::string detail = "gap of " + text::fixed(gap_s, 3) + " s in the IMU samples (" + std::to_string(lost) +
+                               " lost by the driver's count): the phase detector restarts its stance search";
+    log_.warning("physiod: " + detail);
+    sink_.device_status(t_s, DeviceStatusInput{"imu", drivers::DeviceState::streaming, detail, s.t_ns});
+  }
+  previous_imu_s_ = t_s;
+  previous_sequence_ = s.sequence;
   if (r.stride) sink_.stride(*r.stride);
   if (r.change) {
     const phase::PhaseChange& c = *r.change;

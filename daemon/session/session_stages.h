@@ -72,6 +72,8 @@ class SessionStages {
   std::vector<LiveSnapshot> snapshots_;                   // scratch
   double next_tick_s_ = 0.0;
   std::uint64_t imu_samples_ = 0, breaths_ = 0;
+  std::optional<double> previous_imu_s_;  // the last sample's time and sequence, for gap events
+  std::uint64_t previous_sequence_ = 0;
 };
 
 }  // namespace physiod::daemon::session

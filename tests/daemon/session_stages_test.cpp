@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "daemon/session/protocol_json.h"
+#include "model/common/units.h"
 
 namespace physiod::daemon::session {
 namespace {
@@ -27,7 +28,7 @@ class Recorder final : public PipelineSink {
     breath_t_s.push_back(t_s);
     cleaning.push_back(c);
   }
-  void device_status(double, const DeviceStatusInput&) override {}
+  void device_status(double t_s, const DeviceStatusInput& d) override { statuses.emplace_back(t_s, d); }
   void protocol_event(const protocol::ProtocolEvent& e) override { events.push_back(e); }
   void zone(const ZoneReport& z) override { zones.push_back(z); }
   void model_snapshot(const LiveSnapshot& s) override { snapshots.push_back(s); }
@@ -51,6 +52,7 @@ class Recorder final : public PipelineSink {
   std::vector<LiveSnapshot> snapshots;
   SessionResults results;
   std::vector<std::string> sessions;
+  std::vector<std::pair<double, DeviceStatusInput>> statuses;
 };
 
 MergedInput at(double t_s, MergedInput::Item item) {
@@ -80,6 +82,25 @@ struct SessionStagesTest : ::testing::Test {
   Recorder sink;
   SessionStages stages{100.0, 0, sink, log};
 };
+
+// A still IMU at 100 Hz with a 0.5-s hole (samples 201 to 250 lost): one IMU event at
+// the first sample after it (2.51 s), naming the gap (0.51 s) and the count; none for the
+// regular samples.
+TEST_F(SessionStagesTest, AnImuGapIsAnEvent) {
+  for (std::uint64_t k = 1; k < 400; ++k) {
+    if (k >= 201 && k <= 250) continue;
+    drivers::imu::ImuSample s;
+    s.accel_mps2 = {0.0, 0.0, kStandardGravity_mps2};
+    s.sequence = k;
+    s.t_ns = static_cast<std::int64_t>(k) * kNsPerS / 100;
+    stages.process(MergedInput{s.t_ns, s});
+  }
+  ASSERT_EQ(sink.statuses.size(), 1u);
+  EXPECT_EQ(sink.statuses[0].second.device, "imu");
+  EXPECT_DOUBLE_EQ(sink.statuses[0].first, 2.51);
+  EXPECT_NE(sink.statuses[0].second.detail.find("gap of 0.510 s"), std::string::npos) << sink.statuses[0].second.detail;
+  EXPECT_NE(sink.statuses[0].second.detail.find("(50 lost"), std::string::npos) << sink.statuses[0].second.detail;
+}
 
 TEST_F(SessionStagesTest, NoProtocolOutsideASession) {
   for (double t = 1; t <= 30; t += 3) stages.process(breath(t, 185.0));

@@ -32,6 +32,12 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;  // the sanitized daemon is 5 to 10 times slower: 5 times real time
+#else
+constexpr bool kSanitized = false;
+#endif
+
 json health_of(const std::string& url) {
   return json::parse(run({PHYSIO_BIN, "health", "--url", url}).out, nullptr, false);
 }
@@ -67,7 +73,7 @@ TEST(PhysiodDiskFull, LiveFramesFlowNothingCommittedIsLostAndWritingResumes) {
   } unmount{mount_point};
   const fs::path db = mount_point / "d.db";
 
-  Process daemon({PHYSIOD_BIN, "--simulate", "--speed", "20", "--db", db.string(), "--listen", "127.0.0.1:0"});
+  Process daemon({PHYSIOD_BIN, "--simulate", "--speed", kSanitized ? "5" : "20", "--db", db.string(), "--listen", "127.0.0.1:0"});
   std::string url = daemon_url(daemon);
   ASSERT_FALSE(url.empty()) << daemon.output();
   const int port = port_of(url);
@@ -99,7 +105,7 @@ TEST(PhysiodDiskFull, LiveFramesFlowNothingCommittedIsLostAndWritingResumes) {
     breaths += f.is_object() && f["class"] == "breath";
   }
   EXPECT_GT(imu, 10);
-  EXPECT_GT(breaths, 3) << "3 s at 20x is 60 session seconds of breathing";
+  EXPECT_GT(breaths, 3) << "3 s at 5 or 20 times real time is 15 or 60 session seconds of breathing";
   watch.close();
   EXPECT_EQ(health_of(url)["store"]["disk_full"], true);
 

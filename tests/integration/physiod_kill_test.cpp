@@ -38,7 +38,11 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kSpeed = 5.0;  // the sanitized daemon is 5 to 10 times slower
+#else
 constexpr double kSpeed = 20.0;
+#endif
 constexpr double kCommitInterval_s = 1.0;  // the store writer's (db/store_writer.h), wall time
 constexpr double kWatermark_s = 0.25;      // the pipeline merge's (session_pipeline.h), wall time
 constexpr double kScheduling_s = 0.5;      // the threads' scheduling delay on a loaded 2-core machine, wall time
