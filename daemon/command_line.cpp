@@ -1,6 +1,7 @@
 // Parsing of physiod's options: --name VALUE or --name=VALUE.
 #include "daemon/command_line.h"
 
+#include <cmath>
 #include <exception>
 #include <string>
 
@@ -37,6 +38,25 @@ CommandLineResult parse_command_line(const std::vector<std::string>& argv) {
       c.speed = k;
       continue;
     }
+    if (name == "--simulate-bus-drop") {
+      const std::optional<std::string> v = value();
+      const std::size_t colon = v ? v->find(':') : std::string::npos;
+      double at = -1, span = -1;
+      try {
+        std::size_t a = 0, b = 0;
+        if (colon != std::string::npos) {
+          at = std::stod(v->substr(0, colon), &a);
+          span = std::stod(v->substr(colon + 1), &b);
+          if (a != colon || b != v->size() - colon - 1) at = -1;
+        }
+      } catch (const std::exception&) {
+        at = -1;
+      }
+      if (!(at >= 0 && span > 0 && std::isfinite(at) && std::isfinite(span)))
+        return {std::nullopt, "option --simulate-bus-drop: '" + v.value_or("") + "' is not AT:FOR (seconds, AT >= 0, FOR > 0)"};
+      c.simulate_bus_drop = std::pair{at, span};
+      continue;
+    }
     std::optional<std::string>* target = nullptr;
     if (name == "--config") target = &c.config_path;
     else if (name == "--db") target = &c.database;
@@ -60,7 +80,7 @@ CommandLineResult parse_command_line(const std::vector<std::string>& argv) {
 
 std::string usage() {
   return "usage: physiod [--config FILE] [--db FILE] [--listen HOST:PORT] [--simulate [--speed K] [--simulate-truth FILE]]\n"
-         "               [--version] [--help]\n"
+         "               [--simulate-bus-drop AT:FOR] [--version] [--help]\n"
          "\n"
          "  --config FILE       JSON configuration (keys below; all optional)\n"
          "  --db FILE           SQLite database (overrides 'database')\n"
@@ -68,6 +88,7 @@ std::string usage() {
          "  --simulate          simulated IMU and gas analyser (overrides 'simulate')\n"
          "  --speed K           with --simulate: devices and session clock K times real time (1-100)\n"
          "  --simulate-truth F  with --simulate: write what the simulators did to F (JSON lines)\n"
+         "  --simulate-bus-drop AT:FOR  with --simulate: the IMU bus stuck from AT s for FOR s\n"
          "  --version           print the version and exit\n"
          "\n"
          "configuration keys and defaults (nested JSON objects for dotted keys):\n" +

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct CommandLine {
   double speed = 1.0;
   // --simulate only: where the simulators write their truth (simulation_truth.h).
   std::optional<std::string> simulate_truth;
+  // --simulate only: the simulated IMU bus stuck from AT for FOR seconds of the daemon's
+  // clock (a bus drop), as --simulate-bus-drop AT:FOR.
+  std::optional<std::pair<double, double>> simulate_bus_drop;
   bool version = false;
   bool help = false;
 };

@@ -105,9 +105,10 @@ int run_daemon(const CommandLine& args, Logger& log) {
   if (args.listen) config.listen = *args.listen;
   if (args.simulate) config.simulate = true;
   log.set_threshold(level_from(config.log_level));
-  if (!config.simulate && (args.speed != 1.0 || args.simulate_truth)) {
-    log.error(std::string("physiod: ") + (args.simulate_truth ? "--simulate-truth" : "--speed") +
-              " needs the simulated devices (--simulate): hardware runs in real time");
+  if (!config.simulate && (args.speed != 1.0 || args.simulate_truth || args.simulate_bus_drop)) {
+    log.error(std::string("physiod: ") +
+              (args.simulate_truth ? "--simulate-truth" : args.simulate_bus_drop ? "--simulate-bus-drop" : "--speed") +
+              " needs the simulated devices (--simulate)");
     return 2;
   }
   // The one clock of every device timestamp and session time (monotonic_clock.h).
@@ -221,6 +222,8 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
   imu_service_options.pipeline = &pipeline->input();
   imu_service_options.athlete = athlete;
+  if (args.simulate_bus_drop)
+    imu_service_options.bus_drop = SimulatedBusDrop{args.simulate_bus_drop->first, args.simulate_bus_drop->second};
   auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log, *faults);
   std::optional<IntegrityCheck> integrity;  // started once the socket is open (below)
   DaemonBackend backend(

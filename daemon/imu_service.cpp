@@ -121,6 +121,14 @@ void ImuService::run_stream(std::stop_token stop, imu::ImuStream& stream) {
       options_.pipeline->push(std::move(batch));
       samples = {};
     }
+    if (options_.bus_drop && stream.simulated()) {
+      const double t_s = static_cast<double>(options_.stream.clock.now_ns() - start_ns_) * 1e-9;
+      const bool stuck = t_s >= options_.bus_drop->at_s && t_s < options_.bus_drop->at_s + options_.bus_drop->for_s;
+      if (stuck != bus_stuck_ && stream.set_simulated_bus_stuck(stuck)) {
+        bus_stuck_ = stuck;
+        log_.warning(std::string("physiod: simulated IMU bus ") + (stuck ? "stuck (a bus drop)" : "released"));
+      }
+    }
     const imu::Icm20948& driver = stream.driver();
     // The status line only when the driver's state or message changed (not every step).
     if (driver.state() != shown_state || driver.status_message() != shown_message) {

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -30,12 +31,20 @@
 
 namespace physiod::daemon {
 
+// A bus drop the simulated IMU goes through (--simulate-bus-drop): from at_s for for_s,
+// seconds of the service's clock from its start, every transfer times out.
+struct SimulatedBusDrop {
+  double at_s = 0.0;
+  double for_s = 0.0;
+};
+
 struct ImuServiceOptions {
   drivers::imu::ImuStreamOptions stream;  // `simulate` left empty: filled here when simulated
   bool simulated = false;                 // the device model, fed the athlete's ankle, or
                                           // simulated_ankle_motion() when there is no athlete
   std::shared_ptr<SimulatedAthlete> athlete;  // simulated: the closed-loop athlete whose ankle it wears
   session::InputQueue* pipeline = nullptr;  // where the samples and states go; none: nowhere
+  std::optional<SimulatedBusDrop> bus_drop;  // simulated only
 };
 
 class ImuService {
@@ -64,6 +73,8 @@ class ImuService {
   drivers::DeviceState state_ = drivers::DeviceState::not_started;
   std::string detail_;
   drivers::imu::Icm20948Counters counters_;
+  const std::int64_t start_ns_ = options_.stream.clock.now_ns();  // the bus drop's time 0
+  bool bus_stuck_ = false;                                        // the IMU thread's only
   std::jthread thread_;  // last: starts after everything above exists
 };
 

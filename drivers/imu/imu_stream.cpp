@@ -11,7 +11,6 @@
 #include "drivers/gpio/gpiod_line.h"
 #include "drivers/gpio/timer_line.h"
 #include "drivers/i2c/linux_i2c_bus.h"
-#include "drivers/i2c/simulated_bus.h"
 
 namespace physiod::drivers::imu {
 
@@ -29,6 +28,11 @@ Icm20948Config stream_driver_config(const ImuStreamOptions& options) {
   // read one sample per step and skip the rest), so both are divided by K.
   config.fifo_above_hz = options.driver.fifo_above_hz / options.clock.speed();
   config.fifo_read_hz = options.driver.fifo_read_hz / options.clock.speed();
+  // Likewise the stall watch and the configuration re-check: a thread preempted for 10 ms
+  // is no stalled chip, whatever the clock's speed.
+  const double speed = options.clock.speed();
+  config.stall_ns = std::llround(static_cast<double>(options.driver.stall_ns) * speed);
+  config.check_interval_ns = std::llround(static_cast<double>(options.driver.check_interval_ns) * speed);
   return config;
 }
 
@@ -40,12 +44,14 @@ ImuStreamOpened open_imu_stream(ImuStreamOptions options) {
 
   std::unique_ptr<Icm20948Model> model;
   std::unique_ptr<i2c::I2cBus> bus;
+  i2c::SimulatedBus* simulated_bus = nullptr;
   if (options.simulate) {
     Icm20948ModelOptions mo;
     mo.start_ns = options.clock.now_ns();
     model = std::make_unique<Icm20948Model>(std::move(*options.simulate), mo);
     auto simulated = std::make_unique<i2c::SimulatedBus>();
     if (const i2c::I2cStatus st = simulated->attach(config.address, *model); !st) return {nullptr, st.message};
+    simulated_bus = simulated.get();
     bus = std::move(simulated);
   } else {
     i2c::LinuxI2cBusOpened opened = i2c::open_linux_i2c_bus(options.bus);
@@ -53,6 +59,7 @@ ImuStreamOpened open_imu_stream(ImuStreamOptions options) {
     bus = std::move(opened.bus);
   }
   std::unique_ptr<ImuStream> stream(new ImuStream(std::move(model), std::move(bus), config, options.clock));
+  stream->simulated_bus_ = simulated_bus;
 
   if (stream->model_) {
     gpio::VirtualLineOpened v =
@@ -82,6 +89,15 @@ ImuStream::ImuStream(std::unique_ptr<Icm20948Model> model, std::unique_ptr<i2c::
 ImuStream::~ImuStream() {
   // The model's callback points at the virtual line: cut it before the line goes.
   if (model_) model_->set_data_ready_callback({});
+}
+
+bool ImuStream::set_simulated_bus_stuck(bool stuck) {
+  if (!simulated_bus_) return false;
+  if (stuck)
+    simulated_bus_->stick_bus();
+  else
+    simulated_bus_->release_bus();
+  return true;
 }
 
 std::string ImuStream::data_ready_name() const {

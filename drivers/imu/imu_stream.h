@@ -26,6 +26,7 @@
 #include "drivers/gpio/data_ready_line.h"
 #include "drivers/gpio/virtual_line.h"
 #include "drivers/i2c/i2c_bus.h"
+#include "drivers/i2c/simulated_bus.h"
 #include "drivers/imu/icm20948/icm20948.h"
 #include "drivers/imu/icm20948/icm20948_model.h"
 #include "drivers/imu/imu_sample.h"
@@ -78,6 +79,9 @@ class ImuStream {
 
   const Icm20948& driver() const { return driver_; }
   bool simulated() const { return model_ != nullptr; }
+  // Simulated only: the bus stuck (every transfer times out, as with a pulled cable) or
+  // released. False, and nothing done, on hardware.
+  bool set_simulated_bus_stuck(bool stuck);
   std::string data_ready_name() const;  // "gpiochip0:17", "timer 100 Hz", "virtual (model INT)"
   std::string_view error() const { return error_; }
 
@@ -88,6 +92,7 @@ class ImuStream {
 
   std::unique_ptr<Icm20948Model> model_;  // simulated only; before the bus that points at it
   std::unique_ptr<i2c::I2cBus> bus_;
+  i2c::SimulatedBus* simulated_bus_ = nullptr;  // bus_, when simulated
   Icm20948 driver_;                        // holds a reference to *bus_
   std::unique_ptr<gpio::VirtualLine> model_int_;  // simulated: the model's INT pin
   std::unique_ptr<gpio::DataReadyLine> line_;     // what step() polls

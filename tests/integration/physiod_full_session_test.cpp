@@ -2,8 +2,9 @@
 // --speed K runs its simulated devices and its session clock K times faster than real
 // time; the session is started and stopped with the real `physio session` client; the
 // daemon writes what its simulators did (--simulate-truth, daemon/simulation_truth.h);
-// and everything is checked from the outside, against that truth: the SQLite file the
-// daemon wrote, `physio replay` and `physio fit`.
+// IMU bus drops for 3 s at 40 % of the session (--simulate-bus-drop); and everything is
+// checked from the outside, against that truth: the SQLite file the daemon wrote,
+// `physio replay` and `physio fit`.
 //
 // Release: 12 minutes of protocol and 2 of recovery at 20 times real time (about 45 s
 // of wall time). Under the sanitizers (5 to 10 times slower): a 3-minute session at 5
@@ -43,6 +44,9 @@ constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
 constexpr double kSession_s = kSanitized ? 180.0 : 840.0;
 constexpr double kSettle_s = 4.0;  // left out after each true phase change (issue 14)
 constexpr double kMassKg = 70.0;
+// A 3-s bus drop (the simulated IMU bus stuck) at 40 % of the session, on the daemon's
+// clock: the driver resets and reconnects, the detector restarts after the gap.
+constexpr double kBusDropAt_s = 0.4 * kSession_s, kBusDropFor_s = 3.0;
 
 // The virtual athlete's VO2 kinetics (model/kinetics/virtual_athlete.h: ascent 8.8 MET,
 // descent 3.5 MET, 1 MET = 3.5 ml/kg/min; TD 15 s, tau 30 s). Its descent-to-ascent step
@@ -84,7 +88,8 @@ void run_session() {
   const fs::path truth = run_state.dir->path() / "truth.ndjson";
   auto fail = [&](std::string why) { run_state.failure = std::move(why); };
 
-  Process daemon({PHYSIOD_BIN, "--simulate", "--speed", std::to_string(kSpeed), "--simulate-truth", truth.string(), "--db",
+  Process daemon({PHYSIOD_BIN, "--simulate", "--speed", std::to_string(kSpeed), "--simulate-truth", truth.string(),
+                  "--simulate-bus-drop", std::to_string(kBusDropAt_s) + ":" + std::to_string(kBusDropFor_s), "--db",
                   run_state.db.string(), "--listen", "127.0.0.1:0"});
   std::string url = daemon_url(daemon);
   if (url.empty()) return fail("no URL: " + daemon.output());
@@ -299,6 +304,27 @@ void TheWholeSessionModelsArePhysioFitOnTheExportedCsv() {
   }
 }
 
+// The bus drop is in the stored session: the driver's reconnection and the gap the
+// detector restarted at, as IMU events; and the analyser's artefacts (coughs, swallows:
+// model/kinetics/virtual_athlete.h) as breaths the live cleaning flagged.
+void TheBusDropAndTheOutliersAreInTheStoredSession() {
+  const auto gaps = query_rows(r().db, "SELECT t_s, json_extract(payload_json, '$.message') FROM events WHERE "
+                                       "session_id = 1 AND class = 'device' AND payload_json LIKE '%gap of%'");
+  // The drop's own gap (the session starts a second or two after the daemon's clock).
+  const auto drop = std::find_if(gaps.begin(), gaps.end(), [](const std::vector<std::string>& g) {
+    const double t = std::stod(g[0]);
+    return t > kBusDropAt_s - 5.0 && t < kBusDropAt_s + kBusDropFor_s + 10.0;
+  });
+  ASSERT_NE(drop, gaps.end()) << gaps.size() << " gap events, none after the drop at " << kBusDropAt_s << " s";
+  const auto reconnecting = query(r().db, "SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'device' AND "
+                                          "json_extract(payload_json, '$.state') = 'reconnecting'");
+  EXPECT_GE(std::stoi(reconnecting.at(0)), 1);
+  const auto outliers = query(r().db, "SELECT COUNT(*) FROM breaths WHERE session_id = 1 AND verdict = 'outlier'");
+  EXPECT_GE(std::stoi(outliers.at(0)), 1);
+  std::printf("[ measured ] bus drop: %s at %s s; %zu gap events in all; %s outlier breaths\n", (*drop)[1].c_str(),
+              (*drop)[0].c_str(), gaps.size(), outliers.at(0).c_str());
+}
+
 void TheStoredSessionReplaysIdentically() {
   const RunResult rr = run({PHYSIO_BIN, "replay", "--db", r().db.string(), "--session", "1"});
   EXPECT_EQ(rr.exit_code, 0) << rr.out << rr.err;
@@ -330,6 +356,10 @@ TEST(PhysiodFullSession, TwelveMinutesAtSpeedAgainstTheSimulatorsTruth) {
   {
     SCOPED_TRACE("TheWholeSessionModelsArePhysioFitOnTheExportedCsv");
     TheWholeSessionModelsArePhysioFitOnTheExportedCsv();
+  }
+  {
+    SCOPED_TRACE("TheBusDropAndTheOutliersAreInTheStoredSession");
+    TheBusDropAndTheOutliersAreInTheStoredSession();
   }
   {
     SCOPED_TRACE("TheStoredSessionReplaysIdentically");

@@ -26,7 +26,6 @@ namespace {
 constexpr std::int64_t kResetPollInterval_ns = 10'000'000;     // re-read PWR_MGMT_1 while the reset runs
 constexpr std::int64_t kResetGiveUp_ns = 1'000'000'000;        // a reset not done by then is retried
 constexpr std::int64_t kSlave4MinTimeout_ns = 50'000'000;      // slave 4 runs on the sample clock
-constexpr std::int64_t kStallMin_ns = 200'000'000;             // no samples this long: reconfigure
 constexpr int kStallPeriods = 20;
 constexpr int kMaxConfigureAttempts = 3;
 constexpr std::int64_t kConfigureRetry_ns = 10'000'000;
@@ -84,7 +83,7 @@ std::int64_t Icm20948::next_poll_ns() const {
     case State::configuring:
     case State::backoff: return due_ns_;
     case State::streaming: {
-      const std::int64_t stall_ns = std::max<std::int64_t>(kStallMin_ns, kStallPeriods * rates_.period_ns);
+      const std::int64_t stall_ns = std::max<std::int64_t>(config_.stall_ns, kStallPeriods * rates_.period_ns);
       return std::min(next_check_ns_, last_data_ns_ + stall_ns);
     }
     case State::failed: return std::numeric_limits<std::int64_t>::max();
@@ -159,7 +158,7 @@ void Icm20948::poll(std::int64_t now_ns) {
     case State::waiting_reset: wait_reset(now_ns); break;
     case State::configuring: configure(now_ns); break;
     case State::streaming: {
-      const std::int64_t stall_ns = std::max<std::int64_t>(kStallMin_ns, kStallPeriods * rates_.period_ns);
+      const std::int64_t stall_ns = std::max<std::int64_t>(config_.stall_ns, kStallPeriods * rates_.period_ns);
       if (now_ns - last_data_ns_ > stall_ns) {
         const std::string why = "no samples for " + ms_text(now_ns - last_data_ns_);
         if (samples_since_configure_) {

@@ -86,6 +86,7 @@ std::string check_config(const Icm20948Config& c) {
   if (c.max_consecutive_errors < 1) return "max_consecutive_errors must be at least 1";
   if (c.first_backoff_ns <= 0 || c.max_backoff_ns < c.first_backoff_ns) return "bad backoff times";
   if (c.check_interval_ns < 0 || c.checks_per_call < 1) return "bad configuration check cadence";
+  if (c.stall_ns <= 0) return "stall_ns must be positive";
   return {};
 }
 

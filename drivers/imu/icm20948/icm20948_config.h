@@ -56,6 +56,8 @@ struct Icm20948Config {
   // ~28 entries in 0.7 s, ~1.6 transfers each (bank selects); a spontaneous reset stops
   // the samples, and the stall watch (200 ms) sees that sooner.
   std::int64_t check_interval_ns = 50'000'000;
+  // No samples this long (or 20 sample periods, if longer) while streaming: reconfigure.
+  std::int64_t stall_ns = 200'000'000;
   int checks_per_call = 2;                     // entries re-read per check
   // true: a refused first probe (no device, wrong WHO_AM_I) is final (State::failed), so a
   // field tool can say so and exit; false: it is retried with backoff like a lost device.
