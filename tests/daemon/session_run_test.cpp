@@ -22,19 +22,16 @@
 #include "daemon/simulated_athlete.h"
 #include "model/kinetics/virtual_athlete.h"
 #include "tests/support/process.h"
+#include "tests/support/sanitizers.h"
 #include "tests/support/simulated_imu.h"
 #include "tests/support/temp_dir.h"
 
 namespace physiod::daemon::session {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr double kSession_s = 240.0;
-constexpr bool kFullSession = false;
-#else
-constexpr double kSession_s = 780.0;  // the protocol's 12 minutes and one of recovery
-constexpr bool kFullSession = true;
-#endif
+// The protocol's 12 minutes and one of recovery; 4 minutes under the sanitizers.
+constexpr bool kFullSession = !test::kSanitized;
+constexpr double kSession_s = kFullSession ? 780.0 : 240.0;
 constexpr std::int64_t kStep_ns = 10'000'000;  // the loop's step: 10 ms
 constexpr double kSettle_s = 4.0;              // left out after each true change (issue 14)
 constexpr double kAgeYears = 30.0;

@@ -20,6 +20,7 @@
 
 #include "tests/support/daemon.h"
 #include "tests/support/process.h"
+#include "tests/support/sanitizers.h"
 #include "tests/support/sqlite_rows.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/watch_client.h"
@@ -31,12 +32,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;  // the sanitized daemon is 5 to 10 times slower: 5 times real time
-#else
-constexpr bool kSanitized = false;
-#endif
 
 json health_of(const std::string& url) {
   return json::parse(run({PHYSIO_BIN, "health", "--url", url}).out, nullptr, false);
@@ -52,13 +47,6 @@ json wait_for_store(const std::string& url, std::chrono::milliseconds timeout, c
     if (done(store)) break;
   }
   return store;
-}
-
-long long rows_up_to(const fs::path& db, long long h) {
-  long long n = 0;
-  for (const char* table : {"breaths", "events", "imu_chunks", "model_snapshots", "models"})
-    n += std::stoll(query(db, std::string("SELECT COUNT(*) FROM ") + table + " WHERE seq <= " + std::to_string(h)).at(0));
-  return n;
 }
 
 TEST(PhysiodDiskFull, LiveFramesFlowNothingCommittedIsLostAndWritingResumes) {
@@ -93,7 +81,7 @@ TEST(PhysiodDiskFull, LiveFramesFlowNothingCommittedIsLostAndWritingResumes) {
   json store = wait_for_store(url, 30s, [](const json& st) { return st["disk_full"] == true; });
   ASSERT_EQ(store["disk_full"], true) << store.dump() << daemon.output();
   const long long committed = store["last_committed_seq"].get<long long>();
-  const long long rows = rows_up_to(db, committed);
+  const long long rows = session_rows_up_to(db, 1, committed);
   EXPECT_EQ(query(db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
 
   // The session goes on live while nothing can be written.
@@ -123,7 +111,7 @@ TEST(PhysiodDiskFull, LiveFramesFlowNothingCommittedIsLostAndWritingResumes) {
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.output();
 
   EXPECT_EQ(query(db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
-  EXPECT_EQ(rows_up_to(db, committed), rows) << "rows committed before the disk filled";
+  EXPECT_EQ(session_rows_up_to(db, 1, committed), rows) << "rows committed before the disk filled";
   // No breath lost: the analyser's breaths are 2-4 s apart, so no gap in the stored ones
   // is longer than 4 s (to the printed 0.01 s).
   const auto gaps = query(db, "SELECT MAX(d) FROM (SELECT analyser_t_s - LAG(analyser_t_s) OVER (ORDER BY seq) AS d "

@@ -24,6 +24,7 @@
 
 #include "tests/support/daemon.h"
 #include "tests/support/process.h"
+#include "tests/support/sanitizers.h"
 #include "tests/support/sqlite_rows.h"
 #include "tests/support/temp_dir.h"
 
@@ -34,11 +35,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
 constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
 // The protocol's 720 s, then the 120-s recovery (issue 14); 180 s under the sanitizers.
 constexpr double kSession_s = kSanitized ? 180.0 : 840.0;

@@ -27,6 +27,7 @@
 
 #include "tests/support/daemon.h"
 #include "tests/support/process.h"
+#include "tests/support/sanitizers.h"
 #include "tests/support/sqlite_rows.h"
 #include "tests/support/temp_dir.h"
 
@@ -38,11 +39,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr double kSpeed = 5.0;  // the sanitized daemon is 5 to 10 times slower
-#else
-constexpr double kSpeed = 20.0;
-#endif
+constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
 constexpr double kCommitInterval_s = 1.0;  // the store writer's (db/store_writer.h), wall time
 constexpr double kWatermark_s = 0.25;      // the pipeline merge's (session_pipeline.h), wall time
 constexpr double kScheduling_s = 0.5;      // the threads' scheduling delay on a loaded 2-core machine, wall time
@@ -51,17 +48,6 @@ constexpr double kBreath_s = 4.0;          // the virtual athlete's longest brea
 int env_int(const char* name, int fallback) {
   const char* v = std::getenv(name);
   return v && *v ? std::atoi(v) : fallback;
-}
-
-// Every stored row of one session with seq <= h.
-long long rows_up_to(const fs::path& db, long long session, long long h) {
-  const std::string where = " WHERE session_id = " + std::to_string(session) + " AND seq <= " + std::to_string(h);
-  long long n = 0;
-  for (const char* table : {"breaths", "events", "imu_chunks", "model_snapshots", "models"}) {
-    const std::vector<std::string> row = query(db, std::string("SELECT COUNT(*) FROM ") + table + where);
-    n += row.empty() ? -1'000'000 : std::stoll(row[0]);
-  }
-  return n;
 }
 
 TEST(PhysiodKill, RandomKillsLoseNoCommittedRowAndServeAgainWithinTwoSeconds) {
@@ -101,13 +87,13 @@ TEST(PhysiodKill, RandomKillsLoseNoCommittedRowAndServeAgainWithinTwoSeconds) {
     const json health = json::parse(run({PHYSIO_BIN, "health", "--url", url}).out, nullptr, false);
     ASSERT_FALSE(health.is_discarded());
     const long long h = health["store"]["last_committed_seq"].get<long long>();
-    const long long before = rows_up_to(db, k, h);
+    const long long before = session_rows_up_to(db, k, h);
     daemon->signal(SIGKILL);
     const double killed_at_s = std::chrono::duration<double>(Clock::now() - started).count() * kSpeed;
     ASSERT_TRUE(daemon->wait(5s));
 
     EXPECT_EQ(query(db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
-    EXPECT_EQ(rows_up_to(db, k, h), before) << "seq <= " << h;
+    EXPECT_EQ(session_rows_up_to(db, k, h), before) << "seq <= " << h;
     total_rows += before;
     const std::string of_k = " WHERE session_id = " + std::to_string(k);
     const std::vector<std::string> newest =

@@ -45,4 +45,15 @@ std::vector<std::string> query(const std::filesystem::path& db, const std::strin
   return rows.empty() ? std::vector<std::string>{} : std::move(rows.front());
 }
 
+long long session_rows_up_to(const std::filesystem::path& db, long long session, long long h) {
+  const std::string where = " WHERE session_id = " + std::to_string(session) + " AND seq <= " + std::to_string(h);
+  long long n = 0;
+  for (const char* table : {"breaths", "events", "imu_chunks", "model_snapshots", "models"}) {
+    const std::vector<std::string> row = query(db, std::string("SELECT COUNT(*) FROM ") + table + where);
+    if (row.empty()) return -1;
+    n += std::stoll(row[0]);
+  }
+  return n;
+}
+
 }  // namespace physiod::test

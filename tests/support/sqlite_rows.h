@@ -18,4 +18,9 @@ std::vector<std::vector<std::string>> query_rows(const std::filesystem::path& db
 // The first row of one query (empty when there is none or it failed).
 std::vector<std::string> query(const std::filesystem::path& db, const std::string& sql);
 
+// How many rows of session `session` with a sequence number up to `h` a physiod database
+// holds, over every table that numbers its rows (breaths, events, raw IMU chunks, model
+// snapshots, models); -1 when a query failed.
+long long session_rows_up_to(const std::filesystem::path& db, long long session, long long h);
+
 }  // namespace physiod::test
