@@ -85,6 +85,30 @@ TEST(CommandLine, ParsesOptionsAndRefusesUnknownOnes) {
   EXPECT_FALSE(parse_command_line({"physiod", "--simulate=1"}).args);
 }
 
+// The simulation's options: a speed from 1 to 100, a truth file, a bus drop AT:FOR; each
+// refused with its own message when malformed.
+TEST(CommandLine, SimulationOptions) {
+  auto r = parse_command_line({"physiod", "--simulate", "--speed", "20", "--simulate-truth=t.ndjson",
+                               "--simulate-bus-drop", "300:3.5"});
+  ASSERT_TRUE(r.args) << r.error;
+  EXPECT_EQ(r.args->speed, 20.0);
+  EXPECT_EQ(*r.args->simulate_truth, "t.ndjson");
+  ASSERT_TRUE(r.args->simulate_bus_drop);
+  EXPECT_EQ(r.args->simulate_bus_drop->first, 300.0);
+  EXPECT_EQ(r.args->simulate_bus_drop->second, 3.5);
+  EXPECT_EQ(parse_command_line({"physiod"}).args->speed, 1.0);
+  for (const char* bad : {"0.5", "101", "fast", "20x", "nan"}) {
+    r = parse_command_line({"physiod", "--speed", bad});
+    EXPECT_FALSE(r.args) << bad;
+    EXPECT_NE(r.error.find("--speed"), std::string::npos) << r.error;
+  }
+  for (const char* bad : {"300", "300:", ":3", "300:0", "-1:3", "a:b", "300:3:4"}) {
+    r = parse_command_line({"physiod", "--simulate-bus-drop", bad});
+    EXPECT_FALSE(r.args) << bad;
+    EXPECT_NE(r.error.find("AT:FOR"), std::string::npos) << r.error;
+  }
+}
+
 TEST(Endpoint, ParsesHostPort) {
   EXPECT_EQ(parse_endpoint("127.0.0.1:8080")->port(), 8080);
   EXPECT_TRUE(parse_endpoint("[::1]:0")->address().is_v6());

@@ -12,7 +12,7 @@
 //     of wall time (20 session seconds), plus the merge's watermark, the threads'
 //     scheduling on a loaded machine and one breath interval, behind the kill;
 //   - the killed session is found interrupted (a restart does not resume it: see the
-//     README, Sessions).
+//     README, "Crash safety").
 // PHYSIOD_KILLS sets the number of cycles (10 here; bench/kill_study runs 100).
 #include <gtest/gtest.h>
 #include <signal.h>

@@ -164,6 +164,16 @@ TEST(Physiod, BadConfigurationExitsWithCode2AndNamesTheKey) {
   }
   EXPECT_EQ(run({PHYSIOD_BIN, "--config", (dir / "missing.json").string()}).exit_code, 2);
   EXPECT_EQ(run({PHYSIOD_BIN, "--bogus"}).exit_code, 2);
+  // The simulation's options need the simulated devices: hardware runs at real time.
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--speed", "20"},
+                                               {"--simulate-truth", (dir / "t.ndjson").string()},
+                                               {"--simulate-bus-drop", "10:1"}}) {
+    std::vector<std::string> argv{PHYSIOD_BIN, "--db", (dir / "x.db").string()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const RunResult r = run(argv);
+    EXPECT_EQ(r.exit_code, 2) << args[0];
+    EXPECT_NE(r.err.find(args[0] + " needs the simulated devices (--simulate)"), std::string::npos) << r.err;
+  }
 }
 
 TEST(Physiod, RefusesANewerDatabaseWithoutTouchingIt) {
