@@ -70,6 +70,7 @@ struct SessionView {
   double vo2_sum_ml_min = 0.0;          // sum of the stored breaths' VO2 (a check total)
   std::int64_t events = 0;
   std::int64_t last_seq = 0;            // the last committed sequence number
+  std::string calibration_json = "{}";  // the IMU calibration in use (sessions.calibration_json)
 };
 
 // How a session request ended: ok, or the HTTP status and a message that says why.

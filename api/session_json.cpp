@@ -54,6 +54,16 @@ std::variant<SessionStart, std::string> parse_session_start(std::string_view bod
   return s;
 }
 
+namespace {
+
+// The session's stored record as it is (its own object), or null if it is not JSON.
+nlohmann::json calibration_of(const SessionView& s) {
+  nlohmann::json j = nlohmann::json::parse(s.calibration_json, nullptr, false);
+  return j.is_discarded() ? nlohmann::json(nullptr) : j;
+}
+
+}  // namespace
+
 nlohmann::json to_json(const SessionView& s) {
   const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
   return {{"id", s.id},
@@ -67,6 +77,7 @@ nlohmann::json to_json(const SessionView& s) {
             {"hr_max_bpm", opt(s.hr_max_bpm)},
             {"hr_max_source", s.hr_max_source}}},
           {"software_version", s.software_version},
+          {"calibration", calibration_of(s)},
           {"stored", {{"breaths", s.breaths}, {"vo2_sum_ml_min", s.vo2_sum_ml_min}, {"events", s.events},
                       {"last_seq", s.last_seq}}}};
 }

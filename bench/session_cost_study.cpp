@@ -67,6 +67,8 @@ class CountingSink final : public PipelineSink {
   void session_stopped(std::int64_t, double, const std::string&, const SessionResults& r) override {
     final_models = r.models.size();
   }
+  void session_resumed(const ResumedSession&) override {}
+
   long results = 0, snapshots = 0;
   std::size_t final_models = 0;
 

@@ -63,6 +63,10 @@ const std::vector<Field>& fields() {
        [](const Config& c) { return quote(c.gas.protocol); }, "analyser protocol (drivers/gas/protocols.cpp; breath-csv: delimited text with a header)"},
       {"gas.columns", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.gas.columns = v; },
        [](const Config& c) { return quote(c.gas.columns); }, "column map for other analysers' names: field=NAME or field=#N, comma separated; empty: COSMED names"},
+      {"session.resume_within_s", Kind::integer, 0, 3600, {},
+       [](Config& c, const json& v) { c.session.resume_within_s = v; },
+       [](const Config& c) { return std::to_string(c.session.resume_within_s); },
+       "a session left running by a crash resumes when physiod is back within this many seconds of its last commit (same boot); later it is marked interrupted"},
   };
   return kFields;
 }

@@ -34,6 +34,9 @@ struct Config {
     std::string protocol = "breath-csv";
     std::string columns;                     // empty: the protocol's own column names
   } gas;
+  struct Session {
+    int resume_within_s = 60;                // session::SessionManager::kResumeWithin
+  } session;
 };
 
 struct ConfigResult {

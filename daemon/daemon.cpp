@@ -206,7 +206,12 @@ int run_daemon(const CommandLine& args, Logger& log) {
   pipeline_options.clock = clock;
   pipeline_options.t0_ns = clock.now_ns();
   auto pipeline = std::make_unique<session::SessionPipeline>(pipeline_options, sinks, log, *faults);
-  session::SessionManager sessions(*database, pipeline->input(), kVersion, clock);
+  session::SessionManager sessions(*database, pipeline->input(), kVersion, clock,
+                                   std::chrono::seconds(config.session.resume_within_s));
+  if (sessions.resumed_at_start())
+    log.warning("physiod: session " + std::to_string(*sessions.resumed_at_start()) +
+                " left running by an unclean stop resumed, " + text::fixed(sessions.resumed_after_s(), 1) +
+                " s after its last commit");
   if (sessions.interrupted_at_start() > 0)
     log.warning("physiod: " + std::to_string(sessions.interrupted_at_start()) +
                 " session(s) left running by an unclean stop marked interrupted");

@@ -1,6 +1,7 @@
 // Prepared inserts of the session rows.
 #include "db/appender.h"
 
+#include "db/boot_clock.h"
 #include "db/imu_chunk.h"
 
 namespace physiod::db {
@@ -43,8 +44,11 @@ Appender::Appender(const Database& db)
       // that never left running.
       state_(db.prepare("UPDATE sessions SET state = ?1, ended_utc = coalesce(?2, ended_utc) "
                         "WHERE id = ?3 AND (state = ?1 OR state IN ('running', 'recovering'))")),
-      last_seq_(db.prepare("UPDATE sessions SET last_seq = max(last_seq, ?), "
-                           "last_commit_utc = strftime('%Y-%m-%dT%H:%M:%SZ', 'now') WHERE id = ?")) {}
+      last_seq_(db.prepare("UPDATE sessions SET last_seq = max(last_seq, ?1), "
+                           "last_t_s = coalesce(max(last_t_s, ?2), last_t_s, ?2), "
+                           "last_commit_utc = strftime('%Y-%m-%dT%H:%M:%SZ', 'now'), "
+                           "last_commit_boot_id = ?3, last_commit_monotonic_ns = ?4 WHERE id = ?5")),
+      boot_id_(boot_id()) {}
 
 void Appender::append(const StoredBreath& b) {
   breath_.reset();
@@ -64,13 +68,13 @@ void Appender::append(const StoredBreath& b) {
       .bind(14, join_flags(b.flags, db_))
       .bind(15, std::string_view(to_text(b.verdict)))
       .run();
-  raise_last_seq(b.session_id, b.seq);
+  raise_last_seq(b.session_id, b.seq, b.t_s);
 }
 
 void Appender::append(const StoredEvent& e) {
   event_.reset();
   event_.bind(1, e.session_id).bind(2, e.seq).bind(3, e.t_s).bind(4, e.event_class).bind(5, e.payload_json).run();
-  raise_last_seq(e.session_id, e.seq);
+  raise_last_seq(e.session_id, e.seq, e.t_s);
 }
 
 void Appender::append(const StoredImuChunk& c) {
@@ -95,7 +99,7 @@ void Appender::append(const StoredImuChunk& c) {
       .bind(5, std::int64_t{c.sample_count})
       .bind_blob(6, c.blob)
       .run();
-  raise_last_seq(c.session_id, c.seq);
+  raise_last_seq(c.session_id, c.seq, c.t_s);
 }
 
 void Appender::append(const StoredSnapshot& s) {
@@ -106,7 +110,7 @@ void Appender::append(const StoredSnapshot& s) {
       .bind(4, std::string_view(to_text(s.output)))
       .bind(5, s.json)
       .run();
-  raise_last_seq(s.session_id, s.seq);
+  raise_last_seq(s.session_id, s.seq, s.t_s);
 }
 
 void Appender::append(const StoredModel& m) {
@@ -118,7 +122,7 @@ void Appender::append(const StoredModel& m) {
       .bind(5, m.json)
       .bind(6, m.options_json)
       .run();
-  raise_last_seq(m.session_id, m.seq);
+  raise_last_seq(m.session_id, m.seq, std::nullopt);
 }
 
 void Appender::set_state(std::int64_t session_id, SessionState state, const std::optional<std::string>& ended_utc) {
@@ -140,9 +144,18 @@ void Appender::set_state(std::int64_t session_id, SessionState state, const std:
                 SQLITE_CONSTRAINT);
 }
 
-void Appender::raise_last_seq(std::int64_t session_id, std::int64_t seq) {
+void Appender::raise_last_seq(std::int64_t session_id, std::int64_t seq, std::optional<double> t_s) {
   last_seq_.reset();
-  last_seq_.bind(1, seq).bind(2, session_id).run();
+  last_seq_.bind(1, seq);
+  if (t_s)
+    last_seq_.bind(2, *t_s);
+  else
+    last_seq_.bind_null(2);
+  if (boot_id_.empty())
+    last_seq_.bind_null(3);
+  else
+    last_seq_.bind(3, boot_id_);
+  last_seq_.bind(4, boot_monotonic_ns()).bind(5, session_id).run();
   if (sqlite3_changes(db_.handle()) != 1)
     throw DbError("database " + db_.path().string() + ": no session " + std::to_string(session_id) +
                   " for the row with seq " + std::to_string(seq));

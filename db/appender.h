@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <string>
 
 #include "db/database.h"
 #include "db/rows.h"
@@ -26,8 +28,10 @@ class Appender {
   // Sets a session's state (ended_utc when given) in the same batch as its rows; a
   // finished session (stopped, interrupted) cannot change state (DbError, SQLITE_CONSTRAINT).
   void set_state(std::int64_t session_id, SessionState state, const std::optional<std::string>& ended_utc);
-  // Raises sessions.last_seq to seq (never lowers it) and stamps last_commit_utc with now.
-  void raise_last_seq(std::int64_t session_id, std::int64_t seq);
+  // Raises sessions.last_seq to seq and last_t_s to t_s (never lowers either; a row with
+  // no time of its own gives none) and stamps the commit's UTC, boot id and monotonic
+  // clock (db/boot_clock.h).
+  void raise_last_seq(std::int64_t session_id, std::int64_t seq, std::optional<double> t_s);
 
  private:
   const Database& db_;
@@ -38,6 +42,7 @@ class Appender {
   Statement model_;
   Statement state_;
   Statement last_seq_;
+  const std::string boot_id_;  // read once: it changes only with a boot
 };
 
 // The named flags as stored: one per line.

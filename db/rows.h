@@ -52,6 +52,11 @@ struct StoredSession {
   SessionState state = SessionState::running;
   std::int64_t last_seq = 0;
   std::optional<std::string> last_commit_utc;
+  // The last commit of the session's rows (db/boot_clock.h): the session time (s) of its
+  // newest row, and the boot and CLOCK_MONOTONIC (ns) it was made at. None before any.
+  std::optional<double> last_t_s;
+  std::optional<std::string> last_commit_boot_id;
+  std::optional<std::int64_t> last_commit_monotonic_ns;
 };
 
 struct StoredBreath {

@@ -149,6 +149,16 @@ CREATE TABLE calibrations (
   json             TEXT NOT NULL
 );
 )sql"},
+    // Migration 3: resuming a session after an unclean stop (issue 14). Each commit stamps
+    // the session with the session time of its newest row and the boot and CLOCK_MONOTONIC
+    // of the commit (db/boot_clock.h), so that a restart of the same boot knows how long
+    // the session went without a daemon.
+    Migration{3, "the session's last commit: session time, boot id, monotonic clock",
+              R"sql(
+ALTER TABLE sessions ADD COLUMN last_t_s REAL;
+ALTER TABLE sessions ADD COLUMN last_commit_boot_id TEXT;
+ALTER TABLE sessions ADD COLUMN last_commit_monotonic_ns INTEGER;
+)sql"},
 };
 
 }  // namespace

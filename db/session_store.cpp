@@ -4,13 +4,14 @@
 #include <ctime>
 
 #include "db/appender.h"
+#include "db/boot_clock.h"
 
 namespace physiod::db {
 namespace {
 
 constexpr std::string_view kSessionColumns =
     "id, athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, ended_utc, state, "
-    "last_seq, last_commit_utc";
+    "last_seq, last_commit_utc, last_t_s, last_commit_boot_id, last_commit_monotonic_ns";
 
 SessionState state_from_text(const std::string& s, const Database& db) {
   if (s == "running") return SessionState::running;
@@ -38,6 +39,9 @@ StoredSession read_session(const Statement& s, const Database& db) {
   out.state = state_from_text(s.column_text(8), db);
   out.last_seq = s.column_int(9);
   out.last_commit_utc = optional_text(s, 10);
+  if (!s.column_is_null(11)) out.last_t_s = s.column_double(11);
+  out.last_commit_boot_id = optional_text(s, 12);
+  if (!s.column_is_null(13)) out.last_commit_monotonic_ns = s.column_int(13);
   return out;
 }
 
@@ -130,7 +134,8 @@ std::int64_t create_session(Database& db, const NewSession& session) {
     }
     auto s = db.prepare(
         "INSERT INTO sessions (athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, "
-        "state) VALUES (?, ?, ?, ?, ?, ?, 'running')");
+        "state, last_t_s, last_commit_boot_id, last_commit_monotonic_ns) "
+        "VALUES (?, ?, ?, ?, ?, ?, 'running', 0, ?, ?)");
     if (session.athlete_id)
       s.bind(1, *session.athlete_id);
     else
@@ -139,8 +144,15 @@ std::int64_t create_session(Database& db, const NewSession& session) {
         .bind(3, session.protocol_json)
         .bind(4, session.calibration_json)
         .bind(5, session.software_version)
-        .bind(6, session.notes)
-        .run();
+        .bind(6, session.notes);
+    // The creation is the session's first commit (session time 0), for a resume that
+    // comes before any row is (rows.h StoredSession::last_t_s).
+    const std::string boot = boot_id();
+    if (boot.empty())
+      s.bind_null(7);
+    else
+      s.bind(7, boot);
+    s.bind(8, boot_monotonic_ns()).run();
     return sqlite3_last_insert_rowid(db.handle());
   });
 }
@@ -184,8 +196,11 @@ std::int64_t add_calibration(Database& db, const std::string& created_utc, const
   return sqlite3_last_insert_rowid(db.handle());
 }
 
-std::optional<StoredCalibration> latest_calibration(const Database& db) {
-  auto s = db.prepare("SELECT id, created_utc, json FROM calibrations ORDER BY id DESC LIMIT 1");
+std::optional<StoredCalibration> latest_calibration(const Database& db, std::string_view sensor) {
+  auto s = db.prepare(
+      "SELECT id, created_utc, json FROM calibrations WHERE json_valid(json) AND json_extract(json, '$.sensor') = ? "
+      "ORDER BY id DESC LIMIT 1");
+  s.bind(1, sensor);
   if (!s.step()) return std::nullopt;
   return StoredCalibration{s.column_int(0), s.column_text(1), s.column_text(2)};
 }

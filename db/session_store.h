@@ -34,7 +34,8 @@ std::int64_t create_athlete(Database& db, const NewAthlete& athlete);
 std::optional<StoredAthlete> find_athlete(const Database& db, std::int64_t id);
 std::vector<StoredAthlete> find_athletes_by_name(const Database& db, std::string_view name);
 
-// Creates a session in state running. Throws SessionConflict if one is running or
+// Creates a session in state running, stamped as committed at session time 0 (its boot
+// and monotonic clock, db/boot_clock.h). Throws SessionConflict if one is running or
 // recovering (the check and the insert are one transaction; a unique partial index backs it).
 std::int64_t create_session(Database& db, const NewSession& session);
 std::optional<StoredSession> find_session(const Database& db, std::int64_t id);
@@ -54,7 +55,8 @@ int mark_live_sessions_interrupted(Database& db, const std::string& ended_utc);
 std::int64_t last_committed_seq(const Database& db, std::int64_t session_id);
 
 std::int64_t add_calibration(Database& db, const std::string& created_utc, const std::string& json);
-std::optional<StoredCalibration> latest_calibration(const Database& db);
+// The newest calibration of a sensor ("accel", "mag": its JSON's "sensor" member).
+std::optional<StoredCalibration> latest_calibration(const Database& db, std::string_view sensor);
 
 // Retention: deletes the raw IMU chunks of sessions started more than keep ago (breaths,
 // events, snapshots and models are kept; a live session is never touched). Returns the number of chunks deleted. The

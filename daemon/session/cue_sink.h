@@ -29,6 +29,8 @@ class CueSink final : public PipelineSink {
   void model_snapshot(const LiveSnapshot&) override {}
   void session_started(std::int64_t, std::int64_t, double) override {}
   void session_stopped(std::int64_t, double, const std::string&, const SessionResults&) override {}
+  // After a restart the athlete is told again the last cue the coach gave.
+  void session_resumed(const ResumedSession& r) override { listener_.cue(r.standing_cue); }
 
  private:
   CueListener& listener_;

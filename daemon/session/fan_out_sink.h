@@ -28,6 +28,7 @@ class FanOutSink final : public PipelineSink {
   void session_stopped(std::int64_t id, double t_s, const std::string& ended_utc, const SessionResults& r) override {
     each(&PipelineSink::session_stopped, id, t_s, ended_utc, r);
   }
+  void session_resumed(const ResumedSession& r) override { each(&PipelineSink::session_resumed, r); }
 
  private:
   template <class F, class... A>

@@ -26,6 +26,17 @@ struct ZoneReport {
   int periods = 0;
 };
 
+// A running session brought back after an unclean stop (session_input.h SessionResume):
+// its clock's 0 is now at t0_ns, and it goes on at t_s, gap_s after its last commit.
+struct ResumedSession {
+  std::int64_t session_id = 0;
+  std::int64_t t0_ns = 0;
+  double t_s = 0.0, gap_s = 0.0;
+  std::int64_t last_seq = 0;  // the last committed sequence number
+  bool recovering = false;    // the protocol had ended: the session records its recovery
+  protocol::Cue standing_cue = protocol::Cue::stop;  // the last cue given (stop: the baseline's)
+};
+
 class PipelineSink {
  public:
   virtual ~PipelineSink() = default;
@@ -42,10 +53,13 @@ class PipelineSink {
   // A live model's estimate (live_identification.h), every few grid points per output.
   virtual void model_snapshot(const LiveSnapshot& snapshot) = 0;
   // A session began, its clock's 0 at t0_ns (CLOCK_MONOTONIC), the phase detector at
-  // imu_rate_hz; or it ended at t_s.
+  // imu_rate_hz; or it ended at t_s: ended_utc is the stop request's wall-clock time, empty
+  // when the session stopped by itself (its recovery ended).
   virtual void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) = 0;
   virtual void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
                                const SessionResults& results) = 0;
+  // The stages stand again where the store stopped (nothing of the rebuild was published).
+  virtual void session_resumed(const ResumedSession& resumed) = 0;
 };
 
 }  // namespace physiod::daemon::session

@@ -4,11 +4,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "daemon/session/calibration_in_use.h"
 #include "drivers/device_state.h"
 #include "drivers/imu/imu_sample.h"
 #include "model/protocol/controller.h"
@@ -35,10 +37,24 @@ struct DeviceStatusInput {
   std::int64_t t_ns = 0;  // when the service saw it
 };
 
-// A session starts or stops (session_manager.h). It travels the same queue and merge as
-// the data, so every stage sees it at one defined point of the stream.
+class SessionStages;
+
+// What a resume brings back (session_manager.h): the stored session's committed inputs
+// run through the stages again, muted, so that they stand where the store stops, and the
+// session time the session goes on at.
+struct SessionResume {
+  double t_s = 0.0;            // the session time at the resume: the newest committed row's,
+                               // plus the time without a daemon (on the session clock)
+  double gap_s = 0.0;          // of that, the time since the last commit
+  std::int64_t last_seq = 0;   // the last committed sequence number: the store goes on after it
+  // Runs the committed inputs through the stages (stored_inputs.h); "" or why it could not.
+  std::function<std::string(SessionStages&)> rebuild;
+};
+
+// A session starts, stops or resumes (session_manager.h). It travels the same queue and
+// merge as the data, so every stage sees it at one defined point of the stream.
 struct SessionControl {
-  enum class Kind { start, stop };
+  enum class Kind { start, stop, resume };
   Kind kind = Kind::start;
   std::int64_t session_id = 0;
   std::int64_t t_ns = 0;   // when it was asked (CLOCK_MONOTONIC); a start is the new session clock's 0
@@ -46,6 +62,9 @@ struct SessionControl {
   protocol::ProtocolOptions protocol;  // start: the athlete's HRmax (or age) and the protocol
   std::optional<double> mass_kg;       // start: the athlete's, when known (models per kg)
   std::string software;                // start: the version that runs it (in every model)
+  CalibrationInUse calibration;        // start: the IMU calibration, fixed for the session
+  std::vector<std::string> calibration_warnings;  // start: a sensor left uncalibrated, and why
+  std::optional<SessionResume> resume;  // resume
 };
 
 using SessionInput = std::variant<ImuBatch, BreathInput, DeviceStatusInput, SessionControl>;

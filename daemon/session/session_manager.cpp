@@ -4,6 +4,9 @@
 #include <chrono>
 
 #include "api/json_text.h"
+#include "daemon/session/session_stages.h"
+#include "daemon/session/stored_inputs.h"
+#include "db/boot_clock.h"
 #include "db/session_store.h"
 #include "model/protocol/controller.h"
 
@@ -20,15 +23,65 @@ std::string protocol_json(double hr_max_bpm, const char* source) {
                                                {"lower_fraction", o.lower_fraction},
                                                {"upper_fraction", o.upper_fraction},
                                                {"stop_fraction", o.stop_fraction},
-                                               {"session_s", o.session_s}});
+                                               {"session_s", o.session_s},
+                                               {"baseline_s", o.baseline_s},
+                                               {"recovery_s", o.recovery_s}});
 }
 
 }  // namespace
 
 SessionManager::SessionManager(db::Database& database, InputQueue& pipeline, std::string software_version,
-                               drivers::MonotonicClock clock)
+                               drivers::MonotonicClock clock, std::chrono::seconds resume_within)
     : database_(database), pipeline_(pipeline), software_version_(std::move(software_version)), clock_(clock) {
+  if (const std::optional<db::StoredSession> live = db::find_live_session(database_))
+    if (resume(*live, resume_within)) return;
   interrupted_at_start_ = db::mark_live_sessions_interrupted(database_, now_utc());
+}
+
+bool SessionManager::resume(const db::StoredSession& s, std::chrono::seconds within) {
+  if (!s.last_t_s || !s.last_commit_monotonic_ns || !s.last_commit_boot_id) return false;
+  const std::string boot = db::boot_id();
+  if (boot.empty() || boot != *s.last_commit_boot_id) return false;
+  const double wall_gap_s = static_cast<double>(db::boot_monotonic_ns() - *s.last_commit_monotonic_ns) * 1e-9;
+  if (wall_gap_s < 0.0 || wall_gap_s > static_cast<double>(within.count())) return false;
+  // What the stages need to run it again, checked here so that the rebuild can only fail
+  // on the file itself.
+  const StoredStartRead read = read_stored_start(database_, s.id, false);
+  if (!read.start) return false;
+  if (s.last_seq == 0) {
+    // Stopped before its first row was committed: nothing of it is stored, so it starts
+    // again under its id, its clock at 0.
+    SessionControl start = read.start->start;
+    start.t_ns = clock_.now_ns();
+    pipeline_.push(std::move(start));
+  } else {
+    if (!read.start->imu_rate_hz) return false;  // rows, but not its start: cannot be run again
+    SessionResume r;
+    // The session clock ran speed times the wall clock while no daemon was there.
+    r.gap_s = wall_gap_s * clock_.speed();
+    r.t_s = *s.last_t_s + r.gap_s;
+    r.last_seq = s.last_seq;
+    // The rebuild reads on its own connection, on the pipeline's thread (SQLite connections
+    // are not shared between threads here); the file is migrated already, nothing is written.
+    r.rebuild = [path = database_.path(), id = s.id, start = *read.start](SessionStages& stages) {
+      db::OpenOptions o;
+      o.check = db::CheckKind::none;
+      const db::Database db = db::Database::open(path, o);
+      stages.set_imu_rate(*start.imu_rate_hz);
+      return feed_stored_inputs(db, id, start, [&stages](const MergedInput& m) { stages.process(m); });
+    };
+    SessionControl c{SessionControl::Kind::resume, s.id, clock_.now_ns(), "", {}};
+    c.protocol = read.start->start.protocol;  // for fresh stages, should the rebuild fail
+    c.mass_kg = read.start->start.mass_kg;
+    c.software = read.start->start.software;
+    c.calibration = read.start->start.calibration;
+    c.resume = std::move(r);
+    pipeline_.push(std::move(c));
+  }
+  live_ = s.id;
+  resumed_at_start_ = s.id;
+  resumed_after_s_ = wall_gap_s;
+  return true;
 }
 
 api::SessionReply SessionManager::start(const api::SessionStart& r) {
@@ -41,6 +94,7 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
   athlete.hr_max_bpm = r.hr_max_bpm ? *r.hr_max_bpm : protocol::hr_max_bpm_for_age(*r.age_years);
   athlete.hr_max_source = r.hr_max_bpm ? db::HrMaxSource::measured : db::HrMaxSource::age;
   try {
+    forget_finished();
     if (live_) {
       const std::optional<api::SessionView> v = load(*live_);
       return {api::SessionOutcome::conflict,
@@ -53,7 +107,15 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
               "session " + std::to_string(live->id) + " (started " + live->session.started_utc +
                   ") is running; stop it before starting another",
               {}};
+    // The calibration in use: the newest of each sensor the samples can take (else identity).
+    const auto offered = [this](std::string_view sensor) -> std::optional<OfferedCalibration> {
+      const std::optional<db::StoredCalibration> c = db::latest_calibration(database_, sensor);
+      if (!c) return std::nullopt;
+      return OfferedCalibration{c->id, c->json};
+    };
+    const CalibrationChoice calibration = choose_calibration(offered("accel"), offered("mag"));
     db::NewSession s;
+    s.calibration_json = api::json_text(calibration.record);
     s.athlete_id = db::create_athlete(database_, athlete);
     s.started_utc = now_utc();
     s.protocol_json = protocol_json(*athlete.hr_max_bpm, db::to_text(*athlete.hr_max_source));
@@ -64,6 +126,8 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     start.protocol.age_years = r.age_years;
     start.mass_kg = r.mass_kg;
     start.software = "physiod " + software_version_;
+    start.calibration = calibration.in_use;
+    start.calibration_warnings = calibration.warnings;
     pipeline_.push(std::move(start));
     live_ = id;
     return {api::SessionOutcome::created, "", load(id)};
@@ -72,9 +136,16 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
   }
 }
 
+void SessionManager::forget_finished() {
+  if (!live_) return;
+  const std::optional<db::StoredSession> s = db::find_session(database_, *live_);
+  if (!s || s->state == db::SessionState::stopped || s->state == db::SessionState::interrupted) live_.reset();
+}
+
 api::SessionReply SessionManager::stop(std::int64_t id) {
   std::optional<api::SessionView> v = load(id);
   if (!v) return {api::SessionOutcome::not_found, "no session " + std::to_string(id), {}};
+  forget_finished();
   if (live_ != id) {
     const std::string state = v->state == "running" || v->state == "recovering" ? "stopping" : v->state;
     return {api::SessionOutcome::conflict, "session " + std::to_string(id) + " is not running (" + state + ")", {}};
@@ -105,6 +176,7 @@ std::optional<api::SessionView> SessionManager::load(std::int64_t id) const {
   v.ended_utc = s->ended_utc;
   v.software_version = s->session.software_version;
   v.last_seq = s->last_seq;
+  v.calibration_json = s->session.calibration_json;
   if (s->session.athlete_id)
     if (const std::optional<db::StoredAthlete> a = db::find_athlete(database_, *s->session.athlete_id)) {
       v.athlete = a->athlete.name;

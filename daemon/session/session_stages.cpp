@@ -2,6 +2,9 @@
 #include "daemon/session/session_stages.h"
 
 #include <algorithm>
+#include <cmath>
+#include <exception>
+#include <sstream>
 #include <utility>
 
 #include "model/text/number_format.h"
@@ -19,17 +22,41 @@ std::optional<phase::PhaseDetector> make_detector(double rate_hz, Logger& log) {
   return std::move(c.detector);
 }
 
+// Where a resume's rebuild publishes: nowhere, since the store and the watch had it all
+// before the stop.
+class MutedSink final : public PipelineSink {
+ public:
+  void imu_sample(double, const drivers::imu::ImuSample&) override {}
+  void stride(const phase::StrideEvent&) override {}
+  void phase_change(const phase::PhaseChange&) override {}
+  void breath(double, const signal::BreathRecord&, const BreathCleaning&) override {}
+  void device_status(double, const DeviceStatusInput&) override {}
+  void protocol_event(const protocol::ProtocolEvent&) override {}
+  void zone(const ZoneReport&) override {}
+  void model_snapshot(const LiveSnapshot&) override {}
+  void session_started(std::int64_t, std::int64_t, double) override {}
+  void session_stopped(std::int64_t, double, const std::string&, const SessionResults&) override {}
+  void session_resumed(const ResumedSession&) override {}
+};
+
 }  // namespace
 
 SessionStages::SessionStages(double imu_rate_hz, std::int64_t t0_ns, PipelineSink& sink, Logger& log,
                              LiveIdentificationOptions live)
-    : sink_(sink), log_(log), live_options_(std::move(live)), t0_ns_(t0_ns), rate_hz_(imu_rate_hz), detector_(make_detector(rate_hz_, log_)) {}
+    : sink_(sink),
+      out_(&sink_),
+      live_log_(log),
+      log_(&log),
+      live_options_(std::move(live)),
+      t0_ns_(t0_ns),
+      rate_hz_(imu_rate_hz),
+      detector_(make_detector(rate_hz_, *log_)) {}
 
 void SessionStages::set_imu_rate(double rate_hz) {
   if (rate_hz <= 0.0 || rate_hz == rate_hz_) return;
   rate_hz_ = rate_hz;
-  log_.info("physiod: phase detector at the IMU's " + text::shortest(rate_hz_) + " Hz");
-  detector_ = make_detector(rate_hz_, log_);
+  log_->info("physiod: phase detector at the IMU's " + text::shortest(rate_hz_) + " Hz");
+  detector_ = make_detector(rate_hz_, *log_);
 }
 
 StagesStatus SessionStages::status() const {
@@ -56,42 +83,101 @@ void SessionStages::process(const MergedInput& m) {
   } else if (const auto* b = std::get_if<signal::BreathRecord>(&m.item)) {
     feed_breath(t_s, *b);
   } else {
-    sink_.device_status(t_s, std::get<DeviceStatusInput>(m.item));
+    out_->device_status(t_s, std::get<DeviceStatusInput>(m.item));
   }
 }
 
 void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
-  if (c.kind == SessionControl::Kind::start) {
+  if (c.kind == SessionControl::Kind::resume) {
+    resume(c, t_ns);
+  } else if (c.kind == SessionControl::Kind::start) {
     // The session clock restarts at the start, and the athlete starts at rest: a new
     // detector, so nothing of the time before (a warm-up walk) carries into the session.
     t0_ns_ = t_ns;
-    detector_ = make_detector(rate_hz_, log_);
+    detector_ = make_detector(rate_hz_, *log_);
     session_id_ = c.session_id;
-    log_.info("physiod: session " + std::to_string(c.session_id) + " started");
-    sink_.session_started(c.session_id, t0_ns_, rate_hz_);
+    log_->info("physiod: session " + std::to_string(c.session_id) + " started");
+    out_->session_started(c.session_id, t0_ns_, rate_hz_);
     // The request's athlete was checked against the controller's own ranges
     // (api/session_json.cpp); a refusal here is a bug, and the session runs without cues.
     protocol::ProtocolControllerCreated p = protocol::ProtocolController::create(c.protocol);
     protocol_ = std::move(p.controller);
-    if (!protocol_) log_.error("physiod: session " + std::to_string(c.session_id) + " runs without cues: " + p.message);
+    if (!protocol_) log_->error("physiod: session " + std::to_string(c.session_id) + " runs without cues: " + p.message);
     next_tick_s_ = kTickPeriod_s;
+    last_cue_ = protocol::Cue::stop;
+    protocol_ended_ = false;
+    stop_due_s_.reset();
+    calibration_ = c.calibration;
+    for (const std::string& w : c.calibration_warnings)
+      log_->warning("physiod: session " + std::to_string(c.session_id) + ": " + w);
     if (protocol_) publish(protocol_->start(0.0));
     LiveIdentificationOptions live = live_options_;
     live.mass_kg = c.mass_kg;
     live.software = c.software;
     LiveIdentificationCreated l = LiveIdentification::create(live);
     live_ = std::move(l.identification);
-    if (!live_) log_.error("physiod: session " + std::to_string(c.session_id) + " runs without live models: " + l.message);
+    if (!live_) log_->error("physiod: session " + std::to_string(c.session_id) + " runs without live models: " + l.message);
   } else if (session_id_ == c.session_id) {
     const double t_s = session_time_s(t_ns);
     tick(t_s);
-    const SessionResults results = live_ ? live_->finish() : SessionResults{};
-    sink_.session_stopped(c.session_id, t_s, c.ended_utc, results);
-    log_.info("physiod: session " + std::to_string(c.session_id) + " stopped");
-    session_id_.reset();
-    protocol_.reset();
-    live_.reset();
+    if (session_id_ == c.session_id) finish(t_s, c.ended_utc);  // unless the recovery's end came first
   }
+}
+
+void SessionStages::finish(double t_s, const std::string& ended_utc) {
+  const std::int64_t id = *session_id_;
+  const SessionResults results = live_ ? live_->finish() : SessionResults{};
+  out_->session_stopped(id, t_s, ended_utc, results);
+  log_->info("physiod: session " + std::to_string(id) + " stopped" + (ended_utc.empty() ? " (its recovery ended)" : ""));
+  session_id_.reset();
+  protocol_.reset();
+  live_.reset();
+  stop_due_s_.reset();
+  calibration_ = {};
+}
+
+void SessionStages::resume(const SessionControl& c, std::int64_t t_ns) {
+  if (!c.resume || !c.resume->rebuild) return;
+  const SessionResume& r = *c.resume;
+  // The committed inputs through these very stages, on the stored session clock (its
+  // start at 0) and muted: afterwards the detector, the controller and the live models
+  // hold what they held when the last committed input went through them live. The
+  // detector then sees the time without a daemon as a gap in the IMU samples (an event),
+  // and the controller's timers fire through it (hr_lost, a cue not followed).
+  const double live_rate_hz = rate_hz_;
+  MutedSink muted;
+  out_ = &muted;
+  // The rebuild's log is its errors alone (its cues and phases were logged live).
+  std::ostringstream held;
+  Logger quiet(held, LogLevel::error);
+  log_ = &quiet;
+  rebuilding_ = true;
+  t0_ns_ = 0;
+  session_id_.reset();
+  std::string error;
+  try {
+    error = r.rebuild(*this);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  log_ = &live_log_;
+  rebuilding_ = false;
+  if (!held.str().empty()) log_->error("physiod: rebuilding session " + std::to_string(c.session_id) + ": " + held.str());
+  if (!error.empty() || session_id_ != c.session_id) {
+    log_->error("physiod: session " + std::to_string(c.session_id) + " resumes without its stages' state: " +
+               (error.empty() ? "its stored inputs do not start it" : error));
+    if (session_id_ != c.session_id) {  // fresh stages under the same id, rather than none
+      SessionControl start = c;
+      start.kind = SessionControl::Kind::start;
+      control(start, 0);
+    }
+  }
+  out_ = &sink_;
+  set_imu_rate(live_rate_hz);  // the chip's rate now (a new detector only if it changed)
+  t0_ns_ = t_ns - static_cast<std::int64_t>(std::llround(r.t_s * 1e9));
+  log_->info("physiod: session " + std::to_string(c.session_id) + " resumed at " + text::fixed(r.t_s, 1) + " s, " +
+            text::fixed(r.gap_s, 1) + " s after its last commit");
+  out_->session_resumed(ResumedSession{c.session_id, t0_ns_, r.t_s, r.gap_s, r.last_seq, protocol_ended_, last_cue_});
 }
 
 void SessionStages::tick(double t_s) {
@@ -102,14 +188,22 @@ void SessionStages::tick(double t_s) {
     publish(protocol_->tick(next_tick_s_));
     next_tick_s_ += kTickPeriod_s;
   }
+  // The recovery's end stops the session, at its own time. Not while a resume rebuilds:
+  // the stop would be muted and lost; the first live input stops it instead.
+  if (stop_due_s_ && t_s >= *stop_due_s_ && !rebuilding_) finish(*stop_due_s_, "");
 }
 
 void SessionStages::publish(const protocol::FeedResult& r) {
   for (const protocol::ProtocolEvent& e : r.events) {
+    if (e.kind == protocol::EventKind::cue) last_cue_ = e.cue;
+    if (e.kind == protocol::EventKind::session_ended) {
+      protocol_ended_ = true;
+      stop_due_s_ = e.t_s + protocol_->options().recovery_s;
+    }
     if (e.kind == protocol::EventKind::cue)
-      log_.info("physiod: cue " + std::string(protocol::to_string(e.cue)) + " at " + text::fixed(e.t_s, 1) + " s: " +
+      log_->info("physiod: cue " + std::string(protocol::to_string(e.cue)) + " at " + text::fixed(e.t_s, 1) + " s: " +
                 e.reason);
-    sink_.protocol_event(e);
+    out_->protocol_event(e);
   }
 }
 
@@ -118,8 +212,8 @@ void SessionStages::feed_breath(double t_s, const signal::BreathRecord& b) {
   snapshots_.clear();
   // A breath the driver flagged (a value outside its plausible range) is not modelled.
   const BreathCleaning cleaning = live_ && b.flags.empty() ? live_->breath(t_s, b, snapshots_) : BreathCleaning{};
-  sink_.breath(t_s, b, cleaning);
-  for (const LiveSnapshot& s : snapshots_) sink_.model_snapshot(s);
+  out_->breath(t_s, b, cleaning);
+  for (const LiveSnapshot& s : snapshots_) out_->model_snapshot(s);
   if (!protocol_) return;
   // A missing HR is the controller's "missing breath" (NaN), so that HR lost is timed
   // from the last valid one; a value the driver flagged implausible is NaN too.
@@ -139,15 +233,16 @@ void SessionStages::feed_breath(double t_s, const signal::BreathRecord& b) {
   z.outstanding = protocol_->outstanding_cue();
   z.stop_standing = protocol_->stop_standing();
   z.periods = protocol_->periods();
-  sink_.zone(z);
+  out_->zone(z);
 }
 
 void SessionStages::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
-  sink_.imu_sample(t_s, s);
+  out_->imu_sample(t_s, s);
   ++imu_samples_;
   if (!detector_) return;
   const long gaps_before = detector_->counters().gaps;
-  const phase::FeedResult r = detector_->feed({t_s, s.accel_mps2, s.gyro_rps, s.mag_uT});
+  const drivers::imu::ImuSample cal = calibration_.apply(s);
+  const phase::FeedResult r = detector_->feed({t_s, cal.accel_mps2, cal.gyro_rps, cal.mag_uT});
   if (detector_->counters().gaps > gaps_before) {
     // A gap the detector restarted its stance search at (more than its max_gap_s between
     // two samples: a bus drop, a reopened stream) is an event of the IMU, stored and shown.
@@ -155,16 +250,16 @@ void SessionStages::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
     const std::uint64_t lost = s.sequence > previous_sequence_ + 1 ? s.sequence - previous_sequence_ - 1 : 0;
     const std::string detail = "gap of " + text::fixed(gap_s, 3) + " s in the IMU samples (" + std::to_string(lost) +
                                " lost by the driver's count): the phase detector restarts its stance search";
-    log_.warning("physiod: " + detail);
-    sink_.device_status(t_s, DeviceStatusInput{"imu", drivers::DeviceState::streaming, detail, s.t_ns});
+    log_->warning("physiod: " + detail);
+    out_->device_status(t_s, DeviceStatusInput{"imu", drivers::DeviceState::streaming, detail, s.t_ns});
   }
   previous_imu_s_ = t_s;
   previous_sequence_ = s.sequence;
-  if (r.stride) sink_.stride(*r.stride);
+  if (r.stride) out_->stride(*r.stride);
   if (r.change) {
     const phase::PhaseChange& c = *r.change;
-    log_.info("physiod: phase " + std::string(to_string(c.to)) + " (was " + std::string(to_string(c.from)) + ")");
-    sink_.phase_change(c);
+    log_->info("physiod: phase " + std::string(to_string(c.to)) + " (was " + std::string(to_string(c.from)) + ")");
+    out_->phase_change(c);
     if (protocol_) publish(protocol_->feed(protocol::PhaseChange{c.t_s, c.to}));
     // The models' input changes when the new phase began, as near as the grid allows.
     if (live_) live_->phase(c.t_start_s, c.to);

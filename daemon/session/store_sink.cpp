@@ -1,12 +1,15 @@
 // The pipeline's results into the store (see store_sink.h).
 #include "daemon/session/store_sink.h"
 
+#include <chrono>
+
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
 #include "daemon/session/event_rows.h"
 #include "daemon/session/live_model_json.h"
 #include "daemon/session/session_json.h"
 #include "daemon/session/stored_breath.h"
+#include "db/session_store.h"
 
 namespace physiod::daemon::session {
 
@@ -68,6 +71,18 @@ void StoreSink::session_started(std::int64_t session_id, std::int64_t t0_ns, dou
   event({0.0, "session", api::json_text(payload)});
 }
 
+void StoreSink::session_resumed(const ResumedSession& r) {
+  // The rows go on after the last committed one; what was queued but not committed before
+  // the stop is lost (at most one commit interval), and the chunks start again at the
+  // resume's first sample.
+  session_id_ = r.session_id;
+  seq_ = r.last_seq;
+  chunker_.emplace(r.t0_ns);
+  nlohmann::ordered_json payload = resumed_session_json(r);
+  payload["clock_ns"] = r.t0_ns;  // as at the start: this process's clock at t_s = 0
+  event({r.t_s, "session", api::json_text(payload)});
+}
+
 void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
                                 const SessionResults& results) {
   if (session_id_ != session_id) return;
@@ -80,7 +95,9 @@ void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::
     writer_.push(db::StoredModel{session_id, ++seq_, m.output == LiveOutput::vo2 ? db::ModelOutput::vo2 : db::ModelOutput::vco2,
                                  "whole_session", api::json_text(final_model_json(m)),
                                  api::json_text(final_options_json(m))});
-  writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped, ended_utc});
+  // A session that stopped by itself (its recovery ended) has no request's time: now.
+  writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped,
+                                      ended_utc.empty() ? db::utc_text(std::chrono::system_clock::now()) : ended_utc});
   session_id_.reset();
 }
 

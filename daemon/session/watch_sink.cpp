@@ -44,6 +44,12 @@ void WatchSink::session_started(std::int64_t session_id, std::int64_t, double) {
   hub_.publish(api::json_text(session_json(session_id, "running", 0.0)));
 }
 
+void WatchSink::session_resumed(const ResumedSession& r) {
+  session_id_ = r.session_id;
+  next_imu_frame_s_ = -1e300;
+  hub_.publish(api::json_text(resumed_session_json(r)));
+}
+
 void WatchSink::session_stopped(std::int64_t session_id, double t_s, const std::string&, const SessionResults& results) {
   session_id_.reset();
   for (const FinalModel& m : results.models)

@@ -29,6 +29,7 @@ class WatchSink final : public PipelineSink {
   void session_started(std::int64_t session_id, std::int64_t t0_ns, double imu_rate_hz) override;
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
                        const SessionResults& results) override;
+  void session_resumed(const ResumedSession& resumed) override;
 
   static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone
 

@@ -130,6 +130,7 @@ std::string validate(const ProtocolOptions& o) {
   if (!std::isfinite(o.min_bout_s) || !(o.min_bout_s > 0.0)) return "min_bout_s must be positive and finite";
   if (!std::isfinite(o.baseline_s) || o.baseline_s < 0.0 || o.baseline_s >= o.session_s)
     return "baseline_s must be finite, >= 0 and shorter than the session";
+  if (!std::isfinite(o.recovery_s) || o.recovery_s < 0.0) return "recovery_s must be finite and >= 0";
   return {};
 }
 

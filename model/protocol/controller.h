@@ -103,6 +103,10 @@ struct ProtocolOptions {
   double follow_timeout_s = 20.0;        // cue_not_followed when the phase has not turned by then
   double min_bout_s = 5.0;               // shortest ascent / descent counted for periods (> 0)
   double baseline_s = 150.0;             // rest before the first go_up (>= 0; 0: go_up at the start)
+  // The recovery recorded after session_ended, after which the session stops by itself
+  // (issue 14: 2 min, the heart rate's fast recovery phase). The controller is silent
+  // then (ended); the session's stages time it.
+  double recovery_s = 120.0;
 };
 
 // Empty when the options are usable, else why not (the first problem found).

@@ -52,6 +52,7 @@ class Recorder final : public PipelineSink {
   void model_snapshot(const LiveSnapshot& s) override { snapshots.push_back(s); }
   void session_started(std::int64_t, std::int64_t, double) override {}
   void session_stopped(std::int64_t, double, const std::string&, const SessionResults& r) override { results = r; }
+  void session_resumed(const ResumedSession&) override {}
 
   std::vector<protocol::ProtocolEvent> of(protocol::EventKind k) const {
     std::vector<protocol::ProtocolEvent> out;

@@ -33,9 +33,14 @@ class Recorder final : public PipelineSink {
   void zone(const ZoneReport& z) override { zones.push_back(z); }
   void model_snapshot(const LiveSnapshot& s) override { snapshots.push_back(s); }
   void session_started(std::int64_t id, std::int64_t, double) override { sessions.push_back("start " + std::to_string(id)); }
-  void session_stopped(std::int64_t id, double, const std::string&, const SessionResults& r) override {
+  void session_stopped(std::int64_t id, double t_s, const std::string&, const SessionResults& r) override {
     results = r;
+    stop_t_s = t_s;
     sessions.push_back("stop " + std::to_string(id));
+  }
+  void session_resumed(const ResumedSession& r) override {
+    resumed.push_back(r);
+    sessions.push_back("resume " + std::to_string(r.session_id));
   }
 
   std::vector<protocol::ProtocolEvent> of(protocol::EventKind k) const {
@@ -52,6 +57,8 @@ class Recorder final : public PipelineSink {
   std::vector<LiveSnapshot> snapshots;
   SessionResults results;
   std::vector<std::string> sessions;
+  std::vector<ResumedSession> resumed;
+  double stop_t_s = -1.0;
   std::vector<std::pair<double, DeviceStatusInput>> statuses;
 };
 
@@ -174,6 +181,97 @@ TEST_F(SessionStagesTest, AMissingOrFlaggedHeartRateIsAMissingBreath) {
   EXPECT_TRUE(std::isnan(sink.zones.back().hr_bpm));
   EXPECT_EQ(zone_name(sink.zones.back()), "");
   EXPECT_TRUE(zone_json(sink.zones.back())["zone"].is_null());
+}
+
+// A resume after an unclean stop: the stages of a second "process" are rebuilt from the
+// first 121.5 s of a session's inputs (its committed ones) and go on with the rest, on a
+// clock whose 0 is 1000 s later (a new process's). With no time lost between (gap 0), the
+// rows after the resume equal those of the session run without a stop, number for
+// number: the controller, its timers and the live models stood where they were. Nothing
+// of the rebuild is published, and the resume tells the last cue given.
+TEST_F(SessionStagesTest, AResumeGoesOnAsIfNothingHadStopped) {
+  // HR 190 max: 130 bpm (in the zone), then 175 (over the ceiling of 171: a stop), then 120.
+  std::vector<MergedInput> inputs{start(0.0, 3, 190.0)};
+  for (double t = 3; t <= 240; t += 3) inputs.push_back(breath(t, t < 90 ? 130.0 : t < 150 ? 175.0 : 120.0));
+  const double resume_s = 121.5;  // between two breaths
+  for (const MergedInput& m : inputs) stages.process(m);
+  const std::vector<protocol::ProtocolEvent> all_events = sink.events;
+  const std::vector<ZoneReport> all_zones = sink.zones;
+
+  Recorder resumed_sink;
+  SessionStages resumed{100.0, 0, resumed_sink, log};
+  SessionControl c{SessionControl::Kind::resume, 3, 0, "", {}};
+  SessionResume r;
+  r.t_s = resume_s;
+  r.last_seq = 77;
+  r.rebuild = [&inputs, resume_s](SessionStages& s) {
+    for (const MergedInput& m : inputs)
+      if (m.t_ns <= static_cast<std::int64_t>(resume_s * kNsPerS)) s.process(m);
+    return std::string();
+  };
+  c.resume = r;
+  const std::int64_t later_ns = 1000 * kNsPerS;  // the new process's clock at the resume
+  resumed.process(MergedInput{later_ns + static_cast<std::int64_t>(resume_s * kNsPerS), c});
+  EXPECT_EQ(resumed_sink.sessions, (std::vector<std::string>{"resume 3"}));
+  EXPECT_TRUE(resumed_sink.events.empty());  // the rebuild is muted
+  EXPECT_TRUE(resumed_sink.zones.empty());
+  ASSERT_EQ(resumed_sink.resumed.size(), 1u);
+  EXPECT_EQ(resumed_sink.resumed[0].last_seq, 77);
+  EXPECT_DOUBLE_EQ(resumed_sink.resumed[0].t_s, resume_s);
+  EXPECT_EQ(resumed_sink.resumed[0].t0_ns, later_ns);
+  EXPECT_EQ(resumed_sink.resumed[0].standing_cue, protocol::Cue::stop);  // the ceiling's, at 96 s
+  for (MergedInput m : inputs)
+    if (m.t_ns > static_cast<std::int64_t>(resume_s * kNsPerS)) {
+      m.t_ns += later_ns;
+      resumed.process(m);
+    }
+
+  std::vector<std::string> expected, got;
+  for (const auto& e : all_events)
+    if (e.t_s > resume_s) expected.push_back(protocol_event_json(e).dump());
+  for (const auto& e : resumed_sink.events) got.push_back(protocol_event_json(e).dump());
+  EXPECT_FALSE(expected.empty());
+  EXPECT_EQ(got, expected);
+  std::vector<std::string> expected_zones, got_zones;
+  for (const ZoneReport& z : all_zones)
+    if (z.t_s > resume_s) expected_zones.push_back(zone_json(z).dump());
+  for (const ZoneReport& z : resumed_sink.zones) got_zones.push_back(zone_json(z).dump());
+  EXPECT_EQ(got_zones.size(), 40u);
+  EXPECT_EQ(got_zones, expected_zones);
+}
+
+// A rebuild that fails (the file unreadable): the session goes on under its id with fresh
+// stages, and says so in the log.
+TEST_F(SessionStagesTest, AResumeWhoseRebuildFailsGoesOnAfresh) {
+  SessionControl c{SessionControl::Kind::resume, 4, 0, "", {}};
+  c.protocol.hr_max_bpm = 190.0;
+  SessionResume r;
+  r.t_s = 50.0;
+  r.rebuild = [](SessionStages&) { return std::string("disk I/O error"); };
+  c.resume = r;
+  stages.process(MergedInput{0, c});
+  stages.process(breath(3.0, 130.0));
+  EXPECT_EQ(sink.sessions, (std::vector<std::string>{"resume 4"}));
+  EXPECT_NE(log_text.str().find("resumes without its stages' state: disk I/O error"), std::string::npos) << log_text.str();
+  ASSERT_EQ(sink.zones.size(), 1u);
+  EXPECT_DOUBLE_EQ(sink.zones[0].t_s, 53.0);
+}
+
+// The protocol's 720 s, then its 120 s of recovery: the session stops by itself at 840 s
+// (no stop asked), its results out; breaths after it are outside any session.
+TEST_F(SessionStagesTest, TheSessionStopsItselfWhenItsRecoveryEnds) {
+  stages.process(start(0.0, 5, 190.0));
+  for (double t = 3; t <= 900; t += 3) stages.process(breath(t, 130.0));
+  EXPECT_EQ(sink.sessions, (std::vector<std::string>{"start 5", "stop 5"}));
+  const auto ended = sink.of(protocol::EventKind::session_ended);
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_DOUBLE_EQ(ended[0].t_s, 720.0);
+  EXPECT_DOUBLE_EQ(sink.stop_t_s, 840.0);
+  ASSERT_FALSE(sink.zones.empty());
+  EXPECT_LE(sink.zones.back().t_s, 840.0);
+  EXPECT_NE(log_text.str().find("session 5 stopped (its recovery ended)"), std::string::npos) << log_text.str();
+  stages.process(stop(901.0, 5));  // a stop asked later changes nothing
+  EXPECT_EQ(sink.sessions.size(), 2u);
 }
 
 }  // namespace

@@ -68,7 +68,7 @@ TEST(Migration, A010DatabaseWithDataKeepsEveryRowAndRfBpmHoldsTheOldValues) {
 
   const Database d = Database::open(path);
   EXPECT_EQ(d.report().found_schema_version, 1);
-  EXPECT_EQ(d.report().schema_version, 2);
+  EXPECT_EQ(d.report().schema_version, latest_schema_version());
   EXPECT_EQ(d.report().integrity, "ok");
   EXPECT_EQ(count(d, "SELECT count(*) FROM sessions"), 4);
   EXPECT_EQ(count(d, "SELECT count(*) FROM breaths"), 45);
@@ -135,7 +135,7 @@ TEST(Migration, ReopeningAMigratedDatabaseChangesNothing) {
   write_0_1_0_database(path);
   { Database::open(path); }
   const Database d = Database::open(path);
-  EXPECT_EQ(d.report().found_schema_version, 2);
+  EXPECT_EQ(d.report().found_schema_version, latest_schema_version());
   EXPECT_EQ(count(d, "SELECT count(*) FROM breaths"), 45);
   EXPECT_EQ(count(d, "SELECT count(*) FROM athletes"), 2);
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "db/appender.h"
+#include "db/boot_clock.h"
 #include "db/imu_chunk.h"
 #include "db/session_reader.h"
 #include "tests/support/temp_dir.h"
@@ -126,6 +127,36 @@ TEST(SessionStore, AppendedRowsReadBackInPagesWithTheLastSeq) {
   EXPECT_TRUE(read_breaths(d, id + 1, 0, 100).empty());
 }
 
+// The creation and each commit stamp the session with its newest row's session time and this boot's id
+// and monotonic clock (what a restart decides a resume on); a model, which has no time of
+// its own, leaves the time as it was.
+TEST(SessionStore, TheLastCommitIsStampedWithItsSessionTimeAndBootClock) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const std::int64_t before_ns = boot_monotonic_ns();
+  const auto id = create_session(d, a_session());
+  EXPECT_EQ(find_session(d, id)->last_t_s, 0.0);  // the creation is the first commit, at session time 0
+  EXPECT_GE(find_session(d, id)->last_commit_monotonic_ns.value_or(0), before_ns);
+  {
+    Appender app(d);
+    d.exec("BEGIN");
+    app.append(StoredEvent{id, 1, 40.5, "phase", "{}"});
+    app.append(StoredEvent{id, 2, 12.0, "device", "{}"});  // an older time: no step back
+    app.append(StoredModel{id, 3, ModelOutput::vo2, "whole_session", "{}", "{}"});
+    d.exec("COMMIT");
+  }
+  const StoredSession s = *find_session(d, id);
+  ASSERT_TRUE(s.last_t_s);
+  EXPECT_DOUBLE_EQ(*s.last_t_s, 40.5);
+  EXPECT_EQ(s.last_seq, 3);
+  ASSERT_TRUE(s.last_commit_boot_id);
+  EXPECT_EQ(*s.last_commit_boot_id, boot_id());
+  EXPECT_EQ(boot_id().size(), 36u);  // a UUID, as the kernel prints it
+  ASSERT_TRUE(s.last_commit_monotonic_ns);
+  EXPECT_GE(*s.last_commit_monotonic_ns, before_ns);
+  EXPECT_LE(*s.last_commit_monotonic_ns, boot_monotonic_ns());
+}
+
 TEST(SessionStore, ABadFlagIsAClearError) {
   TempDir dir;
   Database d = Database::open(dir / "s.db");
@@ -177,16 +208,21 @@ TEST(SessionStore, RetentionDeletesOldRawImuOnlyAndKeepsBreathsEventsAndModels) 
   EXPECT_EQ(delete_imu_chunks_older_than(d, std::chrono::days{0}, now + std::chrono::days{365}), 0);
 }
 
-TEST(SessionStore, CalibrationsKeepTheLatest) {
+TEST(SessionStore, CalibrationsKeepTheLatestOfEachSensor) {
   TempDir dir;
   Database d = Database::open(dir / "s.db");
-  EXPECT_FALSE(latest_calibration(d));
-  add_calibration(d, "2026-12-01T08:00:00Z", R"({"bias":[0,0,0]})");
-  const auto id = add_calibration(d, "2026-12-17T08:00:00Z", R"({"bias":[1,2,3]})");
-  const auto c = latest_calibration(d);
+  EXPECT_FALSE(latest_calibration(d, "accel"));
+  add_calibration(d, "2026-12-01T08:00:00Z", R"({"sensor":"accel","o":[0,0,0]})");
+  const auto accel = add_calibration(d, "2026-12-17T08:00:00Z", R"({"sensor":"accel","o":[1,2,3]})");
+  const auto mag = add_calibration(d, "2026-12-17T09:00:00Z", R"({"sensor":"mag","o":[4,5,6]})");
+  add_calibration(d, "2026-12-17T10:00:00Z", "not JSON");
+  const auto c = latest_calibration(d, "accel");
   ASSERT_TRUE(c);
-  EXPECT_EQ(c->id, id);
-  EXPECT_EQ(c->json, R"({"bias":[1,2,3]})");
+  EXPECT_EQ(c->id, accel);
+  EXPECT_EQ(c->json, R"({"sensor":"accel","o":[1,2,3]})");
+  ASSERT_TRUE(latest_calibration(d, "mag"));
+  EXPECT_EQ(latest_calibration(d, "mag")->id, mag);
+  EXPECT_FALSE(latest_calibration(d, "gyro"));
 }
 
 TEST(SessionStore, UtcTextIsIso8601) {

@@ -6,8 +6,8 @@
 // checked from the outside, against that truth: the SQLite file the daemon wrote,
 // `physio replay` and `physio fit`.
 //
-// Release: 12 minutes of protocol and 2 of recovery at 20 times real time (about 45 s
-// of wall time). Under the sanitizers (5 to 10 times slower): a 3-minute session at 5
+// Release: 12 minutes of protocol and 100 s of its 2-minute recovery at 20 times real
+// time (about 45 s of wall time). Under the sanitizers (5 to 10 times slower): a 3-minute session at 5
 // times, enough for the rest baseline, its go_up and a climb, not for the live model,
 // whose check is left out there.
 #include <gtest/gtest.h>
@@ -36,8 +36,10 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
-// The protocol's 720 s, then the 120-s recovery (issue 14); 180 s under the sanitizers.
-constexpr double kSession_s = kSanitized ? 180.0 : 840.0;
+// The protocol's 720 s, then the 120-s recovery (issue 14), stopped with `physio session`
+// 20 session seconds (1 s of wall time) before the recovery would stop it by itself, so
+// that the stop asked is the one stored; 180 s under the sanitizers.
+constexpr double kSession_s = kSanitized ? 180.0 : 820.0;
 constexpr double kSettle_s = 4.0;  // left out after each true phase change (issue 14)
 constexpr double kMassKg = 70.0;
 // A 3-s bus drop (the simulated IMU bus stuck) at 40 % of the session, on the daemon's

@@ -1,8 +1,8 @@
 // Sessions on the real physiod --simulate, driven with the real `physio session` client
-// (issue 14): a start, a refused second start, a stop without that session, breaths
+// (issue 14): a start with the stored accelerometer calibration in use, a refused second start, a stop without that session, breaths
 // stored while it runs (the store's count and VO2 sum checked against the SQLite file
 // itself), the raw IMU stored in one-second chunks, the stop stored behind the last rows, a repeated stop refused; then a session
-// cut by kill -9 is found interrupted by the next start, with every breath committed
+// cut by kill -9 and restarted later than the resume window is found interrupted, with every breath committed
 // before the kill still there and the file's integrity intact.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -32,10 +32,22 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   ASSERT_FALSE(url.empty()) << daemon->output();
   url.pop_back();  // no trailing '/'
 
+  // An accelerometer calibration in the samples' units (m/s^2) is stored, none of the
+  // magnetometer: session 1 runs with the first, identity for the second, and says so.
+  ASSERT_TRUE(execute(db, R"(INSERT INTO calibrations (created_utc, json) VALUES ('2026-12-17T08:00:00Z', )"
+                          R"('{"sensor":"accel","method":"accel9","status":"ok","G":[[1.01,0,0],[0,0.99,0],[0,0,1.02]],)"
+                          R"("o":[0.05,-0.1,0.2],"convention":"v_cal = G*v_raw + o","units":{"raw":"m/s^2",)"
+                          R"("calibrated":"m/s^2"},"quality":{"accepted":true}}'))"));
   RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--mass-kg", "62", "--url", url});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json s = session_json(r);
   EXPECT_EQ(s["id"], 1);
+  EXPECT_EQ(s["calibration"]["accel"]["id"], 1) << s.dump();
+  EXPECT_EQ(s["calibration"]["accel"]["calibration"]["o"], nlohmann::json::parse("[0.05,-0.1,0.2]"));
+  EXPECT_TRUE(s["calibration"]["mag"].is_null());
+  ASSERT_EQ(s["calibration"]["warnings"].size(), 1u) << s.dump();
+  EXPECT_NE(s["calibration"]["warnings"][0].get<std::string>().find("no magnetometer calibration stored"),
+            std::string::npos);
   EXPECT_EQ(s["state"], "running");
   EXPECT_EQ(s["athlete"]["hr_max_source"], "age");
   EXPECT_NEAR(s["athlete"]["hr_max_bpm"].get<double>(), 205.8 - 0.685 * 30.0, 1e-9);  // seed eq. 5.1
@@ -118,7 +130,13 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_EQ(health["store"]["disk_full"], false);
   daemon->signal(SIGKILL);
   ASSERT_TRUE(daemon->wait(5s));
-  daemon = std::make_unique<Process>(argv);
+  // Restarted as if later than the resume window (session.resume_within_s = 0; a restart
+  // within it resumes the session: tests/integration/physiod_kill_test.cpp).
+  const fs::path late = dir.path() / "late.json";
+  std::ofstream(late) << R"({"session": {"resume_within_s": 0}})";
+  std::vector<std::string> late_argv = argv;
+  late_argv.insert(late_argv.end(), {"--config", late.string()});
+  daemon = std::make_unique<Process>(late_argv);
   url = daemon_url(*daemon);
   ASSERT_FALSE(url.empty()) << daemon->output();
   url.pop_back();
