@@ -67,6 +67,10 @@ const std::vector<Field>& fields() {
        [](Config& c, const json& v) { c.session.resume_within_s = v; },
        [](const Config& c) { return std::to_string(c.session.resume_within_s); },
        "a session left running by a crash resumes when physiod is back within this many seconds of its last commit (same boot); later it is marked interrupted"},
+      {"store.imu_retention_days", Kind::integer, 0, 36500, {},
+       [](Config& c, const json& v) { c.store.imu_retention_days = v; },
+       [](const Config& c) { return std::to_string(c.store.imu_retention_days); },
+       "days of raw IMU kept: at start-up the raw IMU chunks of sessions started longer ago are deleted (breaths, events and models are kept); 0: kept for ever"},
   };
   return kFields;
 }

@@ -37,6 +37,9 @@ struct Config {
   struct Session {
     int resume_within_s = 60;                // session::SessionManager::kResumeWithin
   } session;
+  struct Store {
+    int imu_retention_days = 0;              // raw IMU of older sessions deleted at start-up; 0: kept
+  } store;
 };
 
 struct ConfigResult {

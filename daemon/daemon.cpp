@@ -4,6 +4,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -28,6 +29,7 @@
 #include "daemon/session/store_sink.h"
 #include "daemon/session/watch_sink.h"
 #include "db/database.h"
+#include "db/session_store.h"
 #include "db/store_writer.h"
 #include "drivers/gpio/gpiod_line.h"
 #include "drivers/imu/imu_stream.h"
@@ -161,6 +163,20 @@ int run_daemon(const CommandLine& args, Logger& log) {
   log.info("physiod " + std::string(kVersion) + ": database " + db_path.string() + " schema " +
            std::to_string(report.schema_version) + " (was " + std::to_string(report.found_schema_version) +
            ")");
+  // Retention of raw IMU (the bulk of the file: about 20 KB per second of session at
+  // 1125 Hz), before the writer exists so that no commit waits on the delete. It goes by
+  // the wall clock: a gateway whose clock is years ahead would delete too much, so it is
+  // off unless configured (0, the default, keeps everything).
+  if (config.store.imu_retention_days > 0) {
+    try {
+      const std::int64_t deleted = db::delete_imu_chunks_older_than(
+          *database, std::chrono::days(config.store.imu_retention_days), std::chrono::system_clock::now());
+      log.info("physiod: retention: " + std::to_string(deleted) + " raw IMU chunk(s) of sessions started more than " +
+               std::to_string(config.store.imu_retention_days) + " days ago deleted");
+    } catch (const db::DbError& e) {
+      log.warning(std::string("physiod: retention: ") + e.what());
+    }
+  }
 
   // The WebSocket watch: before the services that publish to it and the io_context whose
   // sessions hold it, so it outlives them all.

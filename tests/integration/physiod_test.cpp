@@ -12,9 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "db/appender.h"
 #include "db/schema.h"
+#include "db/session_store.h"
+#include "tests/db/store_test_data.h"
 #include "tests/support/process.h"
 #include "tests/support/raw_http.h"
+#include "tests/support/sqlite_rows.h"
 #include "tests/support/temp_dir.h"
 
 namespace physiod::test {
@@ -189,6 +193,46 @@ TEST(Physiod, RefusesANewerDatabaseWithoutTouchingIt) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("schema version 77, newer than this physiod knows"), std::string::npos) << r.err;
   EXPECT_EQ(read_file(db), before);
+}
+
+// store.imu_retention_days: at start-up the raw IMU of a session started longer ago is
+// deleted, its breaths kept; a recent session's raw IMU is kept.
+TEST(Physiod, RetentionDeletesOldRawImuAtStartUp) {
+  TempDir dir;
+  const fs::path db = dir / "s.db";
+  {
+    db::Database d = db::Database::open(db);
+    for (const char* started : {"2020-01-01T08:00:00Z", "2099-01-01T08:00:00Z"}) {
+      db::NewSession s;
+      s.started_utc = started;
+      SimulatedSession data;
+      data.session_id = db::create_session(d, s);
+      db::Appender app(d);
+      d.exec("BEGIN");
+      for (int second = 0; second < 3; ++second) {
+        app.append(data.imu_chunk(second));
+        db::StoredBreath b;
+        b.session_id = data.session_id;
+        b.seq = ++data.seq;
+        b.t_s = second + 0.5;
+        b.vo2_ml_min = 1000.0;
+        app.append(b);
+      }
+      d.exec("COMMIT");
+      db::set_session_state(d, data.session_id, db::SessionState::stopped, std::string(started));
+    }
+  }
+  write_file(dir / "physiod.json", R"({"store": {"imu_retention_days": 30}})");
+  Process p({PHYSIOD_BIN, "--config", (dir / "physiod.json").string(), "--db", db.string(), "--listen", "127.0.0.1:0",
+             "--simulate"});
+  const auto line = p.wait_for_line("dashboard at", 20s);
+  ASSERT_TRUE(line) << p.output();
+  EXPECT_NE(p.output().find("retention: 3 raw IMU chunk(s) of sessions started more than 30 days ago deleted"),
+            std::string::npos)
+      << p.output();
+  EXPECT_EQ(query(db, "SELECT COUNT(*) FROM imu_chunks WHERE session_id = 1"), (std::vector<std::string>{"0"}));
+  EXPECT_EQ(query(db, "SELECT COUNT(*) FROM imu_chunks WHERE session_id = 2"), (std::vector<std::string>{"3"}));
+  EXPECT_EQ(query(db, "SELECT COUNT(*) FROM breaths"), (std::vector<std::string>{"6"}));
 }
 
 TEST(Physiod, VersionAndHelp) {
