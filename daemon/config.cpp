@@ -162,6 +162,17 @@ ConfigResult load_config(const std::filesystem::path& path) {
   return r;
 }
 
+std::vector<std::string> changed_keys(const Config& before, const Config& after) {
+  std::vector<std::string> out;
+  for (const Field& f : fields())
+    if (f.show(before) != f.show(after)) out.emplace_back(f.key);
+  return out;
+}
+
+bool applies_without_restart(std::string_view key) {
+  return key == "log_level" || key == "store.imu_retention_days";
+}
+
 std::string config_reference() {
   const Config defaults;
   std::string out;

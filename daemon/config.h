@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -51,6 +52,12 @@ struct ConfigResult {
 ConfigResult config_from_json(const nlohmann::json& j);
 // Reads and validates a file; a missing file or a JSON syntax error is an error too.
 ConfigResult load_config(const std::filesystem::path& path);
+
+// The keys whose values differ, in the table's order.
+std::vector<std::string> changed_keys(const Config& before, const Config& after);
+// What SIGHUP applies to a running daemon: the log level and the raw IMU retention; every
+// other key (a device, the listening address, the database) needs a restart.
+bool applies_without_restart(std::string_view key);
 
 // Key reference for --help: "key (type, default): description" lines.
 std::string config_reference();

@@ -103,6 +103,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
     return 2;
   }
   Config config = *loaded.config;
+  Config file_config = config;  // as the file says, without the command line's overrides (SIGHUP compares it)
   if (args.database) config.database = *args.database;
   if (args.listen) config.listen = *args.listen;
   if (args.simulate) config.simulate = true;
@@ -164,19 +165,21 @@ int run_daemon(const CommandLine& args, Logger& log) {
            std::to_string(report.schema_version) + " (was " + std::to_string(report.found_schema_version) +
            ")");
   // Retention of raw IMU (the bulk of the file: about 20 KB per second of session at
-  // 1125 Hz), before the writer exists so that no commit waits on the delete. It goes by
-  // the wall clock: a gateway whose clock is years ahead would delete too much, so it is
-  // off unless configured (0, the default, keeps everything).
-  if (config.store.imu_retention_days > 0) {
+  // 1125 Hz): at start-up, before the writer exists so that no commit waits on the delete,
+  // and again on SIGHUP. It goes by the wall clock: a gateway whose clock is years ahead
+  // would delete too much, so it is off unless configured (0, the default, keeps everything).
+  const auto apply_retention = [&log, &database](int days) {
+    if (days <= 0) return;
     try {
-      const std::int64_t deleted = db::delete_imu_chunks_older_than(
-          *database, std::chrono::days(config.store.imu_retention_days), std::chrono::system_clock::now());
+      const std::int64_t deleted =
+          db::delete_imu_chunks_older_than(*database, std::chrono::days(days), std::chrono::system_clock::now());
       log.info("physiod: retention: " + std::to_string(deleted) + " raw IMU chunk(s) of sessions started more than " +
-               std::to_string(config.store.imu_retention_days) + " days ago deleted");
+               std::to_string(days) + " days ago deleted");
     } catch (const db::DbError& e) {
       log.warning(std::string("physiod: retention: ") + e.what());
     }
-  }
+  };
+  apply_retention(config.store.imu_retention_days);
 
   // The WebSocket watch: before the services that publish to it and the io_context whose
   // sessions hold it, so it outlives them all.
@@ -311,6 +314,44 @@ int run_daemon(const CommandLine& args, Logger& log) {
     watchdog.cancel();
     ioc.stop();
   });
+
+  // SIGHUP (systemctl reload): the configuration file again. The keys that apply while
+  // running are applied; each other changed key is named as needing a restart; a file that
+  // does not load changes nothing.
+  boost::asio::signal_set hangup(ioc, SIGHUP);
+  std::function<void()> arm_hangup = [&] {
+    hangup.async_wait([&](boost::system::error_code e, int) {
+      if (e) return;
+      arm_hangup();
+      if (!args.config_path) {
+        log.info("physiod: SIGHUP: no --config file, nothing to re-read");
+        return;
+      }
+      notifier.send("RELOADING=1");
+      const ConfigResult again = load_config(*args.config_path);
+      if (!again.config) {
+        log.error("physiod: SIGHUP: configuration error: " + again.error + "; the running configuration stays");
+      } else {
+        std::string applied, restart;
+        for (const std::string& key : changed_keys(file_config, *again.config)) {
+          if (!applies_without_restart(key)) {
+            restart += (restart.empty() ? "" : ", ") + key;
+            continue;
+          }
+          applied += (applied.empty() ? "" : ", ") + key;
+          if (key == "log_level") log.set_threshold(level_from(again.config->log_level));
+          if (key == "store.imu_retention_days") apply_retention(again.config->store.imu_retention_days);
+        }
+        // What was applied becomes the running configuration; the rest waits for a restart.
+        file_config.log_level = again.config->log_level;
+        file_config.store = again.config->store;
+        log.info("physiod: SIGHUP: " + (applied.empty() ? std::string("nothing to apply") : "applied " + applied) +
+                 (restart.empty() ? std::string() : "; needs a restart: " + restart));
+      }
+      notifier.send("READY=1");
+    });
+  };
+  arm_hangup();
 
   // The last guard: a handler's exception leaves run() (Asio's contract), is logged and
   // counted, and the loop goes on (run() may be called again after one). The connections

@@ -235,6 +235,33 @@ TEST(Physiod, RetentionDeletesOldRawImuAtStartUp) {
   EXPECT_EQ(query(db, "SELECT COUNT(*) FROM breaths"), (std::vector<std::string>{"6"}));
 }
 
+// SIGHUP re-reads the configuration file: the log level and the retention apply at once,
+// a changed device key is named as needing a restart, and a file that does not load
+// changes nothing (the daemon serves on).
+TEST(Physiod, SighupAppliesWhatItCanAndNamesWhatNeedsARestart) {
+  TempDir dir;
+  const fs::path config = dir / "physiod.json";
+  write_file(config, R"({"log_level": "info"})");
+  Process p({PHYSIOD_BIN, "--config", config.string(), "--db", (dir / "s.db").string(), "--listen", "127.0.0.1:0",
+             "--simulate"});
+  ASSERT_TRUE(p.wait_for_line("dashboard at", 20s)) << p.output();
+  write_file(config, R"({"log_level": "debug", "gas": {"baud": 9600}, "store": {"imu_retention_days": 7}})");
+  p.signal(SIGHUP);
+  const auto line = p.wait_for_line("SIGHUP:", 10s);
+  ASSERT_TRUE(line) << p.output();
+  EXPECT_NE(line->find("applied log_level, store.imu_retention_days; needs a restart: gas.baud"), std::string::npos)
+      << *line;
+  EXPECT_NE(p.output().find("retention: 0 raw IMU chunk(s) of sessions started more than 7 days ago deleted"),
+            std::string::npos)
+      << p.output();
+  write_file(config, "{ not JSON");
+  p.signal(SIGHUP);
+  const auto refused = p.wait_for_line("the running configuration stays", 10s);
+  ASSERT_TRUE(refused) << p.output();
+  EXPECT_NE(refused->find("<3>"), std::string::npos);
+  EXPECT_FALSE(p.wait(300ms)) << p.output();  // still serving
+}
+
 TEST(Physiod, VersionAndHelp) {
   RunResult r = run({PHYSIOD_BIN, "--version"});
   EXPECT_EQ(r.exit_code, 0);
