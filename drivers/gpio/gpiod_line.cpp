@@ -11,6 +11,8 @@
 #include <charconv>
 #include <cstring>
 
+#include "drivers/device_access.h"
+
 namespace physiod::drivers::gpio {
 
 namespace {
@@ -23,11 +25,11 @@ constexpr unsigned int kEventsPerRead = 16;
 constexpr std::size_t kMaxEdgesPerCall = 1024;
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 
-std::string open_hint(int e) {
+std::string open_hint(int e, const std::string& chip) {
   switch (e) {
     case ENOENT: return " (no chip by that name, path, number or label; gpiodetect lists them)";
     case EACCES:
-    case EPERM: return " (is the user in group gpio?)";
+    case EPERM: return access_hint(chip.find('/') == std::string::npos ? "/dev/" + chip : chip);
     case ENOTTY:
     case ENODEV: return " (not a GPIO character device)";
     default: return "";
@@ -67,7 +69,7 @@ GpiodLineOpened open_gpiod_line(const GpioLineSpec& spec, const std::string& con
   gpiod_chip* chip = ::gpiod_chip_open_lookup(spec.chip.c_str());
   if (chip == nullptr) {
     const int e = errno;
-    return {nullptr, name + ": cannot open GPIO chip '" + spec.chip + "': " + std::strerror(e) + open_hint(e)};
+    return {nullptr, name + ": cannot open GPIO chip '" + spec.chip + "': " + std::strerror(e) + open_hint(e, spec.chip)};
   }
   gpiod_line* line = ::gpiod_chip_get_line(chip, spec.offset);
   if (line == nullptr) {

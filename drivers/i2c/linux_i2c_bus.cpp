@@ -11,6 +11,8 @@
 #include <cstring>
 #include <utility>
 
+#include "drivers/device_access.h"
+
 namespace physiod::drivers::i2c {
 
 namespace {
@@ -54,7 +56,7 @@ LinuxI2cBusOpened open_linux_i2c_bus(const std::string& path, const LinuxI2cBusO
     const int e = errno;
     std::string message = "cannot open " + path + ": " + std::strerror(e);
     if (e == ENOENT) message += " (is i2c-dev loaded / dtparam=i2c_arm=on?)";
-    if (e == EACCES || e == EPERM) message += " (is the user in group i2c?)";
+    if (e == EACCES || e == EPERM) message += access_hint(path);
     return {nullptr, message};
   }
   unsigned long functionality = 0;

@@ -11,6 +11,8 @@
 #include <cstring>
 #include <utility>
 
+#include "drivers/device_access.h"
+
 namespace physiod::drivers::serial {
 
 namespace {
@@ -82,7 +84,11 @@ PortOpened open_termios_port(const PortOptions& options) {
   if (speed == 0) return {nullptr, "baud rate " + std::to_string(options.baud) + " is not a standard rate"};
 
   const int fd = ::open(options.path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return {nullptr, "cannot open " + options.path + ": " + errno_text(errno)};
+  if (fd < 0) {
+    const int e = errno;
+    return {nullptr, "cannot open " + options.path + ": " + errno_text(e) +
+                         (e == EACCES || e == EPERM ? access_hint(options.path) : std::string())};
+  }
   auto fail = [&](const char* what) {
     const int e = errno;
     ::close(fd);
