@@ -63,7 +63,8 @@ constexpr std::string_view kUsage =
     "  FILE ('-': stdin): rows t,ax,ay,az,mx,my,mz[,gx,gy,gz]: static pose means, or a slow\n"
     "  continuous tumble (still moments are picked); raw units as they come (--raw-units\n"
     "  names them, default 'raw'); gyro in rad/s.\n"
-    "  METHOD: accel: accel6|accel9|ellipsoid9 (default accel9);\n"
+    "  METHOD: accel: accel6|accel9|ellipsoid9|auto (default accel9; auto: accel9, or\n"
+    "                accel6 when the poses cannot determine accel9);\n"
     "          mag: mcal6|ellipsoid9|ical6|ical9|ical12|combined|auto (default auto).\n"
     "  The reference field comes from WMM2025 at --lat/--lon/--alt-m on --date (default\n"
     "  today) or is given; the accelerometer needs only g (normal gravity at --lat, or 9.80665).\n"
@@ -142,9 +143,9 @@ CalibrateArgs parse_args(const Args& args) {
   return a;
 }
 
-// The method words of `physio calibrate`: nullopt = auto (magnetometer only).
+// The method words of `physio calibrate`: nullopt = auto.
 std::optional<cal::Method> method_of(const std::string& word, cal::Sensor s) {
-  if (s == cal::Sensor::mag && word == "auto") return std::nullopt;
+  if (word == "auto") return std::nullopt;
   static const std::array<cal::Method, 7> kAll = {cal::Method::magnitude6, cal::Method::magnitude9,
                                                   cal::Method::ellipsoid9, cal::Method::ical6,
                                                   cal::Method::ical9,      cal::Method::ical12,
@@ -156,7 +157,7 @@ std::optional<cal::Method> method_of(const std::string& word, cal::Sensor s) {
     if (allowed && word == cal::method_name(m, s)) return m;
   }
   throw UsageError{"bad value '" + word + "' for --method (want " +
-                   (s == cal::Sensor::accel ? std::string("accel6, accel9 or ellipsoid9")
+                   (s == cal::Sensor::accel ? std::string("accel6, accel9, ellipsoid9 or auto")
                                             : std::string("mcal6, ellipsoid9, ical6, ical9, ical12, combined or auto")) +
                    ")"};
 }
@@ -315,7 +316,8 @@ int run(const Args& args, Io& io) {
 
   cal::CalibrationResult r;
   if (a.sensor == cal::Sensor::accel) {
-    r = cal::calibrate_accelerometer(obs, ref.reference->values, *method, options);
+    r = method ? cal::calibrate_accelerometer(obs, ref.reference->values, *method, options)
+               : cal::calibrate_accelerometer_auto(obs, ref.reference->values, options);
   } else {
     r = cal::calibrate_magnetometer(obs, accel, ref.reference->values, method, nullptr, options);
   }

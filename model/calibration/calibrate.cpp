@@ -119,6 +119,31 @@ CalibrationResult calibrate_accelerometer(std::span<const Observation> obs, cons
   return r;
 }
 
+CalibrationResult calibrate_accelerometer_auto(std::span<const Observation> obs, const Reference& ref,
+                                               const CalibrateOptions& options) {
+  CalibrationResult nine = calibrate_accelerometer(obs, ref, Method::magnitude9, options);
+  if (nine.status == Status::ok) {
+    nine.message = "auto: " + nine.message;
+    return nine;
+  }
+  // Only what accel6 can do better falls back: too few poses for nine parameters, or
+  // nine the poses do not determine. Bad input and alike poses defeat accel6 as well.
+  if (nine.status == Status::invalid_input) return nine;
+  std::vector<Eigen::Vector3d> raw(obs.size());
+  for (std::size_t i = 0; i < obs.size(); ++i) raw[i] = obs[i].accel;
+  if (const auto alike = poses_alike(raw, options)) return refused(Status::ill_conditioned, *alike, Method::magnitude9, Sensor::accel);
+  const std::string reason = "auto: accel9 cannot run (" + nine.message + ")";
+  CalibrationResult six = calibrate_accelerometer(obs, ref, Method::magnitude6, options);
+  six.requested = Method::magnitude9;
+  if (six.status == Status::ok) {
+    six.status = Status::fallback;
+    six.message = reason + "; accel6 was used instead: " + six.message;
+  } else {
+    six.message = reason + "; the accel6 fallback failed too: " + six.message;
+  }
+  return six;
+}
+
 CalibrationResult calibrate_magnetometer(std::span<const Observation> obs, const Calibration& accel, const Reference& ref,
                                          std::optional<Method> m, const std::vector<Eigen::Vector3d>* true_mag_calibrated,
                                          const CalibrateOptions& options) {

@@ -50,6 +50,13 @@ struct CalibrateOptions {
 CalibrationResult calibrate_accelerometer(std::span<const Observation> obs, const Reference& ref,
                                           Method m = Method::magnitude9, const CalibrateOptions& options = {});
 
+// auto, as the magnetometer's: accel9 (scale, cross-axis terms and offset) when the poses
+// determine it; else accel6 (scale and offset per axis) with status fallback and the
+// reason: fewer than the 10 poses accel9 needs, or accel9 ill-conditioned or not
+// converged. The request is accel9; poses too alike or bad input are refused as accel9's.
+CalibrationResult calibrate_accelerometer_auto(std::span<const Observation> obs, const Reference& ref,
+                                               const CalibrateOptions& options = {});
+
 // accel: the accelerometer calibration giving the up direction of each observation (its
 // sensor field is not checked: an identity calibration uses the raw directions, which the
 // magnitude methods need only for the inclination figure). true_mag_calibrated: the true

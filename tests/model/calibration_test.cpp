@@ -638,6 +638,32 @@ TEST(CalibrationRefusals, TooFewObservationsAndBadReferences) {
   EXPECT_EQ(calibrate_accelerometer(ok.observations, s.reference, Method::ical9).status, Status::invalid_input);
 }
 
+// The accelerometer's auto: accel9 on twelve poses; accel6, said so, on nine (accel9
+// needs 10); refused on six (accel6 needs 7), naming both.
+TEST(CalibrationRefusals, AccelerometerAutoFallsBackToAccel6OnTooFewPoses) {
+  SimulationSetup s;
+  s.accel.b << 0.3, -0.2, 0.1;
+  const std::vector<Eigen::Matrix3d> all = icosahedron_poses();
+  const CalibrationResult twelve = calibrate_accelerometer_auto(simulate_poses(s, all).observations, s.reference);
+  ASSERT_EQ(twelve.status, Status::ok) << twelve.message;
+  EXPECT_EQ(twelve.calibration.method, Method::magnitude9);
+  EXPECT_EQ(twelve.message.rfind("auto: ", 0), 0u) << twelve.message;
+  const std::vector<Eigen::Matrix3d> nine(all.begin() + 3, all.end());
+  const CalibrationResult r9 = calibrate_accelerometer_auto(simulate_poses(s, nine).observations, s.reference);
+  ASSERT_EQ(r9.status, Status::fallback) << r9.message;
+  EXPECT_EQ(r9.calibration.method, Method::magnitude6);
+  EXPECT_EQ(r9.requested, Method::magnitude9);
+  EXPECT_NE(r9.message.find("auto: accel9 cannot run (9 poses given, accel9 needs at least 10); accel6 was used instead"),
+            std::string::npos)
+      << r9.message;
+  EXPECT_LT((r9.calibration.o - ideal_accel_calibration(s).o).norm(), 1e-6);
+  const std::vector<Eigen::Matrix3d> six(all.begin(), all.begin() + 6);
+  const CalibrationResult r6 = calibrate_accelerometer_auto(simulate_poses(s, six).observations, s.reference);
+  EXPECT_EQ(r6.status, Status::too_few_observations);
+  EXPECT_NE(r6.message.find("the accel6 fallback failed too: 6 poses given, accel6 needs at least 7"), std::string::npos)
+      << r6.message;
+}
+
 TEST(CalibrationRefusals, MagneticEquatorFallsBackToEllipsoid9) {
   // I = 2 deg (F = 35 uT, roughly the field near the dip equator), 0.5 % noise, seed 9.
   SimulationSetup s;
