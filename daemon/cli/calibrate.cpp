@@ -260,6 +260,27 @@ std::vector<cal::Observation> observations_of(const Samples& s, bool tumble) {
 
 int data_error(Io& io, const std::string& message) { return report_failure(io, kName, message); }
 
+// Why a tumble gave too few still moments, when its poses were held too briefly: the
+// still stretches a relaxed search finds (kShortHold_s windows and holds), the longest,
+// and how long a pose must be held to count.
+constexpr double kShortHold_s = 0.2;  // ten samples at 50 Hz: shorter is a pause, not a pose
+std::string short_holds_hint(const Samples& s) {
+  const cal::StillnessOptions normal;
+  cal::StillnessOptions relaxed = normal;
+  relaxed.window_s = kShortHold_s;
+  relaxed.hold_s = kShortHold_s;
+  const std::vector<cal::StillSegment> short_ones = cal::find_still_segments(s.rows, relaxed);
+  double longest_s = 0.0;
+  for (const cal::StillSegment& g : short_ones) longest_s = std::max(longest_s, g.t_end_s - g.t_start_s);
+  if (short_ones.empty())
+    return "; the recording has no still stretch of " + fixed(kShortHold_s, 1) + " s or more (--input poses takes every "
+           "row as an observation)";
+  return "; the recording has " + std::to_string(short_ones.size()) + " still stretches of " + fixed(kShortHold_s, 1) +
+         " s or more, the longest " + fixed(longest_s, 1) + " s, but a pose counts only when held still for " +
+         fixed(normal.hold_s, 1) + " s (judged over " + fixed(normal.window_s, 1) +
+         "-s windows); hold each pose longer, or give pose means with --input poses (every row an observation)";
+}
+
 bool refused(cal::Status s) { return s != cal::Status::ok && s != cal::Status::fallback; }
 
 std::string percent(double fraction) { return fixed(100.0 * fraction, 2) + " %"; }
@@ -307,7 +328,9 @@ int run(const Args& args, Io& io) {
       const cal::CalibrationResult ar =
           cal::calibrate_accelerometer(obs, ref.reference->values, cal::Method::magnitude9, options);
       if (refused(ar.status))
-        return data_error(io, "the accelerometer calibration the I-Calibration needs failed: " + ar.message);
+        return data_error(io, "the accelerometer calibration the I-Calibration needs failed: " + ar.message +
+                                  (tumble && ar.status == cal::Status::too_few_observations ? short_holds_hint(samples)
+                                                                                           : std::string()));
       accel = ar.calibration;
       accel_json = api::calibration_to_json(ar, *ref.reference, obs.size(), kSoftware);
       summary << "; accelerometer calibrated first (accel9, magnitude SD " << percent(ar.quality.after.sd) << ")";
@@ -321,7 +344,10 @@ int run(const Args& args, Io& io) {
   } else {
     r = cal::calibrate_magnetometer(obs, accel, ref.reference->values, method, nullptr, options);
   }
-  if (refused(r.status)) return data_error(io, a.csv + ": " + r.message);
+  if (refused(r.status))
+    return data_error(io, a.csv + ": " + r.message +
+                              (tumble && r.status == cal::Status::too_few_observations ? short_holds_hint(samples)
+                                                                                       : std::string()));
 
   nlohmann::ordered_json j = api::calibration_to_json(r, *ref.reference, obs.size(), kSoftware);
   if (!accel_json.is_null()) j["accel_calibration"] = std::move(accel_json);

@@ -125,12 +125,12 @@ std::string pose_csv() {
 }
 
 // A continuous tumble at 50 Hz: 4 s still in each pose, 2 s slerp between poses, gyro from
-// the rotation between samples, 0.2 % noise (seed 502).
-std::string tumble_csv() {
+// the rotation between samples, 0.2 % noise (seed 502). Other holds and rates on request.
+std::string tumble_csv(double kHold = 4.0, double kRate = 50.0) {
   Rng rng(502);
   const Truth t = documented_truth();
   const auto poses = icosahedron_poses();
-  constexpr double kRate = 50.0, kHold = 4.0, kMove = 2.0;
+  constexpr double kMove = 2.0;
   std::vector<std::pair<double, Sample>> rows;
   double time = 0.0;
   Eigen::Quaterniond previous(poses[0]);
@@ -255,6 +255,20 @@ TEST_F(PhysioCalibrate, MagnetometerFromATumbleWithWmmReference) {
               j.at("quality").at("after").at("sd").get<double>(), worst, r.err.c_str());
   EXPECT_LT(j.at("quality").at("after").at("sd").get<double>(), 0.01);
   EXPECT_LT(worst, 0.03);
+}
+
+// Twelve poses held 0.5 s each at 100 Hz: too short to count as poses, and the message says
+// what was found, how long a hold must be, and that --input poses takes every row.
+TEST_F(PhysioCalibrate, HoldsTooShortAreSaidSo) {
+  write_file(dir / "short.csv", tumble_csv(0.5, 100.0));
+  const RunResult r = run({PHYSIO_BIN, "calibrate", "--csv", (dir / "short.csv").string(), "--sensor", "accel",
+                           "--field-uT", "50", "--inclination-deg", "60"});
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("0 poses given, accel9 needs at least 10; the recording has 12 still stretches of 0.2 s or more, "
+                       "the longest 0.5 s, but a pose counts only when held still for 2.0 s"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("--input poses"), std::string::npos) << r.err;
 }
 
 TEST_F(PhysioCalibrate, BadInputIsOneLineAndTheRightExitCode) {
