@@ -71,6 +71,7 @@ struct SessionView {
   std::int64_t events = 0;
   std::int64_t last_seq = 0;            // the last committed sequence number
   std::string calibration_json = "{}";  // the IMU calibration in use (sessions.calibration_json)
+  std::optional<bool> clock_synchronized;  // the wall clock at the start; none: unknown
 };
 
 // How a session request ended: ok, or the HTTP status and a message that says why.

@@ -70,6 +70,7 @@ nlohmann::json to_json(const SessionView& s) {
           {"state", s.state},
           {"started_utc", s.started_utc},
           {"ended_utc", s.ended_utc ? nlohmann::json(*s.ended_utc) : nlohmann::json(nullptr)},
+          {"clock_synchronized", s.clock_synchronized ? nlohmann::json(*s.clock_synchronized) : nlohmann::json(nullptr)},
           {"athlete",
            {{"name", s.athlete},
             {"age_years", opt(s.age_years)},

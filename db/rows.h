@@ -43,6 +43,7 @@ struct NewSession {
   std::string calibration_json = "{}";
   std::string software_version;
   std::string notes;
+  std::optional<bool> clock_synchronized;  // the wall clock at the start (started_utc); none: unknown
 };
 
 struct StoredSession {

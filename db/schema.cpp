@@ -159,6 +159,12 @@ ALTER TABLE sessions ADD COLUMN last_t_s REAL;
 ALTER TABLE sessions ADD COLUMN last_commit_boot_id TEXT;
 ALTER TABLE sessions ADD COLUMN last_commit_monotonic_ns INTEGER;
 )sql"},
+    // Migration 4: whether the gateway's clock was synchronised when the session started
+    // (a board without a real-time clock starts at the last saved time): NULL when unknown.
+    Migration{4, "the session's clock_synchronized flag",
+              R"sql(
+ALTER TABLE sessions ADD COLUMN clock_synchronized INTEGER CHECK (clock_synchronized IN (0, 1));
+)sql"},
 };
 
 }  // namespace

@@ -11,7 +11,7 @@ namespace {
 
 constexpr std::string_view kSessionColumns =
     "id, athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, ended_utc, state, "
-    "last_seq, last_commit_utc, last_t_s, last_commit_boot_id, last_commit_monotonic_ns";
+    "last_seq, last_commit_utc, last_t_s, last_commit_boot_id, last_commit_monotonic_ns, clock_synchronized";
 
 SessionState state_from_text(const std::string& s, const Database& db) {
   if (s == "running") return SessionState::running;
@@ -42,6 +42,7 @@ StoredSession read_session(const Statement& s, const Database& db) {
   if (!s.column_is_null(11)) out.last_t_s = s.column_double(11);
   out.last_commit_boot_id = optional_text(s, 12);
   if (!s.column_is_null(13)) out.last_commit_monotonic_ns = s.column_int(13);
+  if (!s.column_is_null(14)) out.session.clock_synchronized = s.column_int(14) != 0;
   return out;
 }
 
@@ -134,8 +135,8 @@ std::int64_t create_session(Database& db, const NewSession& session) {
     }
     auto s = db.prepare(
         "INSERT INTO sessions (athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, "
-        "state, last_t_s, last_commit_boot_id, last_commit_monotonic_ns) "
-        "VALUES (?, ?, ?, ?, ?, ?, 'running', 0, ?, ?)");
+        "state, last_t_s, last_commit_boot_id, last_commit_monotonic_ns, clock_synchronized) "
+        "VALUES (?, ?, ?, ?, ?, ?, 'running', 0, ?, ?, ?)");
     if (session.athlete_id)
       s.bind(1, *session.athlete_id);
     else
@@ -152,7 +153,12 @@ std::int64_t create_session(Database& db, const NewSession& session) {
       s.bind_null(7);
     else
       s.bind(7, boot);
-    s.bind(8, boot_monotonic_ns()).run();
+    s.bind(8, boot_monotonic_ns());
+    if (session.clock_synchronized)
+      s.bind(9, std::int64_t{*session.clock_synchronized ? 1 : 0});
+    else
+      s.bind_null(9);
+    s.run();
     return sqlite3_last_insert_rowid(db.handle());
   });
 }

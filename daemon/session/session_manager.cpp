@@ -2,6 +2,7 @@
 #include "daemon/session/session_manager.h"
 
 #include <chrono>
+#include <filesystem>
 
 #include "api/json_text.h"
 #include "daemon/session/session_stages.h"
@@ -14,6 +15,16 @@ namespace physiod::daemon::session {
 namespace {
 
 std::string now_utc() { return db::utc_text(std::chrono::system_clock::now()); }
+
+// Whether the wall clock is synchronised (a gateway without a real-time clock boots at the
+// last saved time): systemd-timesyncd creates this file at its first synchronisation
+// (systemd-timesyncd.service(8)). adjtimex(2) would say it for any NTP daemon, but the
+// unit's ProtectClock= and @system-service filter forbid it. Another NTP daemon: false.
+constexpr const char* kTimesyncFlag = "/run/systemd/timesync/synchronized";
+bool wall_clock_synchronized() {
+  std::error_code ec;
+  return std::filesystem::exists(kTimesyncFlag, ec);
+}
 
 // The protocol a session runs (METHOD.md; the controller's defaults), with the HRmax it uses.
 std::string protocol_json(double hr_max_bpm, const char* source) {
@@ -118,6 +129,7 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     s.calibration_json = api::json_text(calibration.record);
     s.athlete_id = db::create_athlete(database_, athlete);
     s.started_utc = now_utc();
+    s.clock_synchronized = wall_clock_synchronized();
     s.protocol_json = protocol_json(*athlete.hr_max_bpm, db::to_text(*athlete.hr_max_source));
     s.software_version = software_version_;
     const std::int64_t id = db::create_session(database_, s);
@@ -177,6 +189,7 @@ std::optional<api::SessionView> SessionManager::load(std::int64_t id) const {
   v.software_version = s->session.software_version;
   v.last_seq = s->last_seq;
   v.calibration_json = s->session.calibration_json;
+  v.clock_synchronized = s->session.clock_synchronized;
   if (s->session.athlete_id)
     if (const std::optional<db::StoredAthlete> a = db::find_athlete(database_, *s->session.athlete_id)) {
       v.athlete = a->athlete.name;

@@ -43,6 +43,8 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   nlohmann::json s = session_json(r);
   EXPECT_EQ(s["id"], 1);
   EXPECT_EQ(s["calibration"]["accel"]["id"], 1) << s.dump();
+  // As systemd-timesyncd says (its flag file; none on this machine is "false").
+  EXPECT_EQ(s["clock_synchronized"], fs::exists("/run/systemd/timesync/synchronized")) << s.dump();
   EXPECT_EQ(s["calibration"]["accel"]["calibration"]["o"], nlohmann::json::parse("[0.05,-0.1,0.2]"));
   EXPECT_TRUE(s["calibration"]["mag"].is_null());
   ASSERT_EQ(s["calibration"]["warnings"].size(), 1u) << s.dump();
