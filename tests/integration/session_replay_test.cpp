@@ -9,7 +9,14 @@
 // the build that recorded it (`physio replay` says identical); across builds (the
 // sanitizers' -O1 without -march=native, another machine) floating-point contraction and
 // vector widths change the last bits, so the classes, times and texts must be equal and
-// every number within 1e-6 of the stored one (relative; 1e-9 absolute near zero). After a deliberate change, record it again with
+// every number within 1e-6 of the stored one (relative; 1e-9 absolute near zero). The
+// whole-session models are the exception: their hyperparameters come from an optimiser
+// that stops on a relative change of -2 log L below 1e-7 (identification/optimize.h), and
+// the marginal likelihood is flat along the kernel's scale c, so the last bits move the
+// stopping point: measured between the release and sanitize builds, c by 0.18 %, the gain
+// by 0.05 %, the impulse response by 5e-5 of its peak, the evaluations 21 against 33.
+// There: scalars within 1e-2, each response within 1e-3 of its own peak, the count of
+// evaluations not compared. After a deliberate change, record it again with
 // scripts/regress-regenerate (PHYSIOD_REGENERATE=1 for this suite) and review the diff.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -41,18 +48,37 @@ constexpr double kSession_s = 240.0;
 
 using json = nlohmann::json;
 
-// Equal, numbers within 1e-6 relative (1e-9 absolute); where the first difference is.
-bool near(const json& a, const json& b, const std::string& at, std::string& where) {
+struct Tolerance {
+  double scalar = 1e-6;      // relative (1e-9 absolute near zero)
+  double of_peak = 0.0;      // arrays of numbers: within this fraction of their largest |value|; 0: as scalars
+  bool count_evaluations = true;
+};
+
+// Equal, numbers within the tolerance; where the first difference is.
+bool near(const json& a, const json& b, const std::string& at, const Tolerance& tol, std::string& where) {
   if (a.is_number() && b.is_number()) {
     const double x = a.get<double>(), y = b.get<double>();
-    if (std::abs(x - y) <= std::max(1e-9, 1e-6 * std::max(std::abs(x), std::abs(y)))) return true;
+    if (std::abs(x - y) <= std::max(1e-9, tol.scalar * std::max(std::abs(x), std::abs(y)))) return true;
   } else if (a.is_object() && b.is_object() && a.size() == b.size()) {
-    for (auto it = a.begin(); it != a.end(); ++it)
-      if (!b.contains(it.key()) || !near(*it, b[it.key()], at + "." + it.key(), where)) return false;
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!tol.count_evaluations && it.key() == "evaluations") continue;
+      if (!b.contains(it.key()) || !near(*it, b[it.key()], at + "." + it.key(), tol, where)) return false;
+    }
     return true;
   } else if (a.is_array() && b.is_array() && a.size() == b.size()) {
-    for (std::size_t i = 0; i < a.size(); ++i)
-      if (!near(a[i], b[i], at + "[" + std::to_string(i) + "]", where)) return false;
+    const bool numbers = tol.of_peak > 0.0 && !a.empty() && a[0].is_number();
+    double peak = 0.0;
+    if (numbers)
+      for (const json& v : a) peak = std::max(peak, std::abs(v.get<double>()));
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string here = at + "[" + std::to_string(i) + "]";
+      if (numbers && b[i].is_number()) {
+        if (std::abs(a[i].get<double>() - b[i].get<double>()) <= std::max(1e-9, tol.of_peak * peak)) continue;
+        where = here + ": " + a[i].dump() + " against " + b[i].dump() + " (peak " + std::to_string(peak) + ")";
+        return false;
+      }
+      if (!near(a[i], b[i], here, tol, where)) return false;
+    }
     return true;
   } else if (a == b) {
     return true;
@@ -126,7 +152,9 @@ TEST(SessionReplay, TheRecordedSessionReplaysIdentically) {
   EXPECT_GT(stored.size(), 50u);
   for (std::size_t i = 0; i < stored.size(); ++i) {
     std::string where;
-    ASSERT_TRUE(near(again[i], stored[i], "row " + std::to_string(i), where)) << where;
+    const bool final_model = stored[i]["class"] == "final_model";
+    const Tolerance tol = final_model ? Tolerance{1e-2, 1e-3, false} : Tolerance{};
+    ASSERT_TRUE(near(again[i], stored[i], "row " + std::to_string(i), tol, where)) << where;
   }
 }
 
