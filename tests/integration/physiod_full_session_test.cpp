@@ -145,6 +145,24 @@ std::string true_phase(const std::vector<PlanSegment>& plan, double t) {
   return it == plan.begin() ? plan.front().phase : std::prev(it)->phase;
 }
 
+// The spans the detector had no samples in, from its stored IMU gap events ("gap of X s"
+// at the first sample after it): [t - X, t]. The bus drop's, and any a starved machine
+// adds (at 20 times real time the FIFO holds 75 ms of wall time).
+std::vector<std::pair<double, double>> blind_spans() {
+  std::vector<std::pair<double, double>> out;
+  for (const auto& g : query_rows(r().db, "SELECT t_s, json_extract(payload_json, '$.message') FROM events WHERE "
+                                          "session_id = 1 AND class = 'device' AND payload_json LIKE '%gap of%'")) {
+    const double t = std::stod(g[0]);
+    const std::size_t at = g[1].find("gap of ");
+    out.emplace_back(t - std::stod(g[1].substr(at + 7)), t);
+  }
+  return out;
+}
+
+// The detector's phase against the athlete's true one every 0.1 s, leaving out the 4 s
+// after each true change (the settling time) and, as after a change, each span
+// without samples and the 4 s after it: a detector restarting its stance search after a
+// bus drop is a new start, and what it could not see is not its error.
 void ThePhaseAgreesWithTheAthleteAtLeast98PercentOfTheTime() {
   // The detector's phase over time: its stored changes (rest before the first).
   const auto changes = query_rows(r().db, "SELECT t_s, json_extract(payload_json, '$.phase') FROM events "
@@ -154,19 +172,27 @@ void ThePhaseAgreesWithTheAthleteAtLeast98PercentOfTheTime() {
   std::vector<double> true_changes;
   for (std::size_t i = 1; i < r().plan.size(); ++i)
     if (r().plan[i].phase != r().plan[i - 1].phase) true_changes.push_back(r().plan[i].start_s);
-  int agree = 0, total = 0;
+  const std::vector<std::pair<double, double>> blind = blind_spans();
+  int agree = 0, total = 0, unseen = 0;
   std::size_t next_change = 0;
   std::string detected = "rest";
   for (double t = 0.0; t < r().stop_s; t += 0.1) {
     while (next_change < changes.size() && std::stod(changes[next_change][0]) <= t) detected = changes[next_change++][1];
     const auto after = std::upper_bound(true_changes.begin(), true_changes.end(), t);
     if (after != true_changes.begin() && t - *std::prev(after) < kSettle_s) continue;
+    if (std::any_of(blind.begin(), blind.end(),
+                    [t](const auto& b) { return t >= b.first && t < b.second + kSettle_s; })) {
+      ++unseen;
+      continue;
+    }
     ++total;
     agree += detected == true_phase(r().plan, t);
   }
   const double agreement = static_cast<double>(agree) / total;
-  std::printf("[ measured ] %.0f s at %.0fx: phase agreement %.2f %% (%d of %d points), %zu detected changes, %zu true\n",
-              r().stop_s, kSpeed, 100.0 * agreement, agree, total, changes.size(), true_changes.size());
+  std::printf("[ measured ] %.0f s at %.0fx: phase agreement %.2f %% (%d of %d points; %d points in or just after %zu "
+              "spans without samples left out), %zu detected changes, %zu true\n",
+              r().stop_s, kSpeed, 100.0 * agreement, agree, total, unseen, blind.size(), changes.size(),
+              true_changes.size());
   EXPECT_GE(agreement, 0.98);
 }
 
