@@ -81,11 +81,11 @@ bool SessionManager::resume(const db::StoredSession& s, std::chrono::seconds wit
       stages.set_imu_rate(*start.imu_rate_hz);
       return feed_stored_inputs(db, id, start, [&stages](const MergedInput& m) { stages.process(m); });
     };
-    SessionControl c{SessionControl::Kind::resume, s.id, clock_.now_ns(), "", {}};
-    c.protocol = read.start->start.protocol;  // for fresh stages, should the rebuild fail
-    c.mass_kg = read.start->start.mass_kg;
-    c.software = read.start->start.software;
-    c.calibration = read.start->start.calibration;
+    // The stored start's athlete, protocol and calibration ride along, for fresh stages
+    // should the rebuild fail.
+    SessionControl c = read.start->start;
+    c.kind = SessionControl::Kind::resume;
+    c.t_ns = clock_.now_ns();
     c.resume = std::move(r);
     pipeline_.push(std::move(c));
   }
