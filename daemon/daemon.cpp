@@ -285,13 +285,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
   listener->start();
   integrity.emplace(database->path(), log);
-  const std::string url = url_for(listener->local_endpoint());
-  log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") +
-           (clock.speed() != 1.0 ? " at " + text::fixed(clock.speed(), 1) + " times real time" : std::string()) +
-           "; dashboard at " + url);
-
   Notifier notifier;
-  notifier.send("READY=1\nSTATUS=serving " + url);
 
   boost::asio::steady_timer watchdog(ioc);
   std::function<void()> arm_watchdog = [&] {
@@ -352,6 +346,14 @@ int run_daemon(const CommandLine& args, Logger& log) {
     });
   };
   arm_hangup();
+
+  // Ready is said only now that SIGTERM and SIGHUP are caught: a reload or a stop sent
+  // the moment the dashboard is announced must find the handlers in place.
+  const std::string url = url_for(listener->local_endpoint());
+  log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") +
+           (clock.speed() != 1.0 ? " at " + text::fixed(clock.speed(), 1) + " times real time" : std::string()) +
+           "; dashboard at " + url);
+  notifier.send("READY=1\nSTATUS=serving " + url);
 
   // The last guard: a handler's exception leaves run() (Asio's contract), is logged and
   // counted, and the loop goes on (run() may be called again after one). The connections
