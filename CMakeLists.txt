@@ -15,15 +15,20 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(PHYSIOD_WERROR "Treat compiler warnings as errors" ON)
 option(PHYSIOD_TESTS "Build the tests" ON)
 option(PHYSIOD_BENCH "Build the benchmarks" ON)
-# physiod is built on the machine it runs on (the gateway, or CI for the tests), so the
-# numerical code may use that CPU's vector units (AVX2/FMA on x86-64, NEON on arm64);
-# turn off to build a binary for another machine. The sanitize preset turns it off: its
-# runs test correctness, not speed, and at -O1 GCC 12's AVX-512 intrinsics headers trip
-# -Wuninitialized on their own self-initialised temporaries (GCC bug 105593).
-option(PHYSIOD_NATIVE_ARCH "Optimise for the build machine's CPU (-march=native)" ON)
+# One binary serves every gateway of an architecture (the Debian packages, packaging/), so
+# the default is the architecture's baseline ISA (x86-64, armv8-a), never the build
+# machine's. PHYSIOD_NATIVE_ARCH=ON adds -march=native for a build that stays on its own
+# machine (a speed study); GCC 12's AVX-512 intrinsics headers then trip -Wuninitialized at
+# -O1 on their own self-initialised temporaries (GCC bug 105593), see the warnings below.
+option(PHYSIOD_NATIVE_ARCH "Optimise for the build machine's CPU (-march=native)" OFF)
 if(PHYSIOD_NATIVE_ARCH)
   add_compile_options(-march=native)
 endif()
+# No contraction of a * b + c into one fused multiply-add: GCC contracts by default where
+# the ISA has FMA (armv8-a always, x86-64 only with -march), which rounds once instead of
+# twice. Off, amd64 and arm64 compute the same IEEE-754 operations, so a fitted model or a
+# replayed session gives the same numbers on the gateway as on the lab's PC.
+add_compile_options(-ffp-contract=off)
 
 add_library(physiod_warnings INTERFACE)
 target_compile_options(physiod_warnings INTERFACE -Wall -Wextra -Wpedantic
