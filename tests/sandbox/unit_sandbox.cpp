@@ -2,8 +2,8 @@
 // it, on machines without systemd as PID 1 (the test tests/integration/unit_sandbox_test.cpp).
 // Must run as root (it makes namespaces and mounts, then drops to the unit's user).
 //
-//   unit_sandbox --unit FILE [--strict] [--user NAME] [--read-write PATH]... [--call-denied]
-//                [--] COMMAND [ARG...]
+//   unit_sandbox --unit FILE [--strict] [--user NAME] [--read-write PATH]...
+//                {[--] COMMAND [ARG...] | --call-denied swapoff|netlink}
 //
 // The settings are read from the unit's [Service] section, so that the run follows the unit
 // when it changes. Reproduced (systemd.exec(5) names):
@@ -49,8 +49,9 @@
 // is denied whole anyway), LockPersonality=, KeyringMode=, Type=notify/WatchdogSec= (no
 // NOTIFY_SOCKET: physiod then does not notify), StateDirectory= (see ReadWritePaths= above).
 //
-// --call-denied: instead of the command, call swapoff(2) (in @swap, part of @privileged,
-// harmless: a path that does not exist) once the sandbox is set; prints the result.
+// --call-denied CALL: instead of a command, make one denied call once the sandbox is set and
+// print its result: swapoff (swapoff(2), in @swap, part of @privileged; harmless, on a path
+// that does not exist) or netlink (socket(2) of AF_NETLINK, outside RestrictAddressFamilies=).
 // Output: one "unit_sandbox:" summary line on stderr, then the command's own output.
 // Exit: the command's (exec), 2 for a bad command line or unit, 1 when the sandbox failed.
 #include <fcntl.h>
@@ -146,40 +147,36 @@ Unit read_unit(const std::string& path) {
   return u;
 }
 
-// `systemd-analyze syscall-filter GROUP`: the group's entries (names and nested @groups), its
-// header line and "#" comment left out.
-std::vector<std::string> group_entries(const std::string& group) {
-  const std::string cmd = "systemd-analyze syscall-filter '" + group + "' 2>/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
+// `systemd-analyze syscall-filter`: every group it knows with its entries (names and nested
+// @groups). Its listing: a group's name at the line start, its entries indented, a "#"
+// comment under the name; at the end, "#" lines of the calls in no group.
+using Groups = std::map<std::string, std::vector<std::string>>;
+
+Groups read_groups() {
+  FILE* p = ::popen("systemd-analyze syscall-filter 2>/dev/null", "r");
   if (!p) die_errno("popen systemd-analyze");
-  std::vector<std::string> out;
+  Groups groups;
+  std::string current;
   char buf[256];
-  bool header = true;
   while (std::fgets(buf, sizeof buf, p)) {
     const std::vector<std::string> w = words(buf);
-    if (w.empty() || w.front().starts_with('#')) continue;
-    if (header) {
-      header = false;  // the group's own name
-      continue;
-    }
-    out.push_back(w.front());
+    if (w.empty()) continue;
+    const bool indented = buf[0] == ' ' || buf[0] == '\t';
+    if (!indented) current = w.front().starts_with('@') ? w.front() : "";
+    else if (!current.empty() && !w.front().starts_with('#')) groups[current].push_back(w.front());
   }
-  if (::pclose(p) != 0 || out.empty())
-    die(2, "systemd-analyze syscall-filter " + group + " failed or is empty (package systemd)");
-  return out;
+  if (::pclose(p) != 0 || groups.empty()) die(2, "systemd-analyze syscall-filter failed (package systemd)");
+  return groups;
 }
 
-void expand(const std::string& entry, std::set<std::string>& into, std::map<std::string, std::set<std::string>>& cache) {
+void expand(const std::string& entry, const Groups& groups, std::set<std::string>& into) {
   if (!entry.starts_with('@')) {
     into.insert(entry.substr(0, entry.find(':')));  // a "name:errno" suffix is not the name
     return;
   }
-  if (!cache.contains(entry)) {
-    std::set<std::string> names;
-    for (const std::string& e : group_entries(entry)) expand(e, names, cache);
-    cache[entry] = std::move(names);
-  }
-  into.insert(cache[entry].begin(), cache[entry].end());
+  const auto g = groups.find(entry);
+  if (g == groups.end()) die(2, "SystemCallFilter=: systemd-analyze knows no group " + entry);
+  for (const std::string& e : g->second) expand(e, groups, into);
 }
 
 // SystemCallFilter= as systemd merges it: an allow-list (its first assignment without "~"),
@@ -188,16 +185,16 @@ std::set<std::string> allowed_names(const Unit& u) {
   const std::vector<std::string>& f = u.list("SystemCallFilter");
   if (f.empty()) die(2, "the unit sets no SystemCallFilter=: nothing to reproduce");
   if (f.front().starts_with('~')) die(2, "SystemCallFilter= starts as a deny list: only an allow-list is reproduced");
-  std::map<std::string, std::set<std::string>> cache;
+  const Groups groups = read_groups();
   std::set<std::string> allowed;
-  expand("@default", allowed, cache);
+  expand("@default", groups, allowed);
   for (const std::string& e : f) {
     if (e.starts_with('~')) {
       std::set<std::string> deny;
-      expand(e.substr(1), deny, cache);
+      expand(e.substr(1), groups, deny);
       for (const std::string& n : deny) allowed.erase(n);
     } else {
-      expand(e, allowed, cache);
+      expand(e, groups, allowed);
     }
   }
   return allowed;
@@ -226,7 +223,7 @@ int family_named(const std::string& name) {
 struct Options {
   std::string unit;
   bool strict = false;
-  bool call_denied = false;
+  std::string call_denied;
   std::string user;
   std::vector<std::string> read_write;
   std::vector<std::string> command;
@@ -243,7 +240,7 @@ Options parse_args(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--unit") o.unit = value(a);
     else if (a == "--strict") o.strict = true;
-    else if (a == "--call-denied") o.call_denied = true;
+    else if (a == "--call-denied") o.call_denied = value(a);
     else if (a == "--user") o.user = value(a);
     else if (a == "--read-write") o.read_write.push_back(value(a));
     else if (a == "--") { ++i; break; }
@@ -252,8 +249,10 @@ Options parse_args(int argc, char** argv) {
   }
   for (; i < argc; ++i) o.command.push_back(argv[i]);
   if (o.unit.empty()) die(2, "usage: unit_sandbox --unit FILE [--strict] [--user NAME] [--read-write PATH]... "
-                             "[--call-denied] [--] COMMAND [ARG...]");
-  if (o.command.empty() && !o.call_denied) die(2, "no command");
+                             "{[--] COMMAND [ARG...] | --call-denied swapoff|netlink}");
+  if (o.command.empty() == o.call_denied.empty()) die(2, "a command or --call-denied, not both");
+  if (!o.call_denied.empty() && o.call_denied != "swapoff" && o.call_denied != "netlink")
+    die(2, "--call-denied " + o.call_denied + ": swapoff or netlink");
   return o;
 }
 
@@ -515,7 +514,7 @@ int main(int argc, char** argv) {
   restrict_families(u, deny_family, families);
   if (u.yes("MemoryDenyWriteExecute")) deny_write_execute(deny);
   if (u.yes("RestrictNamespaces")) restrict_namespaces(deny);
-  if (o.call_denied && names.contains("swapoff")) die(1, "--call-denied: swapoff is allowed by this unit");
+  if (o.call_denied == "swapoff" && names.contains("swapoff")) die(1, "--call-denied: swapoff is allowed by this unit");
   const AllowList a = allow_list(names, deny);
 
   std::fprintf(stderr,
@@ -527,10 +526,12 @@ int main(int argc, char** argv) {
                a.unknown.size() + a.other_arch.size(), a.unknown.size(), joined(a.unknown).c_str(), a.other_arch.size(),
                families.c_str(), o.strict ? "kill" : error_name.c_str());
 
-  if (o.call_denied) {
-    const long r = ::syscall(SYS_swapoff, "/nonexistent/unit-sandbox-swap");
-    std::fprintf(stderr, "unit_sandbox: swapoff returned %ld (%s)\n", r, r == 0 ? "ok" : ::strerrorname_np(errno));
-    return r == 0 ? 1 : 0;
+  if (!o.call_denied.empty()) {
+    const bool swap = o.call_denied == "swapoff";
+    const long r = swap ? ::syscall(SYS_swapoff, "/nonexistent/unit-sandbox-swap") : ::socket(AF_NETLINK, SOCK_RAW, 0);
+    std::fprintf(stderr, "unit_sandbox: %s returned %ld (%s)\n", swap ? "swapoff" : "socket(AF_NETLINK)", r < 0 ? -1L : r,
+                 r < 0 ? ::strerrorname_np(errno) : "allowed");
+    return r < 0 ? 0 : 1;
   }
   std::vector<std::string> env{"PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin", "HOME=" + cred.home,
                                "USER=" + cred.name, "LOGNAME=" + cred.name, "SHELL=" + cred.shell};
