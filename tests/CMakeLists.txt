@@ -51,6 +51,13 @@ physiod_test_suite(daemon_tests daemon physiod_daemon)
 # can prevent (the session's phases then lag its truth).
 set(PHYSIOD_SERIAL_TESTS_integration_tests "PhysiodFullSession.*")
 physiod_test_suite(integration_tests integration physiod_daemon)
+# The systemd unit's sandbox reproduced without systemd (sandbox/unit_sandbox.cpp), with its
+# seccomp filters from libseccomp; integration/unit_sandbox_test.cpp runs physiod in it.
+pkg_check_modules(LIBSECCOMP REQUIRED IMPORTED_TARGET libseccomp)
+add_executable(unit_sandbox sandbox/unit_sandbox.cpp)
+target_link_libraries(unit_sandbox PRIVATE PkgConfig::LIBSECCOMP physiod_warnings)
+target_compile_definitions(integration_tests PRIVATE UNIT_SANDBOX_BIN="$<TARGET_FILE:unit_sandbox>")
+add_dependencies(integration_tests unit_sandbox)
 
 # The libFuzzer targets, built with clang (scripts/fuzz), each a fixed number of inputs from
 # seed 1 so that every machine runs the same ones (about 20 s each here): the gas
