@@ -1,6 +1,7 @@
 // unit_sandbox: runs one command inside the sandbox that systemd/physiod.service would give
 // it, on machines without systemd as PID 1 (the test tests/integration/unit_sandbox_test.cpp).
-// Must run as root (it makes namespaces and mounts, then drops to the unit's user).
+// Must run as root (it makes namespaces and mounts, then drops to the unit's user), on Linux
+// 5.12 or later (mount_setattr(2)).
 //
 //   unit_sandbox --unit FILE [--strict] [--user NAME] [--read-write PATH]...
 //                {[--] COMMAND [ARG...] | --call-denied swapoff|netlink}
