@@ -26,8 +26,10 @@ if(PHYSIOD_NATIVE_ARCH)
 endif()
 # No contraction of a * b + c into one fused multiply-add: GCC contracts by default where
 # the ISA has FMA (armv8-a always, x86-64 only with -march), which rounds once instead of
-# twice. Off, amd64 and arm64 compute the same IEEE-754 operations, so a fitted model or a
-# replayed session gives the same numbers on the gateway as on the lab's PC.
+# twice. Off, our own code computes the same IEEE-754 operations on amd64 and arm64. Eigen's
+# NEON kernels call FMA intrinsics themselves (vfmaq_f64), which this flag does not reach:
+# `physio fit` on the whippr record differs between the two by 1.4e-10 relative at most
+# (scripts/cross-smoke checks 1e-9).
 add_compile_options(-ffp-contract=off)
 
 add_library(physiod_warnings INTERFACE)
@@ -63,6 +65,7 @@ add_subdirectory(api)
 add_subdirectory(daemon)
 add_subdirectory(systemd)
 install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/physiod/web)
+add_subdirectory(packaging)
 
 if(PHYSIOD_TESTS)
   enable_testing()

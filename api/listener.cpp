@@ -1,7 +1,10 @@
 // TCP accept loop.
 #include "api/listener.h"
 
+#include <sys/socket.h>
+
 #include <boost/asio/strand.hpp>
+#include <cerrno>
 #include <exception>
 #include <string>
 
@@ -9,14 +12,27 @@
 
 namespace physiod::api {
 
-Listener::Listener(boost::asio::io_context& ioc, const boost::asio::ip::tcp::endpoint& endpoint,
-                   const RouteContext& ctx, const ServerOptions& options)
-    : ioc_(ioc), acceptor_(ioc), ctx_(ctx), options_(options) {
-  acceptor_.open(endpoint.protocol());
-  acceptor_.set_option(boost::asio::socket_base::reuse_address(true));
-  acceptor_.bind(endpoint);
-  acceptor_.listen(boost::asio::socket_base::max_listen_connections);
+boost::asio::ip::tcp::acceptor bind_acceptor(boost::asio::io_context& ioc, const boost::asio::ip::tcp::endpoint& endpoint) {
+  boost::asio::ip::tcp::acceptor acceptor(ioc);
+  acceptor.open(endpoint.protocol());
+  acceptor.set_option(boost::asio::socket_base::reuse_address(true));
+  acceptor.bind(endpoint);
+  acceptor.listen(boost::asio::socket_base::max_listen_connections);
+  return acceptor;
 }
+
+boost::asio::ip::tcp::acceptor adopt_acceptor(boost::asio::io_context& ioc, int fd) {
+  sockaddr_storage address{};
+  socklen_t length = sizeof address;
+  if (getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0)
+    throw boost::system::system_error(errno, boost::system::system_category(), "getsockname");
+  const auto protocol = address.ss_family == AF_INET6 ? boost::asio::ip::tcp::v6() : boost::asio::ip::tcp::v4();
+  return boost::asio::ip::tcp::acceptor(ioc, protocol, fd);
+}
+
+Listener::Listener(boost::asio::io_context& ioc, boost::asio::ip::tcp::acceptor acceptor, const RouteContext& ctx,
+                   const ServerOptions& options)
+    : ioc_(ioc), acceptor_(std::move(acceptor)), ctx_(ctx), options_(options) {}
 
 void Listener::start() { accept(); }
 

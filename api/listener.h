@@ -10,10 +10,17 @@
 
 namespace physiod::api {
 
+// A listening acceptor bound to `endpoint`; throws boost::system::system_error (e.g.
+// address in use, or a port below 1024 without CAP_NET_BIND_SERVICE).
+boost::asio::ip::tcp::acceptor bind_acceptor(boost::asio::io_context& ioc, const boost::asio::ip::tcp::endpoint& endpoint);
+// A listening socket someone else bound (systemd's socket activation) as an acceptor; the
+// acceptor owns `fd` from now on. Throws boost::system::system_error.
+boost::asio::ip::tcp::acceptor adopt_acceptor(boost::asio::io_context& ioc, int fd);
+
 class Listener : public std::enable_shared_from_this<Listener> {
  public:
-  // Binds and listens at once; throws boost::system::system_error (e.g. address in use).
-  Listener(boost::asio::io_context& ioc, const boost::asio::ip::tcp::endpoint& endpoint, const RouteContext& ctx,
+  // `acceptor` listens already (bind_acceptor or adopt_acceptor).
+  Listener(boost::asio::io_context& ioc, boost::asio::ip::tcp::acceptor acceptor, const RouteContext& ctx,
            const ServerOptions& options);
   void start();
   void stop();

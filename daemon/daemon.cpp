@@ -20,6 +20,7 @@
 #include "daemon/integrity_check.h"
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
+#include "daemon/socket_activation.h"
 #include "daemon/simulated_athlete.h"
 #include "daemon/simulation_truth.h"
 #include "daemon/session/cue_sink.h"
@@ -277,10 +278,24 @@ int run_daemon(const CommandLine& args, Logger& log) {
 
   boost::asio::io_context ioc;
   std::shared_ptr<api::Listener> listener;
+  // Under physiod.socket systemd has bound the port (80: physiod holds no capability to
+  // bind below 1024) and passes it; else physiod binds `listen` itself.
+  const ActivationResult activation = take_activation_socket();
+  if (!activation.error.empty()) {
+    log.error("physiod: " + activation.error);
+    return 1;
+  }
   try {
-    listener = std::make_shared<api::Listener>(ioc, *endpoint, routes, server_options);
+    if (activation.socket) {
+      listener = std::make_shared<api::Listener>(ioc, api::adopt_acceptor(ioc, activation.socket->fd), routes,
+                                                 server_options);
+      log.info("physiod: serving on the socket systemd passed (physiod.socket); 'listen' is not used");
+    } else {
+      listener = std::make_shared<api::Listener>(ioc, api::bind_acceptor(ioc, *endpoint), routes, server_options);
+    }
   } catch (const boost::system::system_error& e) {
-    log.error("physiod: cannot listen on " + config.listen + ": " + e.code().message());
+    log.error("physiod: cannot listen on " + (activation.socket ? std::string("the socket systemd passed") : config.listen) +
+              ": " + e.code().message());
     return 1;
   }
   listener->start();

@@ -34,16 +34,32 @@ PipelineStatus SessionPipeline::status() const {
 void SessionPipeline::run(std::stop_token stop) {
   run_device_thread(stop, "session pipeline", log_, faults_, [this](std::stop_token s) {
     while (!s.stop_requested()) step(s);
+    drain(s);
   });
 }
 
-void SessionPipeline::step(std::stop_token stop) {
+// physiod stops the pipeline after the device services that feed it, so nothing more can
+// arrive: waiting out the watermark would order nothing. What is queued and what waits
+// behind it go to the stages now, in time order, and the store's last commit (the writer
+// stops after the pipeline) holds them: a session stop the API has already answered is
+// then stored even when SIGTERM comes within the watermark or the commit interval.
+void SessionPipeline::drain(std::stop_token stop) {
+  take(std::chrono::milliseconds(0), stop);
+  merge_.release_all([this](const MergedInput& m) { stages_.process(m); });
+}
+
+// What the queue holds (waiting up to `wait` for something) into the merge.
+void SessionPipeline::take(std::chrono::milliseconds wait, std::stop_token stop) {
   inputs_.clear();
-  queue_.pop_all(inputs_, kPollWait, stop);
+  queue_.pop_all(inputs_, wait, stop);
   for (SessionInput& in : inputs_) {
     if (const auto* b = std::get_if<ImuBatch>(&in)) stages_.set_imu_rate(b->rate_hz);
     merge_.add(std::move(in));
   }
+}
+
+void SessionPipeline::step(std::stop_token stop) {
+  take(kPollWait, stop);
   merge_.release(options_.clock.now_ns(), [this](const MergedInput& m) { stages_.process(m); });
   const StagesStatus st = stages_.status();
   std::lock_guard lock(mutex_);

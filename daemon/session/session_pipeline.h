@@ -63,7 +63,10 @@ class SessionPipeline {
 
  private:
   void run(std::stop_token stop);
+  void take(std::chrono::milliseconds wait, std::stop_token stop);
   void step(std::stop_token stop);
+  // At the stop, after the loop: everything queued and everything behind the watermark.
+  void drain(std::stop_token stop);
 
   const SessionPipelineOptions options_;
   Logger& log_;

@@ -167,5 +167,32 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_NE(r.out.find("\"periods\":1"), std::string::npos) << r.out;
 }
 
+
+// A stop the API has answered is stored even when SIGTERM follows at once, within the
+// time merge's watermark and the store's commit interval: physiod drains its pipeline and
+// commits before it exits, so the next start finds the session stopped, not left running
+// (which it would resume).
+TEST(PhysiodSession, AStopAnsweredJustBeforeSigtermIsStored) {
+  TempDir dir;
+  const fs::path db = dir.path() / "s.db";
+  const std::vector<std::string> argv{PHYSIOD_BIN, "--simulate", "--db", db.string(), "--listen", "127.0.0.1:0"};
+  Process daemon(argv);
+  std::string url = daemon_url(daemon);
+  ASSERT_FALSE(url.empty()) << daemon.output();
+  url.pop_back();
+  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--url", url});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::this_thread::sleep_for(1500ms);
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  daemon.signal(SIGTERM);
+  ASSERT_EQ(daemon.wait(5s), 0) << daemon.output();
+  EXPECT_EQ(query(db, "SELECT state, ended_utc IS NOT NULL FROM sessions WHERE id = 1"),
+            (std::vector<std::string>{"stopped", "1"}));
+  EXPECT_EQ(query(db, "SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'session' AND "
+                      "json_extract(payload_json, '$.state') = 'stopped'"),
+            (std::vector<std::string>{"1"}));
+}
+
 }  // namespace
 }  // namespace physiod::test

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -260,6 +261,36 @@ TEST(Physiod, SighupAppliesWhatItCanAndNamesWhatNeedsARestart) {
   ASSERT_TRUE(refused) << p.output();
   EXPECT_NE(refused->find("<3>"), std::string::npos);
   EXPECT_FALSE(p.wait(300ms)) << p.output();  // still serving
+}
+
+// Under physiod.socket systemd binds the port and passes it (sd_listen_fds(3));
+// systemd-socket-activate(1) does the same here: physiod serves on the passed socket and
+// does not bind its 'listen' address (port 1 here, which it could not bind anyway).
+TEST(Physiod, ServesOnTheSocketSystemdPasses) {
+  TempDir dir;
+  // A free port: bound by the kernel's choice, then released for systemd-socket-activate.
+  const int probe = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(probe, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(bind(probe, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  const int port = ntohs(a.sin_port);
+  close(probe);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  Process p({"/usr/bin/env", "systemd-socket-activate", "--listen", address, PHYSIOD_BIN, "--db",
+             (dir / "a.db").string(), "--listen", "127.0.0.1:1", "--simulate"});
+  ASSERT_TRUE(p.wait_for_line("Listening on", 10s)) << "systemd-socket-activate (package systemd): " << p.output();
+  // The first connection starts physiod (Accept=no); the kernel queues it meanwhile.
+  RunResult r = run({PHYSIO_BIN, "health", "--url", "http://" + address});
+  EXPECT_EQ(r.exit_code, 0) << r.err << p.output();
+  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "ok") << r.out;
+  EXPECT_NE(p.output().find("serving on the socket systemd passed"), std::string::npos) << p.output();
+  EXPECT_NE(p.output().find("dashboard at http://" + address + "/"), std::string::npos) << p.output();
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(5s), 0) << p.output();
 }
 
 TEST(Physiod, VersionAndHelp) {

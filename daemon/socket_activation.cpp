@@ -1,0 +1,52 @@
+// sd_listen_fds(3)'s protocol, read by hand (physiod links no libsystemd).
+#include "daemon/socket_activation.h"
+
+#include <fcntl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cstdlib>
+#include <string_view>
+
+namespace physiod::daemon {
+namespace {
+
+// sd_listen_fds(3): the first passed descriptor is SD_LISTEN_FDS_START.
+constexpr int kFirstPassedFd = 3;
+
+std::optional<long> env_number(const char* name) {
+  const char* text = std::getenv(name);
+  if (!text) return std::nullopt;
+  const std::string_view s(text);
+  long value = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+ActivationResult take_activation_socket() {
+  const std::optional<long> pid = env_number("LISTEN_PID");
+  const std::optional<long> count = env_number("LISTEN_FDS");
+  unsetenv("LISTEN_PID");
+  unsetenv("LISTEN_FDS");
+  unsetenv("LISTEN_FDNAMES");
+  // Descriptors meant for another process (LISTEN_PID is the one systemd started) are not ours.
+  if (!pid || !count || *pid != static_cast<long>(getpid()) || *count == 0) return {};
+  if (*count != 1)
+    return {std::nullopt, "socket activation passed " + std::to_string(*count) +
+                              " sockets; physiod serves one (ListenStream= once in physiod.socket)"};
+  int type = 0, listening = 0;
+  socklen_t len = sizeof type;
+  const bool stream = getsockopt(kFirstPassedFd, SOL_SOCKET, SO_TYPE, &type, &len) == 0 && type == SOCK_STREAM;
+  len = sizeof listening;
+  const bool accepts = getsockopt(kFirstPassedFd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &len) == 0 && listening;
+  if (!stream || !accepts)
+    return {std::nullopt, "socket activation passed a descriptor that is not a listening stream socket"};
+  fcntl(kFirstPassedFd, F_SETFD, FD_CLOEXEC);
+  return {ActivationSocket{kFirstPassedFd}, {}};
+}
+
+}  // namespace physiod::daemon
