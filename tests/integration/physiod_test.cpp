@@ -287,8 +287,10 @@ TEST(Physiod, ServesOnTheSocketSystemdPasses) {
   RunResult r = run({PHYSIO_BIN, "health", "--url", "http://" + address});
   EXPECT_EQ(r.exit_code, 0) << r.err << p.output();
   EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "ok") << r.out;
-  EXPECT_NE(p.output().find("serving on the socket systemd passed"), std::string::npos) << p.output();
-  EXPECT_NE(p.output().find("dashboard at http://" + address + "/"), std::string::npos) << p.output();
+  EXPECT_TRUE(p.wait_for_line("serving on the socket systemd passed", 5s)) << p.output();
+  const auto announced = p.wait_for_line("dashboard at", 5s);
+  ASSERT_TRUE(announced) << p.output();
+  EXPECT_NE(announced->find("dashboard at http://" + address + "/"), std::string::npos) << *announced;
   p.signal(SIGTERM);
   EXPECT_EQ(p.wait(5s), 0) << p.output();
 }

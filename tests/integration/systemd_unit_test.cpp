@@ -38,7 +38,7 @@ TEST(SystemdUnit, VerifiesCleanAndOpensOnlyWhatPhysiodNeeds) {
   for (const char* line : {"DevicePolicy=closed\n", "DeviceAllow=char-i2c rw\n", "DeviceAllow=char-gpiochip rw\n",
                            "DeviceAllow=char-ttyUSB rw\n", "DeviceAllow=char-ttyACM rw\n", "CapabilityBoundingSet=\n",
                            "SystemCallFilter=@system-service\n", "ProtectProc=invisible\n", "RestrictNamespaces=yes\n",
-                           "UMask=0077\n", "ReadWritePaths=/var/lib/physiod\n", "After=network.target modprobe@i2c_dev.service\n"})
+                           "UMask=0077\n", "ReadWritePaths=/var/lib/physiod\n", "After=network.target modprobe@i2c_dev.service physiod.socket\n"})
     EXPECT_NE(unit.find(line), std::string::npos) << "missing " << line;
   EXPECT_EQ(unit.find("\nPrivateDevices="), std::string::npos) << "PrivateDevices= hides the I2C bus";
 
