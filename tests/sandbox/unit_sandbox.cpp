@@ -41,7 +41,8 @@
 //   RestrictNamespaces=yes unshare(2)/clone(2) with a namespace flag and setns(2) fail with EPERM
 //                          (--strict: kill); clone3(2) fails with ENOSYS as under systemd (its
 //                          flags are in memory a filter cannot read; glibc then uses clone(2))
-//   a clean environment (PATH, HOME, USER, LOGNAME, SHELL) and / as working directory.
+//   a clean environment (PATH, HOME, USER, LOGNAME, SHELL; the sanitizer runtimes' options,
+//   leak checking off) and / as working directory.
 // NOT reproduced: DevicePolicy=/DeviceAllow= (the cgroup device controller; a pty, major 136,
 // would be denied by the unit, it stands in for a ttyUSB here), ProtectProc=/ProcSubset= (a new
 // /proc mount with hidepid= in a PID namespace), ProtectKernelModules=/ProtectKernelLogs=/
@@ -536,6 +537,13 @@ int main(int argc, char** argv) {
   }
   std::vector<std::string> env{"PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin", "HOME=" + cred.home,
                                "USER=" + cred.name, "LOGNAME=" + cred.name, "SHELL=" + cred.shell};
+  // A command built with the sanitizers (the sanitize preset) keeps its runtime's options,
+  // less LeakSanitizer: its exit-time check stops the process's threads with ptrace(2) from
+  // a helper task, a call no group of the unit's filter allows (strict mode kills that task
+  // and the check then waits for ever). Leaks are checked where physiod runs unsandboxed.
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  env.push_back(std::string("ASAN_OPTIONS=") + (asan ? std::string(asan) + ":" : std::string()) + "detect_leaks=0");
+  if (const char* ubsan = std::getenv("UBSAN_OPTIONS")) env.push_back(std::string("UBSAN_OPTIONS=") + ubsan);
   std::vector<char*> envp, args;
   for (std::string& e : env) envp.push_back(e.data());
   envp.push_back(nullptr);
