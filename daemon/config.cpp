@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "api/bearer.h"
 #include "api/json_text.h"
 
 namespace physiod::daemon {
@@ -25,6 +26,8 @@ struct Field {
   std::function<void(Config&, const json&)> set;
   std::function<std::string(const Config&)> show;
   std::string_view doc;
+  // A check beyond the kind's (empty: none): the reason `v` is refused, or empty.
+  std::function<std::string(const json&)> validate = {};
 };
 
 std::string quote(const std::string& s) { return '"' + s + '"'; }
@@ -71,6 +74,16 @@ const std::vector<Field>& fields() {
        [](Config& c, const json& v) { c.store.imu_retention_days = v; },
        [](const Config& c) { return std::to_string(c.store.imu_retention_days); },
        "days of raw IMU kept: at start-up the raw IMU chunks of sessions started longer ago are deleted (breaths, events and models are kept); 0: kept for ever"},
+      {"api.token", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.api.token = v; },
+       [](const Config& c) { return quote(c.api.token); },
+       "the API token every write and export needs (Authorization: Bearer TOKEN, or ?token= on the watch and downloads); empty: the token file next to the database, made at the first start (mode 0600)",
+       [](const json& v) {
+         const std::string t = v;
+         return t.empty() ? std::string() : api::token_syntax_error(t);
+       }},
+      {"api.open_read", Kind::boolean, 0, 0, {}, [](Config& c, const json& v) { c.api.open_read = v; },
+       [](const Config& c) { return std::string(c.api.open_read ? "true" : "false"); },
+       "the live watch and health readable without the token from any address; false: from loopback only"},
   };
   return kFields;
 }
@@ -136,6 +149,8 @@ std::string apply(const json& obj, const std::string& prefix, Config& c) {
     const Field* f = find_field(key);
     if (!f) return "unknown key '" + key + "'";
     if (std::string e = check(*f, value); !e.empty()) return e;
+    if (f->validate)
+      if (std::string e = f->validate(value); !e.empty()) return "key '" + key + "': " + e;
     f->set(c, value);
   }
   return {};
@@ -170,7 +185,7 @@ std::vector<std::string> changed_keys(const Config& before, const Config& after)
 }
 
 bool applies_without_restart(std::string_view key) {
-  return key == "log_level" || key == "store.imu_retention_days";
+  return key == "log_level" || key == "store.imu_retention_days" || key == "api.token" || key == "api.open_read";
 }
 
 std::string config_reference() {

@@ -41,6 +41,10 @@ struct Config {
   struct Store {
     int imu_retention_days = 0;              // raw IMU of older sessions deleted at start-up; 0: kept
   } store;
+  struct Api {
+    std::string token;                       // empty: the state folder's token file (api_token.h)
+    bool open_read = false;                  // the watch and health without the token from any peer
+  } api;
 };
 
 struct ConfigResult {
@@ -55,8 +59,9 @@ ConfigResult load_config(const std::filesystem::path& path);
 
 // The keys whose values differ, in the table's order.
 std::vector<std::string> changed_keys(const Config& before, const Config& after);
-// What SIGHUP applies to a running daemon: the log level and the raw IMU retention; every
-// other key (a device, the listening address, the database) needs a restart.
+// What SIGHUP applies to a running daemon: the log level, the raw IMU retention, the API
+// token and open_read; every other key (a device, the listening address, the database)
+// needs a restart.
 bool applies_without_restart(std::string_view key);
 
 // Key reference for --help: "key (type, default): description" lines.

@@ -48,12 +48,28 @@ TEST(Config, ErrorsNameTheKey) {
       {R"({"log_level": "loud"})", "key 'log_level': \"loud\" is not one of error, warning, info, debug"},
       {R"({"http": {"body_limit_bytes": 0}})", "key 'http.body_limit_bytes': 0 is out of range"},
       {R"([1, 2])", "must be a JSON object"},
+      {R"({"api": {"token": "short"}})", "key 'api.token': a token has 16 to 256 characters (this one 5)"},
+      {R"({"api": {"token": "0123456789abcdef 0"}})", "key 'api.token': a token holds only letters, digits"},
+      {R"({"api": {"open_read": 1}})", "key 'api.open_read': expected true or false"},
   };
   for (const BadCase& c : cases) {
     const ConfigResult r = config_from_json(json::parse(c.json));
     EXPECT_FALSE(r.config) << c.json;
     EXPECT_NE(r.error.find(c.message), std::string::npos) << c.json << " -> " << r.error;
   }
+}
+
+TEST(Config, TheApiTokenAndOpenReadApplyWithoutARestart) {
+  const ConfigResult r = config_from_json(json::parse(R"({"api": {"token": "0123456789abcdef0123", "open_read": true}})"));
+  ASSERT_TRUE(r.config) << r.error;
+  EXPECT_EQ(r.config->api.token, "0123456789abcdef0123");
+  EXPECT_TRUE(r.config->api.open_read);
+  EXPECT_EQ(changed_keys(Config{}, *r.config), (std::vector<std::string>{"api.token", "api.open_read"}));
+  EXPECT_TRUE(applies_without_restart("api.token"));
+  EXPECT_TRUE(applies_without_restart("api.open_read"));
+  EXPECT_FALSE(applies_without_restart("listen"));
+  EXPECT_NE(config_reference().find("api.token = \"\""), std::string::npos);
+  EXPECT_NE(config_reference().find("api.open_read = false"), std::string::npos);
 }
 
 TEST(Config, AFileThatIsNotJsonIsRefusedWithItsPathNeverThrown) {
