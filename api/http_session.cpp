@@ -4,6 +4,8 @@
 #include <boost/asio/dispatch.hpp>
 #include <exception>
 
+#include "api/peer.h"
+#include "api/target.h"
 #include "api/watch_session.h"
 
 namespace physiod::api {
@@ -18,10 +20,16 @@ std::string peer_of(const boost::asio::ip::tcp::socket& s) {
   return ep.address().to_string() + ":" + std::to_string(ep.port());
 }
 
+Caller caller_of(const boost::asio::ip::tcp::socket& s) {
+  boost::system::error_code ec;
+  const auto ep = s.remote_endpoint(ec);
+  return Caller{!ec && is_loopback_peer(ep.address())};
+}
+
 }  // namespace
 
 HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const RouteContext& ctx, const ServerOptions& options)
-    : stream_(std::move(socket)), ctx_(ctx), options_(options), peer_(peer_of(stream_.socket())) {}
+    : stream_(std::move(socket)), ctx_(ctx), options_(options), peer_(peer_of(stream_.socket())), caller_(caller_of(stream_.socket())) {}
 
 void HttpSession::run() {
   boost::asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this()));
@@ -64,17 +72,37 @@ void HttpSession::answer(Request req) {
   const unsigned version = req.version();
   try {
     if (ctx_.watch && is_watch_upgrade(req)) {
+      if (std::optional<Response> refused = access_refusal(req, ctx_, caller_)) {
+        log_refusal(req, *refused);
+        return write(std::move(*refused));
+      }
       // The connection becomes a watch client; this session ends when on_read returns.
       std::make_shared<WatchSession>(beast::tcp_stream(stream_.release_socket()), *ctx_.watch, options_, peer_)
           ->run(std::move(req));
       return;
     }
-    write(route(req, ctx_));
+    Response res = route(req, ctx_, caller_);
+    if (res.result() == http::status::unauthorized) log_refusal(req, res);
+    write(std::move(res));
   } catch (const std::exception& e) {
     internal_error(version, e.what());
   } catch (...) {
     internal_error(version, "an exception that is not a std::exception");
   }
+}
+
+void HttpSession::log_refusal(const Request& req, const Response& res) {
+  const std::optional<std::uint64_t> held_back = options_.refusal_log->admit(RateLimitedLog::Clock::now());
+  if (!held_back) return;
+  // The path only: a query may hold a token (a wrong one is someone's guess or a stale
+  // one, a right one refused on a write still a secret), and a token is never logged.
+  const auto target = parse_target(req.target());
+  const std::string path = target ? target->path : std::string("(malformed target)");
+  const bool wrong = res[http::field::www_authenticate].find("invalid_token") != std::string_view::npos;
+  options_.log(4, "http: " + peer_ + ": refused " + std::string(req.method_string()) + " " + path + ": " +
+                      (wrong ? "wrong token" : "no token") +
+                      (*held_back > 0 ? " (" + std::to_string(*held_back) + " more refused since the last such line)"
+                                      : std::string()));
 }
 
 void HttpSession::internal_error(unsigned version, std::string_view what) {

@@ -27,6 +27,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void read();
   void on_read(boost::beast::error_code ec, std::size_t bytes);
   void answer(Request req);
+  // A 401 (router.h's access_refusal) as one warning with the peer, rate-limited
+  // (ServerOptions::refusal_log).
+  void log_refusal(const Request& req, const Response& res);
   // Counts and logs an exception met while answering, and answers 500 if it still can.
   void internal_error(unsigned version, std::string_view what);
   void write(Response res);
@@ -38,6 +41,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   const RouteContext& ctx_;
   const ServerOptions& options_;
   std::string peer_;  // "ADDRESS:PORT" of the client, for log lines
+  Caller caller_;     // what the access rules know of the client
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> pending_;
 };

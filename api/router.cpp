@@ -12,7 +12,7 @@
 namespace physiod::api {
 namespace {
 
-constexpr std::string_view kApiPrefix = "/api/";
+constexpr std::string_view kRealm = "physiod";
 
 bool is_read(const Request& req) { return req.method() == http::verb::get || req.method() == http::verb::head; }
 
@@ -86,14 +86,32 @@ bool is_watch_upgrade(const Request& req) {
   return target && target->path == kWatchPath && boost::beast::websocket::is_upgrade(req);
 }
 
-Response route(const Request& req, const RouteContext& ctx) {
+std::optional<Response> access_refusal(const Request& req, const RouteContext& ctx, const Caller& caller) {
+  const auto target = parse_target(req.target());
+  if (!target) return std::nullopt;  // route() answers 400; the handshake is refused by is_watch_upgrade()
+  static const AccessPolicy kNone;
+  const AccessDecision d = authorize({req.method(), target->path, target->query, req[http::field::authorization],
+                                      caller.loopback},
+                                     ctx.access ? *ctx.access : kNone);
+  if (d.verdict == AccessVerdict::allowed) return std::nullopt;
+  Response res = error_response(http::status::unauthorized, d.message, req.version(), req.keep_alive());
+  // RFC 6750 section 3: the scheme and realm always; error="invalid_token" when a token
+  // was presented and is wrong (section 3.1: none when the request had no credentials).
+  std::string challenge = "Bearer realm=\"" + std::string(kRealm) + "\"";
+  if (d.verdict == AccessVerdict::wrong_token) challenge += ", error=\"invalid_token\"";
+  res.set(http::field::www_authenticate, challenge);
+  return res;
+}
+
+Response route(const Request& req, const RouteContext& ctx, const Caller& caller) {
   Response res = [&]() -> Response {
     const auto target = parse_target(req.target());
     if (!target)
       return error_response(http::status::bad_request, "malformed request target: " + std::string(kTargetRule),
                             req.version(), false);
+    if (std::optional<Response> refused = access_refusal(req, ctx, caller)) return std::move(*refused);
     const std::string& path = target->path;
-    if (path == "/api/v1/health") {
+    if (path == kHealthPath) {
       if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
       return json_response(http::status::ok, to_json(ctx.backend.health()), req.version(), req.keep_alive());
     }

@@ -8,11 +8,16 @@
 #include <string_view>
 
 #include "api/fault_counters.h"
+#include "api/rate_limited_log.h"
 
 namespace physiod::api {
 
 // priority: syslog level (3 error, 4 warning, 6 info, 7 debug).
 using LogSink = std::function<void(int priority, std::string_view message)>;
+
+// Refused requests (401) are logged with the peer at most this often; the others are
+// counted into the next line.
+inline constexpr std::chrono::seconds kRefusalLogInterval{1};
 
 struct ServerOptions {
   std::uint64_t body_limit_bytes = 1 << 20;      // larger bodies get 413
@@ -21,6 +26,8 @@ struct ServerOptions {
   LogSink log = [](int, std::string_view) {};
   // Where the connections count what they caught (shared with health).
   std::shared_ptr<FaultCounters> faults = std::make_shared<FaultCounters>();
+  // Shared by every connection, so that the limit holds for the server, not per client.
+  std::shared_ptr<RateLimitedLog> refusal_log = std::make_shared<RateLimitedLog>(kRefusalLogInterval);
 };
 
 }  // namespace physiod::api

@@ -21,7 +21,7 @@ void BM_RouteHealth(benchmark::State& state) {
   StubBackend backend;
   const StaticFiles files(std::filesystem::temp_directory_path());
   const Request req{http::verb::get, "/api/v1/health", 11};
-  for (auto _ : state) benchmark::DoNotOptimize(route(req, RouteContext{backend, files}));
+  for (auto _ : state) benchmark::DoNotOptimize(route(req, RouteContext{backend, files}, Caller{true}));
 }
 BENCHMARK(BM_RouteHealth);
 

@@ -83,7 +83,7 @@ std::string usage() {
          "               [--simulate-bus-drop AT:FOR] [--version] [--help]\n"
          "\n"
          "  --config FILE       JSON configuration (keys below; all optional)\n"
-         "  --db FILE           SQLite database (overrides 'database')\n"
+         "  --db FILE           SQLite database (overrides 'database'); its folder is the state folder\n"
          "  --listen HOST:PORT  HTTP/WebSocket address (overrides 'listen'; port 0: any free port)\n"
          "  --simulate          simulated IMU and gas analyser (overrides 'simulate')\n"
          "  --speed K           with --simulate: devices and session clock K times real time (1-100)\n"
@@ -91,9 +91,17 @@ std::string usage() {
          "  --simulate-bus-drop AT:FOR  with --simulate: the IMU bus stuck from AT s for FOR s\n"
          "  --version           print the version and exit\n"
          "\n"
+         "API token: every write and export needs it (Authorization: Bearer TOKEN; ?token=TOKEN on\n"
+         "the watch and on downloads); the watch and health need it only from other hosts than\n"
+         "loopback (unless api.open_read). It is the key api.token, else the file 'token' in the\n"
+         "state folder, made at the first start with 32 random bytes (mode 0600; a token file with\n"
+         "any group or other permission is refused: chmod 600 it). 'physio token' prints it with\n"
+         "the dashboard URL. SIGHUP re-reads it.\n"
+         "\n"
          "configuration keys and defaults (nested JSON objects for dotted keys):\n" +
          config_reference() +
-         "\nexit codes: 0 stopped cleanly, 1 runtime failure, 2 bad command line or configuration\n";
+         "\nexit codes: 0 stopped cleanly, 1 runtime failure (database, socket, token file), 2 bad command line or\n"
+         "configuration\n";
 }
 
 }  // namespace physiod::daemon

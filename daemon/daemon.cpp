@@ -5,7 +5,6 @@
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 #include <functional>
 
@@ -13,6 +12,8 @@
 #include "api/listener.h"
 #include "api/static_files.h"
 #include "api/watch_hub.h"
+#include "api/access.h"
+#include "daemon/api_token.h"
 #include "daemon/config.h"
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
@@ -22,6 +23,7 @@
 #include "daemon/sd_notify.h"
 #include "daemon/simulated_athlete.h"
 #include "daemon/simulation_truth.h"
+#include "daemon/state_paths.h"
 #include "daemon/session/cue_sink.h"
 #include "daemon/session/fan_out_sink.h"
 #include "daemon/session/session_manager.h"
@@ -41,16 +43,6 @@ namespace physiod::daemon {
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path database_path(const Config& c) {
-  if (!c.database.empty()) return c.database;
-  if (const char* dir = std::getenv("STATE_DIRECTORY"); dir && *dir) {
-    // systemd may pass several colon-separated folders; the first is ours.
-    std::string first(dir);
-    return fs::path(first.substr(0, first.find(':'))) / "physiod.db";
-  }
-  return fs::path("state") / "physiod.db";
-}
 
 LogLevel level_from(const std::string& name) {
   if (name == "error") return LogLevel::error;
@@ -152,6 +144,25 @@ int run_daemon(const CommandLine& args, Logger& log) {
     log.error("physiod: cannot create the folder of " + db_path.string() + ": " + ec.message());
     return 1;
   }
+  // The API token, before anything serves: a token file others may read stops physiod
+  // (exit 1, like a database it cannot open) with the command that fixes it.
+  const fs::path token_file = token_path_for_database(db_path);
+  const ApiToken token = resolve_api_token(config, {token_file, true});
+  if (!token.token) {
+    log.error("physiod: API token: " + token.message);
+    return 1;
+  }
+  // The token itself is never logged: the journal is readable by more people than the
+  // state folder. Where it is, and how to print it, is.
+  if (token.origin == TokenOrigin::configuration)
+    log.info("physiod: API token from the configuration key 'api.token'");
+  else
+    log.info("physiod: API token " + std::string(token.origin == TokenOrigin::created_file ? "made in " : "in ") +
+             token_file.string() + " ('physio token --db " + db_path.string() + "' prints it with the dashboard URL)");
+  // Read by the connections on the event loop's thread; the SIGHUP handler, on that same
+  // thread, replaces it.
+  api::AccessPolicy access{*token.token, config.api.open_read};
+
   std::optional<db::Database> database;
   try {
     // Checked once serving (IntegrityCheck below), not here: a large file must not delay it.
@@ -269,7 +280,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
       });
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
-  const api::RouteContext routes{backend, files, &watch};
+  const api::RouteContext routes{backend, files, &watch, &access};
   api::ServerOptions server_options;
   server_options.body_limit_bytes = config.http_body_limit_bytes;
   server_options.faults = faults;
@@ -313,12 +324,26 @@ int run_daemon(const CommandLine& args, Logger& log) {
   // running are applied; each other changed key is named as needing a restart; a file that
   // does not load changes nothing.
   boost::asio::signal_set hangup(ioc, SIGHUP);
+  // The token again (the key, or the file when the key is empty: a new file, or none,
+  // which makes a new token, applies at once); a token that does not resolve keeps the old.
+  const auto reload_token = [&](const Config& c) -> std::string {
+    const ApiToken again = resolve_api_token(c, {token_file, true});
+    if (!again.token) {
+      log.error("physiod: SIGHUP: API token: " + again.message + "; the running token stays");
+      return {};
+    }
+    if (*again.token == access.token) return {};
+    access.token = *again.token;
+    return again.origin == TokenOrigin::configuration ? "api.token" : "the token file " + token_file.string();
+  };
   std::function<void()> arm_hangup = [&] {
     hangup.async_wait([&](boost::system::error_code e, int) {
       if (e) return;
       arm_hangup();
       if (!args.config_path) {
-        log.info("physiod: SIGHUP: no --config file, nothing to re-read");
+        const std::string changed = reload_token(file_config);
+        log.info("physiod: SIGHUP: no --config file; " +
+                 (changed.empty() ? std::string("the token is unchanged") : "applied " + changed));
         return;
       }
       notifier.send("RELOADING=1");
@@ -327,18 +352,24 @@ int run_daemon(const CommandLine& args, Logger& log) {
         log.error("physiod: SIGHUP: configuration error: " + again.error + "; the running configuration stays");
       } else {
         std::string applied, restart;
+        const auto add = [](std::string& list, const std::string& key) { list += (list.empty() ? "" : ", ") + key; };
         for (const std::string& key : changed_keys(file_config, *again.config)) {
           if (!applies_without_restart(key)) {
-            restart += (restart.empty() ? "" : ", ") + key;
+            add(restart, key);
             continue;
           }
-          applied += (applied.empty() ? "" : ", ") + key;
+          if (key == "api.token") continue;  // said below, when the token in force changes
+          add(applied, key);
           if (key == "log_level") log.set_threshold(level_from(again.config->log_level));
           if (key == "store.imu_retention_days") apply_retention(again.config->store.imu_retention_days);
+          if (key == "api.open_read") access.open_read = again.config->api.open_read;
         }
+        if (const std::string token_change = reload_token(*again.config); !token_change.empty())
+          add(applied, token_change);
         // What was applied becomes the running configuration; the rest waits for a restart.
         file_config.log_level = again.config->log_level;
         file_config.store = again.config->store;
+        file_config.api = again.config->api;
         log.info("physiod: SIGHUP: " + (applied.empty() ? std::string("nothing to apply") : "applied " + applied) +
                  (restart.empty() ? std::string() : "; needs a restart: " + restart));
       }

@@ -36,18 +36,19 @@ Url parse_url(const std::string& url) {
 namespace {
 
 template <class Body>
-HttpReply exchange(const Url& url, http::request<Body>& req, int timeout_s) {
+HttpReply exchange(const Url& url, http::request<Body>& req, const RequestOptions& options) {
   boost::asio::io_context ioc;
   beast::tcp_stream stream(ioc);
   beast::error_code ec;
   boost::asio::ip::tcp::resolver resolver(ioc);
   const auto results = resolver.resolve(url.host, url.port, ec);
   if (ec) throw std::runtime_error("cannot resolve " + url.host + ": " + ec.message());
-  stream.expires_after(std::chrono::seconds(timeout_s));
+  stream.expires_after(std::chrono::seconds(options.timeout_s));
   stream.connect(results, ec);
   if (ec) throw std::runtime_error("cannot connect to " + url.host + ":" + url.port + ": " + ec.message());
   req.set(http::field::host, url.host);
   req.set(http::field::user_agent, "physio");
+  if (!options.token.empty()) req.set(http::field::authorization, "Bearer " + options.token);
   http::write(stream, req, ec);
   if (ec) throw std::runtime_error("cannot send request: " + ec.message());
   beast::flat_buffer buffer;
@@ -60,17 +61,17 @@ HttpReply exchange(const Url& url, http::request<Body>& req, int timeout_s) {
 
 }  // namespace
 
-HttpReply http_get(const Url& url, int timeout_s) {
+HttpReply http_get(const Url& url, const RequestOptions& options) {
   http::request<http::empty_body> req{http::verb::get, url.path, 11};
-  return exchange(url, req, timeout_s);
+  return exchange(url, req, options);
 }
 
-HttpReply http_post(const Url& url, const std::string& json_body, int timeout_s) {
+HttpReply http_post(const Url& url, const std::string& json_body, const RequestOptions& options) {
   http::request<http::string_body> req{http::verb::post, url.path, 11};
   req.set(http::field::content_type, "application/json");
   req.body() = json_body;
   req.prepare_payload();
-  return exchange(url, req, timeout_s);
+  return exchange(url, req, options);
 }
 
 }  // namespace physiod::cli

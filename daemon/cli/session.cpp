@@ -1,7 +1,8 @@
 // physio session: start, stop and query a stair session on a running physiod, over its
 // REST API (POST /api/v1/sessions, POST /api/v1/sessions/{id}/stop,
 // GET /api/v1/sessions/{id}). Prints the session's JSON; exit 1 with the daemon's reason
-// when it refuses (a session already running, no such session, a bad athlete).
+// when it refuses (a session already running, no such session, a bad athlete). Every
+// route it uses needs the API token (api/access.h), found as `physio token` finds it.
 #include <nlohmann/json.hpp>
 
 #include "api/json_text.h"
@@ -9,17 +10,20 @@
 #include "daemon/cli/http_client.h"
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/options.h"
+#include "daemon/cli/token_source.h"
 
 namespace physiod::cli {
 namespace {
 
 constexpr std::string_view kUsage =
-    "start --name NAME (--age Y | --hr-max BPM) [--mass-kg M] [--url http://HOST:PORT]\n"
-    "       physio session stop ID [--url ...]\n"
-    "       physio session status ID [--url ...]\n"
+    "start --name NAME (--age Y | --hr-max BPM) [--mass-kg M] [--url http://HOST:PORT] [TOKEN OPTIONS]\n"
+    "       physio session stop ID [--url ...] [TOKEN OPTIONS]\n"
+    "       physio session status ID [--url ...] [TOKEN OPTIONS]\n"
     "  start: a session for the athlete (HRmax measured with --hr-max, else from --age by\n"
     "  seed eq. 5.1); one at a time. stop: ends session ID. status: what the store holds.\n"
-    "  Prints the session as JSON. --url defaults to http://127.0.0.1:8080";
+    "  Prints the session as JSON. --url defaults to http://127.0.0.1:8080.\n"
+    "  TOKEN OPTIONS: the API token, as physio token finds it: --token T, --config FILE,\n"
+    "  --db FILE or --state-dir D (default /var/lib/physiod/token; physio help token).";
 
 int usage(Io& io, const std::string& m) { return usage_failure(io, "session", m); }
 
@@ -41,14 +45,17 @@ int run(const Args& args, Io& io) {
   if (args.empty()) return usage(io, "a subcommand is needed: start, stop or status");
   const std::string verb = args.front();
   const Args rest(args.begin() + 1, args.end());
-  static constexpr OptionSpec kStart[] = {{"--name"}, {"--age"}, {"--hr-max"}, {"--mass-kg"}, {"--url"}};
-  static constexpr OptionSpec kOther[] = {{"--url"}};
+  static constexpr OptionSpec kStart[] = {{"--name"},  {"--age"},    {"--hr-max"}, {"--mass-kg"},  {"--url"},
+                                          {"--token"}, {"--config"}, {"--db"},     {"--state-dir"}};
+  static constexpr OptionSpec kOther[] = {{"--url"}, {"--token"}, {"--config"}, {"--db"}, {"--state-dir"}};
+  TokenSourceOptions source;
   std::string url = "http://127.0.0.1:8080";
   nlohmann::json athlete = nlohmann::json::object();
   std::string id;
   try {
     if (verb == "start") {
       for (const ParsedOption& o : parse_options(rest, kStart).options) {
+        if (take_token_option(o, source)) continue;
         if (o.name == "--url") {
           url = o.value;
         } else if (o.name == "--name") {
@@ -62,7 +69,8 @@ int run(const Args& args, Io& io) {
       if (!athlete.contains("name")) return usage(io, "start needs --name");
     } else if (verb == "stop" || verb == "status") {
       const ParsedArgs p = parse_options(rest, kOther, 1);
-      for (const ParsedOption& o : p.options) url = o.value;
+      for (const ParsedOption& o : p.options)
+        if (!take_token_option(o, source)) url = o.value;
       if (p.positional.empty()) return usage(io, verb + " needs the session ID");
       id = p.positional.front();
       if (!to_int(id) || *to_int(id) <= 0) return usage(io, "the session ID is a positive integer (got '" + id + "')");
@@ -72,13 +80,20 @@ int run(const Args& args, Io& io) {
   } catch (const UsageError& e) {
     return usage(io, e.message);
   }
+  if (!source.database.empty() && !source.state_dir.empty()) return usage(io, "give --db or --state-dir, not both");
+  const ClientToken token = find_token(source);
+  if (!token.token) return report_failure(io, "physio session", "no API token: " + token.message);
+  const RequestOptions request{*token.token};
   while (!url.empty() && url.back() == '/') url.pop_back();
   try {
     if (verb == "start")
-      return reply_of(io, http_post(parse_url(url + "/api/v1/sessions"), api::json_text(nlohmann::json{{"athlete", athlete}})),
+      return reply_of(io,
+                      http_post(parse_url(url + "/api/v1/sessions"),
+                                api::json_text(nlohmann::json{{"athlete", athlete}}), request),
                       201);
-    if (verb == "stop") return reply_of(io, http_post(parse_url(url + "/api/v1/sessions/" + id + "/stop"), ""), 200);
-    return reply_of(io, http_get(parse_url(url + "/api/v1/sessions/" + id)), 200);
+    if (verb == "stop")
+      return reply_of(io, http_post(parse_url(url + "/api/v1/sessions/" + id + "/stop"), "", request), 200);
+    return reply_of(io, http_get(parse_url(url + "/api/v1/sessions/" + id), request), 200);
   } catch (const std::exception& e) {
     return report_failure(io, "physio session", e.what());
   }

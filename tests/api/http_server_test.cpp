@@ -57,7 +57,8 @@ class Server {
   ThrowingBackend backend_;
   StaticFiles files_;
   WatchHub hub_{"{\"class\":\"version\"}"};
-  RouteContext ctx_{backend_, files_, &hub_};
+  AccessPolicy access_{"http-server-test-token-0123", false};
+  RouteContext ctx_{backend_, files_, &hub_, &access_};
   ServerOptions options_;
   boost::asio::io_context ioc_;
   std::shared_ptr<Listener> listener_;

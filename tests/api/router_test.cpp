@@ -64,13 +64,18 @@ class RouterTest : public ::testing::Test {
     fs::create_symlink(dir_ / "secret.txt", dir_ / "web" / "leak.txt");
     fs::create_directory_symlink("/etc", dir_ / "web" / "etc");
   }
+  // With the token: the routes' own statuses (access itself: RouterAccess below).
   Response get(const std::string& target, http::verb verb = http::verb::get) {
     Request req{verb, target, 11};
-    return route(req, RouteContext{backend_, files_});
+    req.set(http::field::authorization, "Bearer " + access_.token);
+    return route(req, ctx(), kLocal);
   }
+  RouteContext ctx(WatchHub* hub = nullptr) { return RouteContext{backend_, files_, hub, &access_}; }
+  static constexpr Caller kLocal{true};
   TempDir dir_;
   FixedBackend backend_;
   StaticFiles files_{dir_ / "web"};
+  AccessPolicy access_{"router-test-token-0123456789", false};
 };
 
 TEST_F(RouterTest, HealthIsJson) {
@@ -87,9 +92,10 @@ TEST_F(RouterTest, HealthIsJson) {
 TEST_F(RouterTest, SessionRoutesStartStopAndRefuseWithReasons) {
   const auto post = [&](const std::string& target, const std::string& body) {
     Request req{http::verb::post, target, 11};
+    req.set(http::field::authorization, "Bearer " + access_.token);
     req.body() = body;
     req.prepare_payload();
-    return route(req, RouteContext{backend_, files_});
+    return route(req, ctx(), kLocal);
   };
   const std::string ann = R"({"athlete":{"name":"Ann","age_years":30}})";
   Response r = post("/api/v1/sessions", ann);
@@ -134,7 +140,7 @@ TEST_F(RouterTest, TheWatchIsAWebSocketEndpoint) {
   // A plain GET: 426 and the header that says how to ask; without a hub: 503.
   WatchHub hub("{}");
   Request plain{http::verb::get, "/api/v1/watch", 11};
-  Response r = route(plain, RouteContext{backend_, files_, &hub});
+  Response r = route(plain, ctx(&hub), kLocal);
   EXPECT_EQ(r.result(), http::status::upgrade_required);
   EXPECT_EQ(r[http::field::upgrade], "websocket");
   EXPECT_EQ(get("/api/v1/watch").result(), http::status::service_unavailable);
@@ -202,6 +208,51 @@ TEST_F(RouterTest, WrongMethodIs405WithAllow) {
   const Response r = get("/api/v1/health", http::verb::post);
   EXPECT_EQ(r.result(), http::status::method_not_allowed);
   EXPECT_EQ(r[http::field::allow], "GET, HEAD");
+}
+
+// Access (api/access.h) through the router: every route that needs the token answers 401
+// with "WWW-Authenticate: Bearer" (RFC 6750 section 3) before its own checks, the open
+// ones answer as before.
+TEST_F(RouterTest, RoutesThatNeedTheTokenAre401WithTheChallenge) {
+  const auto ask = [&](http::verb verb, const std::string& target, const std::string& authorization, Caller caller) {
+    Request req{verb, target, 11};
+    if (!authorization.empty()) req.set(http::field::authorization, authorization);
+    req.body() = R"({"athlete":{"name":"Ann","age_years":30}})";
+    req.prepare_payload();
+    return route(req, ctx(), caller);
+  };
+  const Caller remote{false};
+  for (const auto& [verb, target] : std::vector<std::pair<http::verb, std::string>>{
+           {http::verb::post, "/api/v1/sessions"},
+           {http::verb::post, "/api/v1/sessions/1/stop"},
+           {http::verb::get, "/api/v1/sessions/1"},
+           {http::verb::get, "/api/v1/nothing"},  // unknown /api/ routes too: a later export is protected
+           {http::verb::delete_, "/api/v1/sessions/1"}}) {
+    SCOPED_TRACE(target);
+    for (Caller c : {kLocal, remote}) {
+      Response r = ask(verb, target, "", c);
+      EXPECT_EQ(r.result(), http::status::unauthorized);
+      EXPECT_EQ(r[http::field::www_authenticate], "Bearer realm=\"physiod\"");
+      EXPECT_EQ(nlohmann::json::parse(r.body())["error"]["reason"], "Unauthorized");
+      r = ask(verb, target, "Bearer wrong-token-0123456789", c);
+      EXPECT_EQ(r.result(), http::status::unauthorized);
+      EXPECT_EQ(r[http::field::www_authenticate], "Bearer realm=\"physiod\", error=\"invalid_token\"");
+      EXPECT_EQ(r.body().find(access_.token), std::string::npos);
+      EXPECT_NE(ask(verb, target, "Bearer " + access_.token, c).result(), http::status::unauthorized);
+    }
+  }
+  // Health: open from loopback, the token from elsewhere, or open_read.
+  EXPECT_EQ(ask(http::verb::get, "/api/v1/health", "", kLocal).result(), http::status::ok);
+  EXPECT_EQ(ask(http::verb::get, "/api/v1/health", "", remote).result(), http::status::unauthorized);
+  EXPECT_EQ(ask(http::verb::get, "/api/v1/health?token=" + access_.token, "", remote).result(), http::status::ok);
+  access_.open_read = true;
+  EXPECT_EQ(ask(http::verb::get, "/api/v1/health", "", remote).result(), http::status::ok);
+  // The dashboard's files are open to all: the page must load to read its token.
+  EXPECT_EQ(ask(http::verb::get, "/", "", remote).result(), http::status::ok);
+  // A route without a policy refuses every token.
+  Request req{http::verb::get, "/api/v1/sessions/1", 11};
+  req.set(http::field::authorization, "Bearer " + access_.token);
+  EXPECT_EQ(route(req, RouteContext{backend_, files_}, kLocal).result(), http::status::unauthorized);
 }
 
 // Issue 13: a target that is not printable ASCII, or that decodes to bytes that are not

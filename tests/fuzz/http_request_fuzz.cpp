@@ -159,7 +159,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   static const api::StaticFiles files(web_root());
   static EchoBackend backend;
-  const api::RouteContext ctx{backend, files, nullptr};
+  // A token, which half of the inputs are given when they bring no Authorization of their
+  // own, so that the routes behind the access check are fuzzed too; the other half, and
+  // inputs with their own header, fuzz the check.
+  static const api::AccessPolicy access{"fuzz-token-0123456789abcdef", false};
+  const api::RouteContext ctx{backend, files, nullptr, &access};
+  const bool lend_token = (size & 1) != 0;
+  const api::Caller caller{(size & 2) != 0};
   const api::ServerOptions options;
 
   // Requests one after another on one connection (keep-alive), fed in reads of `chunk`
@@ -199,8 +205,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       run_websocket(req, pending + std::string(bytes.substr(at)));
       return 0;
     }
-    api::Response res = api::route(req, ctx);
+    if (lend_token && req[http::field::authorization].empty())
+      req.set(http::field::authorization, "Bearer " + access.token);
+    api::Response res = api::route(req, ctx, caller);
     check_response(req, res);
+    check(res.result() != http::status::unauthorized || res.body().find(access.token) == std::string::npos);
     if (!res.keep_alive()) return 0;
   }
   return 0;

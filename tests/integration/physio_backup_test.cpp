@@ -29,7 +29,7 @@ TEST(PhysioBackup, ACopyWhilePhysiodWritesHoldsEveryCommittedRow) {
   std::string url = daemon_url(daemon);
   ASSERT_FALSE(url.empty()) << daemon.output();
   url.pop_back();
-  ASSERT_EQ(run({PHYSIO_BIN, "session", "start", "--name", "B", "--age", "30", "--url", url}).exit_code, 0);
+  ASSERT_EQ(run({PHYSIO_BIN, "session", "start", "--name", "B", "--age", "30", "--url", url, "--db", db.string()}).exit_code, 0);
   std::ofstream(copy) << "an older backup";  // replaced whole
   for (int round = 0; round < 3; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));

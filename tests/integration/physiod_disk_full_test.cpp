@@ -66,8 +66,8 @@ TEST(PhysiodDiskFull, LiveFramesFlowNothingCommittedIsLostAndWritingResumes) {
   ASSERT_FALSE(url.empty()) << daemon.output();
   const int port = port_of(url);
   url.pop_back();
-  ASSERT_EQ(run({PHYSIO_BIN, "session", "start", "--name", "Dee", "--age", "30", "--mass-kg", "70", "--url", url}).exit_code, 0);
-  json s = wait_for_session(url, 1, 20s, [](const json& j) { return j["stored"]["breaths"] >= 3; });
+  ASSERT_EQ(run({PHYSIO_BIN, "session", "start", "--name", "Dee", "--age", "30", "--mass-kg", "70", "--url", url, "--db", db.string()}).exit_code, 0);
+  json s = wait_for_session(url, db, 1, 20s, [](const json& j) { return j["stored"]["breaths"] >= 3; });
   ASSERT_GE(s["stored"]["breaths"].get<int>(), 3) << s.dump();
 
   // Fill the filesystem.
@@ -104,8 +104,8 @@ TEST(PhysiodDiskFull, LiveFramesFlowNothingCommittedIsLostAndWritingResumes) {
   });
   EXPECT_EQ(store["disk_full"], false) << store.dump();
   EXPECT_GT(store["last_committed_seq"].get<long long>(), committed);
-  ASSERT_EQ(run({PHYSIO_BIN, "session", "stop", "1", "--url", url}).exit_code, 0);
-  s = wait_for_session(url, 1, 30s, [](const json& j) { return j["state"] == "stopped"; });
+  ASSERT_EQ(run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", db.string()}).exit_code, 0);
+  s = wait_for_session(url, db, 1, 30s, [](const json& j) { return j["state"] == "stopped"; });
   EXPECT_EQ(s["state"], "stopped") << s.dump();
   daemon.signal(SIGTERM);
   EXPECT_EQ(daemon.wait(10s), 0) << daemon.output();

@@ -98,16 +98,16 @@ void run_session() {
   if (imu["state"] != "streaming" || gas["state"] != "streaming") return fail("devices: " + imu.dump() + gas.dump());
 
   const RunResult start = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--mass-kg",
-                               std::to_string(kMassKg), "--url", url});
+                               std::to_string(kMassKg), "--url", url, "--db", run_state.db.string()});
   if (start.exit_code != 0) return fail("start: " + start.err);
   const auto started = std::chrono::steady_clock::now();
   const auto wall = std::chrono::duration<double>(kSession_s / kSpeed);
   std::this_thread::sleep_until(started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(wall));
-  run_state.state_before_stop = session_json(run({PHYSIO_BIN, "session", "status", "1", "--url", url})).value("state", "");
-  const RunResult stop = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  run_state.state_before_stop = session_json(run({PHYSIO_BIN, "session", "status", "1", "--url", url, "--db", run_state.db.string()})).value("state", "");
+  const RunResult stop = run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", run_state.db.string()});
   if (stop.exit_code != 0) return fail("stop: " + stop.err);
   // Stopped in the store once the whole-session models are in (they come before the state).
-  const json s = wait_for_session(url, 1, 60s, [](const json& j) { return j["state"] == "stopped"; });
+  const json s = wait_for_session(url, run_state.db, 1, 60s, [](const json& j) { return j["state"] == "stopped"; });
   if (s["state"] != "stopped") return fail("never stopped: " + s.dump());
   daemon.signal(SIGTERM);
   daemon.wait(10s);

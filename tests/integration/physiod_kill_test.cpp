@@ -98,7 +98,7 @@ TEST(PhysiodKill, RandomKillsLoseNoCommittedRowAndTheSessionResumes) {
     double session_at_spawn_s = 0.0;
     if (session > 0) {
       EXPECT_EQ(query(db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
-      const json s = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(session), "--url", url}));
+      const json s = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(session), "--url", url, "--db", db.string()}));
       EXPECT_TRUE(s["state"] == "running" || s["state"] == "recovering") << s.dump();
     }
     if (session > 0 && !stored_before_restart) {
@@ -121,12 +121,12 @@ TEST(PhysiodKill, RandomKillsLoseNoCommittedRowAndTheSessionResumes) {
     // A session lives through kills until 500 s of it (the protocol ends at 720 s and the
     // recovery stops it at 840 s); then it is stopped and the next one starts.
     if (session > 0 && session_at_spawn_s > 500.0) {
-      const RunResult stop = run({PHYSIO_BIN, "session", "stop", std::to_string(session), "--url", url});
+      const RunResult stop = run({PHYSIO_BIN, "session", "stop", std::to_string(session), "--url", url, "--db", db.string()});
       EXPECT_EQ(stop.exit_code, 0) << stop.err;
-      wait_for_session(url, session, 20s, [](const json& j) { return j["state"] == "stopped"; });
+      wait_for_session(url, db, session, 20s, [](const json& j) { return j["state"] == "stopped"; });
     }
     if (session == 0 || session_at_spawn_s > 500.0) {
-      const RunResult start = run({PHYSIO_BIN, "session", "start", "--name", "K", "--age", "30", "--url", url});
+      const RunResult start = run({PHYSIO_BIN, "session", "start", "--name", "K", "--age", "30", "--url", url, "--db", db.string()});
       ASSERT_EQ(start.exit_code, 0) << start.err;
       EXPECT_EQ(session_json(start)["id"], session + 1);
       ++session;
@@ -171,7 +171,7 @@ TEST(PhysiodKill, RandomKillsLoseNoCommittedRowAndTheSessionResumes) {
   std::string url = daemon_url(last);
   ASSERT_FALSE(url.empty()) << last.output();
   url.pop_back();
-  const json s = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(session), "--url", url}));
+  const json s = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(session), "--url", url, "--db", db.string()}));
   EXPECT_EQ(s["state"], "interrupted") << s.dump();
   const std::vector<std::string> rows = query(db, "SELECT last_seq FROM sessions WHERE id = " + std::to_string(session));
   ASSERT_FALSE(rows.empty());

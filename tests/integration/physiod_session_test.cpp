@@ -38,7 +38,7 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
                           R"('{"sensor":"accel","method":"accel9","status":"ok","G":[[1.01,0,0],[0,0.99,0],[0,0,1.02]],)"
                           R"("o":[0.05,-0.1,0.2],"convention":"v_cal = G*v_raw + o","units":{"raw":"m/s^2",)"
                           R"("calibrated":"m/s^2"},"quality":{"accepted":true}}'))"));
-  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--mass-kg", "62", "--url", url});
+  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--mass-kg", "62", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json s = session_json(r);
   EXPECT_EQ(s["id"], 1);
@@ -54,26 +54,26 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_EQ(s["athlete"]["hr_max_source"], "age");
   EXPECT_NEAR(s["athlete"]["hr_max_bpm"].get<double>(), 205.8 - 0.685 * 30.0, 1e-9);  // seed eq. 5.1
 
-  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--hr-max", "190", "--url", url});
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--hr-max", "190", "--url", url, "--db", db.string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("session 1 (started "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("is running"), std::string::npos) << r.err;
-  r = run({PHYSIO_BIN, "session", "stop", "7", "--url", url});
+  r = run({PHYSIO_BIN, "session", "stop", "7", "--url", url, "--db", db.string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no session 7"), std::string::npos) << r.err;
 
   // The simulated analyser breathes every 2 to 4 s; the store commits each second.
-  s = wait_for_session(url, 1, 20s, [](const nlohmann::json& j) { return j["stored"]["breaths"] >= 3; });
+  s = wait_for_session(url, db, 1, 20s, [](const nlohmann::json& j) { return j["stored"]["breaths"] >= 3; });
   ASSERT_GE(s["stored"]["breaths"], 3) << s.dump();
 
-  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(session_json(r)["state"], "stopped");
-  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", db.string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("is not running"), std::string::npos) << r.err;
 
-  s = wait_for_session(url, 1, 5s, [](const nlohmann::json& j) { return j["state"] == "stopped"; });
+  s = wait_for_session(url, db, 1, 5s, [](const nlohmann::json& j) { return j["state"] == "stopped"; });
   ASSERT_EQ(s["state"], "stopped") << s.dump();
   // What the API says the store holds is what the file holds.
   const auto counts = query(db, "SELECT COUNT(*), TOTAL(vo2_ml_min), MIN(t_s) >= 0 FROM breaths WHERE session_id = 1");
@@ -119,10 +119,10 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_NE(r.err.find("no session 9"), std::string::npos) << r.err;
 
   // Session 2, cut by kill -9 once breaths are committed.
-  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--hr-max", "190", "--url", url});
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--hr-max", "190", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(session_json(r)["id"], 2);
-  s = wait_for_session(url, 2, 20s, [](const nlohmann::json& j) { return j["stored"]["breaths"] >= 2; });
+  s = wait_for_session(url, db, 2, 20s, [](const nlohmann::json& j) { return j["stored"]["breaths"] >= 2; });
   const long long committed = s["stored"]["breaths"].get<long long>();
   ASSERT_GE(committed, 2) << s.dump();
   // Health reports the store's last committed sequence number: at least what the session shows.
@@ -145,7 +145,7 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_NE(daemon->output().find("1 session(s) left running by an unclean stop marked interrupted"),
             std::string::npos)
       << daemon->output();
-  s = session_json(run({PHYSIO_BIN, "session", "status", "2", "--url", url}));
+  s = session_json(run({PHYSIO_BIN, "session", "status", "2", "--url", url, "--db", db.string()}));
   EXPECT_EQ(s["state"], "interrupted") << s.dump();
   EXPECT_GE(s["stored"]["breaths"].get<long long>(), committed);
   EXPECT_EQ(query(db, "PRAGMA integrity_check"), (std::vector<std::string>{"ok"}));
@@ -153,7 +153,7 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   r = run({PHYSIO_BIN, "replay", "--db", db.string(), "--session", "2"});
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   // And a new session can start.
-  r = run({PHYSIO_BIN, "session", "start", "--name", "Cy", "--age", "25", "--url", url});
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Cy", "--age", "25", "--url", url, "--db", db.string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(session_json(r)["id"], 3);
 

@@ -110,8 +110,9 @@ TEST(Physiod, ServesStopsCleanlyAndLeavesAMigratedDatabase) {
     EXPECT_EQ(r.body.find("root:"), std::string::npos) << t;
   }
 
-  // 404 as JSON, 400 for garbage, 413 for an oversized body.
-  r = raw_get(port, "/api/v1/nope");
+  // 404 as JSON (an unknown /api/ route is 401 without the token: physiod_auth_test.cpp),
+  // 400 for garbage, 413 for an oversized body.
+  r = raw_get(port, "/nope.html");
   EXPECT_EQ(r.status, 404);
   EXPECT_EQ(nlohmann::json::parse(r.body)["error"]["status"], 404);
   r = raw_exchange(port, "this is not http\r\n\r\n");

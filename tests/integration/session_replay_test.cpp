@@ -102,11 +102,11 @@ void record(const fs::path& to) {
   ASSERT_EQ(wait_for_device(url, "imu", 20s, [](const nlohmann::json& d) { return d["state"] == "streaming"; })["state"],
             "streaming");
   const RunResult start = run({PHYSIO_BIN, "session", "start", "--name", "Regress", "--age", "30", "--mass-kg", "70",
-                               "--url", url});
+                               "--url", url, "--db", db.string()});
   ASSERT_EQ(start.exit_code, 0) << start.err;
   std::this_thread::sleep_for(std::chrono::duration<double>(kSession_s / kSpeed));
-  ASSERT_EQ(run({PHYSIO_BIN, "session", "stop", "1", "--url", url}).exit_code, 0);
-  wait_for_session(url, 1, 30s, [](const nlohmann::json& j) { return j["state"] == "stopped"; });
+  ASSERT_EQ(run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", db.string()}).exit_code, 0);
+  wait_for_session(url, db, 1, 30s, [](const nlohmann::json& j) { return j["state"] == "stopped"; });
   daemon.signal(SIGTERM);
   ASSERT_TRUE(daemon.wait(10s));
   fs::copy_file(db, to, fs::copy_options::overwrite_existing);

@@ -36,13 +36,13 @@ nlohmann::json session_json(const RunResult& r) {
   return j.is_discarded() ? nlohmann::json() : j;
 }
 
-nlohmann::json wait_for_session(const std::string& url, int id, std::chrono::milliseconds timeout,
+nlohmann::json wait_for_session(const std::string& url, const std::filesystem::path& db, int id, std::chrono::milliseconds timeout,
                                 const std::function<bool(const nlohmann::json&)>& done) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  nlohmann::json j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url}));
+  nlohmann::json j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url, "--db", db.string()}));
   while (!(!j.is_null() && done(j)) && std::chrono::steady_clock::now() < deadline) {
     usleep(200000);
-    j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url}));
+    j = session_json(run({PHYSIO_BIN, "session", "status", std::to_string(id), "--url", url, "--db", db.string()}));
   }
   return j;
 }

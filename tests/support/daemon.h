@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -27,8 +28,9 @@ nlohmann::json wait_for_device(const std::string& url, const std::string& name, 
 nlohmann::json session_json(const RunResult& r);
 
 // `physio session status ID` every 200 ms until `done` holds for its JSON or `timeout`
-// passes; the last JSON read.
-nlohmann::json wait_for_session(const std::string& url, int id, std::chrono::milliseconds timeout,
+// passes; the last JSON read. `db`: the daemon's database, whose folder holds the API
+// token physio sends.
+nlohmann::json wait_for_session(const std::string& url, const std::filesystem::path& db, int id, std::chrono::milliseconds timeout,
                                 const std::function<bool(const nlohmann::json&)>& done);
 
 }  // namespace physiod::test
