@@ -17,5 +17,9 @@ target_link_libraries(physiod PRIVATE physiod_daemon physiod_warnings)
 file(GLOB physio_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(physio ${physio_sources})
 target_link_libraries(physio PRIVATE physiod_daemon physiod_warnings)
+# physio token --qr: the QR code (libqrencode-dev) and its PNG file (libpng-dev).
+pkg_check_modules(QRENCODE REQUIRED IMPORTED_TARGET libqrencode)
+find_package(PNG REQUIRED)
+target_link_libraries(physio PRIVATE PkgConfig::QRENCODE PNG::PNG)
 
 install(TARGETS physiod physio RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,6 +2,8 @@
 #include "tests/support/raw_http.h"
 
 #include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -13,11 +15,19 @@
 namespace physiod::test {
 
 RawReply raw_exchange(int port, const std::string& request_bytes, std::chrono::milliseconds timeout, AfterSend after) {
+  return raw_exchange_at("127.0.0.1", port, request_bytes, timeout, after);
+}
+
+RawReply raw_exchange_at(const std::string& ipv4, int port, const std::string& request_bytes,
+                         std::chrono::milliseconds timeout, AfterSend after) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::inet_pton(AF_INET, ipv4.c_str(), &addr.sin_addr) != 1) {
+    ::close(fd);
+    throw std::runtime_error("not an IPv4 address: " + ipv4);
+  }
   if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     ::close(fd);
     throw std::runtime_error("connect failed");
@@ -49,6 +59,21 @@ RawReply raw_exchange(int port, const std::string& request_bytes, std::chrono::m
   r.headers = reply.substr(0, end);
   r.body = reply.substr(end + 4);
   return r;
+}
+
+std::string non_loopback_ipv4() {
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return {};
+  std::string found;
+  for (const ifaddrs* a = list; a && found.empty(); a = a->ifa_next) {
+    if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET || (a->ifa_flags & IFF_LOOPBACK) || !(a->ifa_flags & IFF_UP))
+      continue;
+    char text[INET_ADDRSTRLEN];
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
+    if (::inet_ntop(AF_INET, &in->sin_addr, text, sizeof text)) found = text;
+  }
+  ::freeifaddrs(list);
+  return found;
 }
 
 RawReply raw_get(int port, const std::string& target) {

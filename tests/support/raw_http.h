@@ -21,6 +21,16 @@ RawReply raw_exchange(int port, const std::string& request_bytes,
                       std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
                       AfterSend after = AfterSend::keep_open);
 
+// The same to another of this machine's addresses (a peer the server does not see as
+// loopback when it is not 127.x).
+RawReply raw_exchange_at(const std::string& ipv4, int port, const std::string& request_bytes,
+                         std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
+                         AfterSend after = AfterSend::keep_open);
+
+// An IPv4 address of an interface of this machine that is up and not loopback; empty
+// when it has none.
+std::string non_loopback_ipv4();
+
 // GET path with Connection: close.
 RawReply raw_get(int port, const std::string& target);
 
