@@ -2,6 +2,11 @@
 // one JSON object per frame with a "class": version, status, imu, phase, breath). It
 // keeps what the frames say and draws it; it holds no logic of its own beyond that.
 // A lost connection is retried with backoff (0.5 s doubling to 5 s) and shown.
+// The API token comes in the page's URL (/?token=..., which `physio token` prints and its
+// QR code holds): it is kept for the tab in sessionStorage, taken out of the address bar
+// (not left in screenshots and shared links), and sent as ?token= on the watch (a
+// browser cannot set a header on a WebSocket) and as "Authorization: Bearer" on REST
+// calls (RFC 6750 section 2.1; apiFetch).
 'use strict';
 
 const kBreathWindowS = 600;  // the VO2 / HR trace: last 10 min of breaths
@@ -15,6 +20,36 @@ const state = {
 };
 
 const $ = (id) => document.getElementById(id);
+
+const kTokenKey = 'physiod.token';
+
+// The token of this page's URL, kept; else the one kept for this tab; null without either.
+function takeToken() {
+  const url = new URL(location.href);
+  const fromUrl = url.searchParams.get('token');
+  if (fromUrl) {
+    sessionStorage.setItem(kTokenKey, fromUrl);
+    url.searchParams.delete('token');
+    history.replaceState(null, '', url.pathname + url.search + url.hash);
+  }
+  return sessionStorage.getItem(kTokenKey);
+}
+
+const token = takeToken();
+
+// A REST call of the API with the token (none: the daemon answers 401 where it needs one).
+function apiFetch(path, init = {}) {
+  const headers = new Headers(init.headers || {});
+  if (token) headers.set('Authorization', `Bearer ${token}`);
+  return fetch(path, { ...init, headers });
+}
+
+// The watch's URL; the token as a query parameter, which physiod never logs.
+function watchUrl() {
+  const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
+  const query = token ? `?token=${encodeURIComponent(token)}` : '';
+  return `${scheme}://${location.host}/api/v1/watch${query}`;
+}
 
 function fixed(v, digits) {
   return typeof v === 'number' && Number.isFinite(v) ? v.toFixed(digits) : '\u2013';
@@ -115,8 +150,7 @@ function draw() {
 let backoffMs = 500;
 
 function connect() {
-  const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-  const ws = new WebSocket(`${scheme}://${location.host}/api/v1/watch`);
+  const ws = new WebSocket(watchUrl());
   ws.onopen = () => { backoffMs = 500; setLink('live', 'live'); };
   ws.onmessage = (event) => {
     let frame;
@@ -126,9 +160,20 @@ function connect() {
   };
   ws.onclose = () => {
     setLink(`reconnecting in ${(backoffMs / 1000).toFixed(1)} s`, 'down');
+    explainRefusal();
     setTimeout(connect, backoffMs);
     backoffMs = Math.min(2 * backoffMs, 5000);
   };
+}
+
+// A browser does not say why a WebSocket handshake failed; health answers by the same rule
+// as the watch (api/access.h), so a 401 there means the token is missing or wrong.
+function explainRefusal() {
+  apiFetch('/api/v1/health', { method: 'HEAD' })
+    .then((r) => {
+      if (r.status === 401) setLink('token refused: open the address `physio token` prints', 'down');
+    })
+    .catch(() => {});  // the daemon is away: "reconnecting" says it
 }
 
 connect();

@@ -3,12 +3,15 @@
 // live on the WebSocket watch, show both devices streaming, the phase the detector starts
 // in (rest: the simulated athlete stands for the first 2 minutes), the first breath's
 // heart rate and VO2 as numbers, a drawn ankle trace, and say so when the daemon goes
-// away. A screenshot is left in the folder given as the 2nd argument.
+// away. It is opened as `physio token` prints it (/?token=TOKEN, the token physiod made
+// in its state folder): the page must take the token out of the address bar, keep it
+// across a reload, and send it on the watch (?token=). A screenshot is left in
+// SCREENSHOT_DIR.
 // Run: node --test tests/web/dashboard.test.mjs  (PHYSIOD_BIN, SCREENSHOT_DIR from ctest)
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
@@ -46,11 +49,24 @@ test('the dashboard follows the simulated session live and notices the daemon le
     const page = await browser.newPage({ viewport: { width: 412, height: 915 } });  // a phone
     const errors = [];
     page.on('pageerror', (e) => errors.push(String(e)));
+    const watchUrls = [];
+    page.on('websocket', (ws) => watchUrls.push(ws.url()));
     const started = Date.now();
-    await page.goto(await url);
+    const base = await url;
+    // physiod made the token at its start, next to its database (mode 0600).
+    const token = readFileSync(join(dir, 'token'), 'utf8').split('\n')[0];
+    assert.match(token, /^[0-9a-f]{64}$/);
+    await page.goto(`${base}?token=${token}`);
 
     await page.waitForSelector('#link[data-state="live"]', { timeout: 20000 });
     const liveMs = Date.now() - started;
+    assert.equal(new URL(page.url()).search, '', 'the token is taken out of the address bar');
+    assert.equal(watchUrls.length, 1);
+    assert.equal(new URL(watchUrls[0]).searchParams.get('token'), token, 'the watch carries the token');
+    // A reload keeps it (sessionStorage), though the address no longer holds it.
+    await page.reload();
+    await page.waitForSelector('#link[data-state="live"]', { timeout: 20000 });
+    assert.equal(new URL(watchUrls[watchUrls.length - 1]).searchParams.get('token'), token);
     await page.waitForSelector('#dev-imu[data-state="streaming"]', { timeout: 20000 });
     await page.waitForSelector('#dev-gas[data-state="streaming"]', { timeout: 20000 });
     await page.waitForFunction(() => document.getElementById('phase').textContent === 'rest', null,
@@ -83,6 +99,7 @@ test('the dashboard follows the simulated session live and notices the daemon le
     await page.waitForSelector('#link[data-state="down"]', { timeout: 5000 });
     assert.match(await page.textContent('#link'), /^reconnecting in \d\.\d s$/);
     assert.deepEqual(errors, [], 'no script errors on the page');
+    assert.ok(!log().includes(token), 'physiod never logs the token');
     console.log(`[ measured ] dashboard live after ${liveMs} ms, first breath shown after ${breathMs} ms ` +
       `(HR ${hr} bpm, VO2 ${vo2} ml/min), ${drawn} trace pixels`);
   } catch (e) {
