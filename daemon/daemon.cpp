@@ -154,11 +154,21 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
   // The token itself is never logged: the journal is readable by more people than the
   // state folder. Where it is, and how to print it, is.
-  if (token.origin == TokenOrigin::configuration)
+  if (token.origin == TokenOrigin::configuration) {
     log.info("physiod: API token from the configuration key 'api.token'");
-  else
+    // Allowed (the unit's user must read the file), but worth saying: the token file
+    // would have been refused for the same exposure.
+    std::error_code perms_error;
+    const fs::perms perms =
+        args.config_path ? fs::status(*args.config_path, perms_error).permissions() : fs::perms::none;
+    if (!perms_error && (perms & fs::perms::others_read) != fs::perms::none)
+      log.warning("physiod: " + *args.config_path +
+                  " names api.token and every user of this machine may read it: run 'chmod o-r " + *args.config_path +
+                  "'");
+  } else {
     log.info("physiod: API token " + std::string(token.origin == TokenOrigin::created_file ? "made in " : "in ") +
              token_file.string() + " ('physio token --db " + db_path.string() + "' prints it with the dashboard URL)");
+  }
   // Read by the connections on the event loop's thread; the SIGHUP handler, on that same
   // thread, replaces it.
   api::AccessPolicy access{*token.token, config.api.open_read};

@@ -177,9 +177,15 @@ TEST(PhysiodAuth, SighupWithANewTokenRefusesTheOldAndAcceptsTheNew) {
   const fs::path config = dir / "physiod.json";
   const std::string a = "first-token-0123456789", b = "second-token-0123456789";
   std::ofstream(config) << nlohmann::json{{"api", {{"token", a}}}}.dump();
+  fs::permissions(config, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                              fs::perms::others_read);  // 0644, as an editor leaves it
   Daemon d(dir.path(), "127.0.0.1:0", {"--config", config.string()});
   ASSERT_GT(d.port, 0) << d.process.output();
   EXPECT_FALSE(fs::exists(dir / "token")) << "the key names the token: no file made";
+  EXPECT_NE(d.process.output().find("<4>physiod: " + config.string() + " names api.token and every user of this "
+                                    "machine may read it: run 'chmod o-r " + config.string() + "'"),
+            std::string::npos)
+      << d.process.output();
   EXPECT_EQ(raw_exchange(d.port, request("POST", "/api/v1/sessions", "Bearer " + a, kAthlete)).status, 201);
   std::ofstream(config) << nlohmann::json{{"api", {{"token", b}}}}.dump();
   d.process.signal(SIGHUP);
