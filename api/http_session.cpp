@@ -29,7 +29,11 @@ Caller caller_of(const boost::asio::ip::tcp::socket& s) {
 }  // namespace
 
 HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const RouteContext& ctx, const ServerOptions& options)
-    : stream_(std::move(socket)), ctx_(ctx), options_(options), peer_(peer_of(stream_.socket())), caller_(caller_of(stream_.socket())) {}
+    : stream_(std::move(socket)),
+      ctx_(ctx),
+      options_(options),
+      peer_(peer_of(stream_.socket())),
+      caller_(caller_of(stream_.socket())) {}
 
 void HttpSession::run() {
   boost::asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this()));
