@@ -180,10 +180,10 @@ TEST(PhysiodSession, AStopAnsweredJustBeforeSigtermIsStored) {
   std::string url = daemon_url(daemon);
   ASSERT_FALSE(url.empty()) << daemon.output();
   url.pop_back();
-  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--url", url});
+  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::this_thread::sleep_for(1500ms);
-  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   daemon.signal(SIGTERM);
   ASSERT_EQ(daemon.wait(5s), 0) << daemon.output();

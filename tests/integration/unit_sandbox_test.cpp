@@ -146,16 +146,18 @@ TEST(UnitSandbox, PhysiodReadsAPtyStoresBreathsAndServesUnderTheStrictFilter) {
 
   // A session: its breaths are stored, in the only folder the sandbox leaves writable.
   url.pop_back();  // no trailing '/'
-  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--url", url});
+  // physio reads the API token from the state folder (--db: the token file beside it).
+  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err << daemon.output();
-  const nlohmann::json s = wait_for_session(url, 1, seconds(15), [](const nlohmann::json& j) {
+  const nlohmann::json s = wait_for_session(url, db, 1, seconds(15), [](const nlohmann::json& j) {
     return j.is_object() && j["stored"]["breaths"].get<long>() >= 10;
   });
   EXPECT_GE(s["stored"]["breaths"].get<long>(), 10) << s.dump();
-  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url});
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", db.string()});
   EXPECT_EQ(r.exit_code, 0) << r.err << daemon.output();
   // The answer comes before the store's commit (once a second): the stop is waited for in
-  // the file, since a SIGTERM sooner leaves the session "running" there (sandbox or not).
+  // the file, so that the check below reads it before the SIGTERM (whose drain would store
+  // it too: PhysiodSession.AStopAnsweredJustBeforeSigtermIsStored).
   const auto committed = std::chrono::steady_clock::now() + seconds(5);
   while (query(db, "SELECT state FROM sessions WHERE id = 1") != std::vector<std::string>{"stopped"} &&
          std::chrono::steady_clock::now() < committed)
