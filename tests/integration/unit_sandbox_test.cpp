@@ -112,7 +112,13 @@ TEST(UnitSandbox, PhysiodReadsAPtyStoresBreathsAndServesUnderTheStrictFilter) {
                                     {"imu", {{"i2c_bus", (state / "i2c-absent").string()}}}}
                          .dump());
   const fs::path db = state / "physiod.db";
-  Process daemon(sandboxed(true, state, {PHYSIOD_BIN, "--config", config.string(), "--db", db.string(), "--listen", "127.0.0.1:0"}));
+  // The binary as the package installs it, outside /tmp: a build tree under /tmp (a
+  // checkout there) is hidden by the sandbox's private /tmp, as it would be from the unit.
+  const fs::path physiod = state / "physiod";
+  fs::copy_file(PHYSIOD_BIN, physiod);
+  fs::permissions(physiod, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                               fs::perms::others_read | fs::perms::others_exec);
+  Process daemon(sandboxed(true, state, {physiod.string(), "--config", config.string(), "--db", db.string(), "--listen", "127.0.0.1:0"}));
   const auto summary = daemon.wait_for_line("unit_sandbox:", seconds(20));
   ASSERT_TRUE(summary) << daemon.output();
   std::printf("%s\n", summary->c_str());
