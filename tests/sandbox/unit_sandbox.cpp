@@ -533,7 +533,9 @@ int main(int argc, char** argv) {
     const long r = swap ? ::syscall(SYS_swapoff, "/nonexistent/unit-sandbox-swap") : ::socket(AF_NETLINK, SOCK_RAW, 0);
     std::fprintf(stderr, "unit_sandbox: %s returned %ld (%s)\n", swap ? "swapoff" : "socket(AF_NETLINK)", r < 0 ? -1L : r,
                  r < 0 ? ::strerrorname_np(errno) : "allowed");
-    return r < 0 ? 0 : 1;
+    // _Exit: no exit-time handlers run inside the filter (LeakSanitizer's check in the
+    // sanitize preset would ptrace(2), which the unit denies, and fail the self-test).
+    std::_Exit(r < 0 ? 0 : 1);
   }
   std::vector<std::string> env{"PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin", "HOME=" + cred.home,
                                "USER=" + cred.name, "LOGNAME=" + cred.name, "SHELL=" + cred.shell};
