@@ -31,6 +31,18 @@ endif()
 # `physio fit` on the whippr record differs between the two by 1.4e-10 relative at most
 # (scripts/cross-smoke checks 1e-9).
 add_compile_options(-ffp-contract=off)
+# Debian's hardening (dpkg-buildflags with hardening=+all, bookworm) in the builds that
+# ship, Release: source fortification (needs optimisation), stack protector and stack
+# clash protection, control-flow protection on x86-64, full RELRO with immediate binding
+# (the GOT read-only after start-up). GCC builds position-independent executables by
+# default on Debian. The sanitize and debug builds leave them out (ASan replaces the
+# checked functions).
+add_compile_definitions($<$<CONFIG:Release>:_FORTIFY_SOURCE=2>)
+add_compile_options($<$<CONFIG:Release>:-fstack-protector-strong> $<$<CONFIG:Release>:-fstack-clash-protection>)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+  add_compile_options($<$<CONFIG:Release>:-fcf-protection>)
+endif()
+add_link_options($<$<CONFIG:Release>:LINKER:-z,relro,-z,now>)
 
 add_library(physiod_warnings INTERFACE)
 target_compile_options(physiod_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -47,6 +59,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(OpenSSL 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)

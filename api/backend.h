@@ -2,6 +2,7 @@
 // tests implement it with fixed values. Calls come from the server's thread.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -55,6 +56,9 @@ struct SessionStart {
   std::optional<double> age_years;      // 10..100; gives HRmax by seed eq. 5.1 when none is measured
   std::optional<double> mass_kg;        // 20..300; models per kg when given
   std::optional<double> hr_max_bpm;     // measured HRmax, 100..240
+  // The starting client's clock ("client_utc", RFC 3339): the session's UTC when the
+  // gateway's own clock is not synchronised (a board without a real-time clock).
+  std::optional<std::chrono::system_clock::time_point> client_utc;
 };
 
 struct SessionView {
@@ -72,6 +76,7 @@ struct SessionView {
   std::int64_t last_seq = 0;            // the last committed sequence number
   std::string calibration_json = "{}";  // the IMU calibration in use (sessions.calibration_json)
   std::optional<bool> clock_synchronized;  // the wall clock at the start; none: unknown
+  std::string started_utc_source;          // "gateway", "client" (its client_utc) or "" (unknown)
 };
 
 // How a session request ended: ok, or the HTTP status and a message that says why.

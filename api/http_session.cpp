@@ -2,7 +2,10 @@
 #include "api/http_session.h"
 
 #include <boost/asio/dispatch.hpp>
+#include <boost/asio/ssl/error.hpp>
+#include <chrono>
 #include <exception>
+#include <type_traits>
 
 #include "api/peer.h"
 #include "api/target.h"
@@ -26,30 +29,58 @@ Caller caller_of(const boost::asio::ip::tcp::socket& s) {
   return Caller{!ec && is_loopback_peer(ep.address())};
 }
 
+// How long a TLS close_notify exchange may take before the socket is simply closed.
+constexpr std::chrono::seconds kTlsShutdownTimeout{5};
+
 }  // namespace
 
-HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, const RouteContext& ctx, const ServerOptions& options)
-    : stream_(std::move(socket)),
+template <class Stream>
+HttpSession<Stream>::HttpSession(Stream stream, beast::flat_buffer buffer, const RouteContext& ctx,
+                                 const ServerOptions& options)
+    : stream_(std::move(stream)),
+      buffer_(std::move(buffer)),
       ctx_(ctx),
       options_(options),
-      peer_(peer_of(stream_.socket())),
-      caller_(caller_of(stream_.socket())) {}
+      peer_(peer_of(beast::get_lowest_layer(stream_).socket())),
+      caller_(caller_of(beast::get_lowest_layer(stream_).socket())) {}
 
-void HttpSession::run() {
-  boost::asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this()));
+template <class Stream>
+void HttpSession<Stream>::run() {
+  if constexpr (std::is_same_v<Stream, TlsStream>) {
+    beast::get_lowest_layer(stream_).expires_after(options_.idle_timeout);
+    // The detector's bytes are the start of the ClientHello.
+    stream_.async_handshake(boost::asio::ssl::stream_base::server, buffer_.data(),
+                            beast::bind_front_handler(&HttpSession::on_handshake, this->shared_from_this()));
+  } else {
+    boost::asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, this->shared_from_this()));
+  }
 }
 
-void HttpSession::read() {
+template <class Stream>
+void HttpSession<Stream>::on_handshake(beast::error_code ec, std::size_t used) {
+  if (ec) {
+    options_.faults->count(options_.faults->http_malformed);
+    options_.log(7, "https: " + peer_ + ": TLS handshake failed: " + ec.message());
+    return;
+  }
+  buffer_.consume(used);
+  read();
+}
+
+template <class Stream>
+void HttpSession<Stream>::read() {
   parser_.emplace();
   parser_->body_limit(options_.body_limit_bytes);
   parser_->header_limit(options_.header_limit_bytes);
-  stream_.expires_after(options_.idle_timeout);
-  http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+  beast::get_lowest_layer(stream_).expires_after(options_.idle_timeout);
+  http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, this->shared_from_this()));
 }
 
-void HttpSession::on_read(beast::error_code ec, std::size_t) {
+template <class Stream>
+void HttpSession<Stream>::on_read(beast::error_code ec, std::size_t) {
   if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == boost::asio::error::operation_aborted ||
-      ec == boost::asio::error::connection_reset || ec == boost::asio::error::eof) {
+      ec == boost::asio::error::connection_reset || ec == boost::asio::error::eof ||
+      ec == boost::asio::ssl::error::stream_truncated) {
     return close();
   }
   FaultCounters& faults = *options_.faults;
@@ -72,7 +103,8 @@ void HttpSession::on_read(beast::error_code ec, std::size_t) {
   answer(parser_->release());
 }
 
-void HttpSession::answer(Request req) {
+template <class Stream>
+void HttpSession<Stream>::answer(Request req) {
   const unsigned version = req.version();
   try {
     if (ctx_.watch && is_watch_upgrade(req)) {
@@ -81,8 +113,7 @@ void HttpSession::answer(Request req) {
         return write(std::move(*refused));
       }
       // The connection becomes a watch client; this session ends when on_read returns.
-      std::make_shared<WatchSession>(beast::tcp_stream(stream_.release_socket()), *ctx_.watch, options_, peer_)
-          ->run(std::move(req));
+      std::make_shared<WatchSession<Stream>>(std::move(stream_), *ctx_.watch, options_, peer_)->run(std::move(req));
       return;
     }
     Response res = route(req, ctx_, caller_);
@@ -95,7 +126,8 @@ void HttpSession::answer(Request req) {
   }
 }
 
-void HttpSession::log_refusal(const Request& req, const Response& res) {
+template <class Stream>
+void HttpSession<Stream>::log_refusal(const Request& req, const Response& res) {
   const std::optional<std::uint64_t> held_back = options_.refusal_log->admit(RateLimitedLog::Clock::now());
   if (!held_back) return;
   // The path only: a query may hold a token (a wrong one is someone's guess or a stale
@@ -109,32 +141,44 @@ void HttpSession::log_refusal(const Request& req, const Response& res) {
                                       : std::string()));
 }
 
-void HttpSession::internal_error(unsigned version, std::string_view what) {
+template <class Stream>
+void HttpSession<Stream>::internal_error(unsigned version, std::string_view what) {
   FaultCounters& faults = *options_.faults;
   faults.count(faults.http_internal_errors);
   options_.log(3, "http: " + peer_ + ": internal error, connection closed: " + std::string(what));
-  if (stream_.socket().is_open())
+  if (beast::get_lowest_layer(stream_).socket().is_open())
     write(error_response(http::status::internal_server_error, "internal error", version, false));
 }
 
-void HttpSession::write(Response res) {
+template <class Stream>
+void HttpSession<Stream>::write(Response res) {
   res.set(http::field::server, "physiod");
   const bool close = !res.keep_alive();
   pending_ = std::make_shared<Response>(std::move(res));
   http::async_write(stream_, *pending_,
-                    beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), close));
+                    beast::bind_front_handler(&HttpSession::on_write, this->shared_from_this(), close));
 }
 
-void HttpSession::on_write(bool close_after, beast::error_code ec, std::size_t) {
+template <class Stream>
+void HttpSession<Stream>::on_write(bool close_after, beast::error_code ec, std::size_t) {
   pending_.reset();
   if (ec) return close();
   if (close_after) return close();
   read();
 }
 
-void HttpSession::close() {
-  beast::error_code ec;
-  stream_.socket().shutdown(boost::asio::ip::tcp::socket::shutdown_send, ec);
+template <class Stream>
+void HttpSession<Stream>::close() {
+  if constexpr (std::is_same_v<Stream, TlsStream>) {
+    beast::get_lowest_layer(stream_).expires_after(kTlsShutdownTimeout);
+    stream_.async_shutdown([self = this->shared_from_this()](beast::error_code) {});
+  } else {
+    beast::error_code ec;
+    stream_.socket().shutdown(boost::asio::ip::tcp::socket::shutdown_send, ec);
+  }
 }
+
+template class HttpSession<PlainStream>;
+template class HttpSession<TlsStream>;
 
 }  // namespace physiod::api

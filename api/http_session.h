@@ -2,7 +2,9 @@
 // Parse errors are answered (400, 413, 431) before the connection is closed. This is the
 // boundary of one client's input: no exception leaves its handlers. One thrown while
 // routing is answered 500 and the connection closed; each is logged with the peer and
-// counted (ServerOptions::faults).
+// counted (ServerOptions::faults). Built for a plain and for a TLS connection (streams.h;
+// explicit instantiations in http_session.cpp): on TLS, the handshake comes first and a
+// close is TLS's close_notify.
 #pragma once
 
 #include <boost/asio/ip/tcp.hpp>
@@ -15,15 +17,20 @@
 #include "api/http_types.h"
 #include "api/router.h"
 #include "api/server_options.h"
+#include "api/streams.h"
 
 namespace physiod::api {
 
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+template <class Stream>
+class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
-  HttpSession(boost::asio::ip::tcp::socket socket, const RouteContext& ctx, const ServerOptions& options);
+  // `buffer`: what the connection_detector read already (the first bytes of a request or
+  // of the TLS handshake).
+  HttpSession(Stream stream, boost::beast::flat_buffer buffer, const RouteContext& ctx, const ServerOptions& options);
   void run();
 
  private:
+  void on_handshake(boost::beast::error_code ec, std::size_t bytes);
   void read();
   void on_read(boost::beast::error_code ec, std::size_t bytes);
   void answer(Request req);
@@ -36,7 +43,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
   void close();
 
-  boost::beast::tcp_stream stream_;
+  Stream stream_;
   boost::beast::flat_buffer buffer_;
   const RouteContext& ctx_;
   const ServerOptions& options_;
@@ -45,5 +52,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> pending_;
 };
+
+extern template class HttpSession<PlainStream>;
+extern template class HttpSession<TlsStream>;
 
 }  // namespace physiod::api

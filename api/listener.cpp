@@ -8,7 +8,7 @@
 #include <exception>
 #include <string>
 
-#include "api/http_session.h"
+#include "api/connection_detector.h"
 
 namespace physiod::api {
 
@@ -30,9 +30,9 @@ boost::asio::ip::tcp::acceptor adopt_acceptor(boost::asio::io_context& ioc, int 
   return boost::asio::ip::tcp::acceptor(ioc, protocol, fd);
 }
 
-Listener::Listener(boost::asio::io_context& ioc, boost::asio::ip::tcp::acceptor acceptor, const RouteContext& ctx,
-                   const ServerOptions& options)
-    : ioc_(ioc), acceptor_(std::move(acceptor)), ctx_(ctx), options_(options) {}
+Listener::Listener(boost::asio::io_context& ioc, boost::asio::ip::tcp::acceptor acceptor,
+                   std::shared_ptr<boost::asio::ssl::context> tls, const RouteContext& ctx, const ServerOptions& options)
+    : ioc_(ioc), acceptor_(std::move(acceptor)), tls_(std::move(tls)), ctx_(ctx), options_(options) {}
 
 void Listener::start() { accept(); }
 
@@ -50,7 +50,7 @@ void Listener::accept() {
                            } else {
                              // Whatever starting one connection throws, the next accept is armed.
                              try {
-                               std::make_shared<HttpSession>(std::move(s), self->ctx_, self->options_)->run();
+                               std::make_shared<ConnectionDetector>(std::move(s), self->tls_, self->ctx_, self->options_)->run();
                              } catch (const std::exception& e) {
                                self->options_.faults->count(self->options_.faults->http_internal_errors);
                                self->options_.log(3, std::string("http: cannot start a connection: ") + e.what());

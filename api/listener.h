@@ -1,8 +1,9 @@
-// Accepts TCP connections and hands each to an HttpSession.
+// Accepts TCP connections and hands each to a ConnectionDetector (plain HTTP or TLS).
 #pragma once
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/ssl/context.hpp>
 #include <memory>
 
 #include "api/router.h"
@@ -19,9 +20,10 @@ boost::asio::ip::tcp::acceptor adopt_acceptor(boost::asio::io_context& ioc, int 
 
 class Listener : public std::enable_shared_from_this<Listener> {
  public:
-  // `acceptor` listens already (bind_acceptor or adopt_acceptor).
-  Listener(boost::asio::io_context& ioc, boost::asio::ip::tcp::acceptor acceptor, const RouteContext& ctx,
-           const ServerOptions& options);
+  // `acceptor` listens already (bind_acceptor or adopt_acceptor). `tls`: the context of
+  // HTTPS and WSS connections (tls_context.h); null: plain HTTP only.
+  Listener(boost::asio::io_context& ioc, boost::asio::ip::tcp::acceptor acceptor,
+           std::shared_ptr<boost::asio::ssl::context> tls, const RouteContext& ctx, const ServerOptions& options);
   void start();
   void stop();
   boost::asio::ip::tcp::endpoint local_endpoint() const { return acceptor_.local_endpoint(); }
@@ -31,6 +33,7 @@ class Listener : public std::enable_shared_from_this<Listener> {
 
   boost::asio::io_context& ioc_;
   boost::asio::ip::tcp::acceptor acceptor_;
+  std::shared_ptr<boost::asio::ssl::context> tls_;
   const RouteContext& ctx_;
   const ServerOptions& options_;
 };

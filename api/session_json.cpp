@@ -2,9 +2,11 @@
 #include "api/session_json.h"
 
 #include <charconv>
+#include <chrono>
 #include <cmath>
 
 #include "model/text/number_format.h"
+#include "model/text/utc_time.h"
 #include "model/text/utf8.h"
 
 namespace physiod::api {
@@ -20,6 +22,10 @@ constexpr Range kAge{"age_years", 10.0, 100.0};
 constexpr Range kMass{"mass_kg", 20.0, 300.0};
 constexpr Range kHrMax{"hr_max_bpm", 100.0, 240.0};
 constexpr std::size_t kMaxNameBytes = 200;
+// A client_utc outside these years is a phone whose clock is not set either (1970, 2000)
+// or mistyped: physiod was written in 2026, and a session's UTC before 2025 cannot be.
+constexpr int kFirstPlausibleYear = 2025;
+constexpr int kLastPlausibleYear = 2099;
 
 std::string read_number(const nlohmann::json& athlete, const Range& r, std::optional<double>& out) {
   const auto it = athlete.find(r.member);
@@ -51,6 +57,16 @@ std::variant<SessionStart, std::string> parse_session_start(std::string_view bod
     if (std::string e = read_number(*a, *range, *out); !e.empty()) return e;
   if (!s.age_years && !s.hr_max_bpm)
     return std::string("athlete.age_years or athlete.hr_max_bpm is needed: the zone is a fraction of HRmax");
+  if (const auto c = j.find("client_utc"); c != j.end() && !c->is_null()) {
+    const std::optional<std::chrono::system_clock::time_point> t =
+        c->is_string() ? text::parse_utc_text(c->get<std::string>()) : std::nullopt;
+    if (!t) return "client_utc must be an RFC 3339 time such as 2026-12-18T09:30:00Z (got " + c->dump() + ")";
+    const int year = static_cast<int>(std::chrono::year_month_day(std::chrono::floor<std::chrono::days>(*t)).year());
+    if (year < kFirstPlausibleYear || year > kLastPlausibleYear)
+      return "client_utc " + c->get<std::string>() + " is not a plausible time (years " +
+             std::to_string(kFirstPlausibleYear) + " to " + std::to_string(kLastPlausibleYear) + ")";
+    s.client_utc = *t;
+  }
   return s;
 }
 
@@ -71,6 +87,7 @@ nlohmann::json to_json(const SessionView& s) {
           {"started_utc", s.started_utc},
           {"ended_utc", s.ended_utc ? nlohmann::json(*s.ended_utc) : nlohmann::json(nullptr)},
           {"clock_synchronized", s.clock_synchronized ? nlohmann::json(*s.clock_synchronized) : nlohmann::json(nullptr)},
+          {"started_utc_source", s.started_utc_source.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.started_utc_source)},
           {"athlete",
            {{"name", s.athlete},
             {"age_years", opt(s.age_years)},

@@ -11,9 +11,11 @@
 
 namespace physiod::api {
 
-// {"athlete": {"name": TEXT, "age_years": N, "mass_kg": N, "hr_max_bpm": N}}: name
-// required; age or a measured HRmax required (the protocol's zone is a fraction of
-// HRmax). The error text says which member is wrong and why.
+// {"athlete": {"name": TEXT, "age_years": N, "mass_kg": N, "hr_max_bpm": N},
+//  "client_utc": RFC 3339 TEXT}: name required; age or a measured HRmax required (the
+// protocol's zone is a fraction of HRmax); client_utc optional (the client's clock, taken
+// as the session's UTC when the gateway's is not synchronised; years 2025 to 2099). The
+// error text says which member is wrong and why.
 std::variant<SessionStart, std::string> parse_session_start(std::string_view body);
 
 nlohmann::json to_json(const SessionView& s);

@@ -1,7 +1,7 @@
 // The WebSocket watch's shared state (see watch_hub.h).
 #include "api/watch_hub.h"
 
-#include "api/watch_session.h"
+#include "api/watch_subscriber.h"
 
 namespace physiod::api {
 
@@ -17,18 +17,18 @@ void WatchHub::publish_status(const std::string& device, std::string frame) {
 }
 
 void WatchHub::send(std::shared_ptr<const std::string> frame) {
-  std::vector<std::weak_ptr<WatchSession>> targets;
+  std::vector<std::weak_ptr<WatchSubscriber>> targets;
   {
     std::lock_guard lock(mutex_);
     ++counters_.frames_published;
     targets.reserve(sessions_.size());
     for (const auto& [key, session] : sessions_) targets.push_back(session);
   }
-  for (const std::weak_ptr<WatchSession>& w : targets)
-    if (const std::shared_ptr<WatchSession> s = w.lock()) s->send(frame);
+  for (const std::weak_ptr<WatchSubscriber>& w : targets)
+    if (const std::shared_ptr<WatchSubscriber> s = w.lock()) s->send(frame);
 }
 
-std::vector<std::shared_ptr<const std::string>> WatchHub::join(const std::shared_ptr<WatchSession>& session) {
+std::vector<std::shared_ptr<const std::string>> WatchHub::join(const std::shared_ptr<WatchSubscriber>& session) {
   std::lock_guard lock(mutex_);
   sessions_[session.get()] = session;
   ++counters_.clients_joined;
@@ -37,7 +37,7 @@ std::vector<std::shared_ptr<const std::string>> WatchHub::join(const std::shared
   return first;
 }
 
-void WatchHub::leave(const WatchSession* session) {
+void WatchHub::leave(const WatchSubscriber* session) {
   std::lock_guard lock(mutex_);
   sessions_.erase(session);
 }

@@ -1,7 +1,7 @@
 // The shared state of the WebSocket watch (GET /api/v1/watch upgraded; DESIGN.md: one
 // JSON object per frame with a "class" member, a "version" frame first, like gpsd's
 // watch protocol). Producers on any thread publish() frames; the hub hands each to every
-// connected WatchSession, which queues and writes it on its own connection's executor.
+// connected WatchSession (a WatchSubscriber), which queues and writes it on its own connection's executor.
 // As in Beast's websocket chat-multi example, publish() copies the sessions' weak
 // pointers under the lock and sends outside it, so a slow or closing connection never
 // holds up a producer (the IMU and gas threads), and a session that has gone is skipped.
@@ -22,7 +22,7 @@
 
 namespace physiod::api {
 
-class WatchSession;
+class WatchSubscriber;
 
 struct WatchCounters {
   std::uint64_t frames_published = 0;
@@ -42,8 +42,8 @@ class WatchHub {
   // Called by a session once its handshake is done: returns what it must send first
   // (the version frame, then the kept status frames), atomically with its joining, so
   // that it misses nothing published in between.
-  std::vector<std::shared_ptr<const std::string>> join(const std::shared_ptr<WatchSession>& session);
-  void leave(const WatchSession* session);
+  std::vector<std::shared_ptr<const std::string>> join(const std::shared_ptr<WatchSubscriber>& session);
+  void leave(const WatchSubscriber* session);
   void count_dropped() {
     std::lock_guard lock(mutex_);
     ++counters_.frames_dropped;
@@ -57,7 +57,7 @@ class WatchHub {
 
   const std::string version_frame_;
   mutable std::mutex mutex_;  // guards what follows
-  std::map<const WatchSession*, std::weak_ptr<WatchSession>> sessions_;
+  std::map<const WatchSubscriber*, std::weak_ptr<WatchSubscriber>> sessions_;
   std::map<std::string, std::shared_ptr<const std::string>> status_;
   WatchCounters counters_;
 };

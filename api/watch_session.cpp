@@ -2,6 +2,7 @@
 #include "api/watch_session.h"
 
 #include <boost/asio/post.hpp>
+#include <boost/beast/websocket/ssl.hpp>
 #include <exception>
 
 #include "api/watch_hub.h"
@@ -10,15 +11,18 @@ namespace physiod::api {
 namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 
-WatchSession::WatchSession(beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options, std::string peer)
+template <class Stream>
+WatchSession<Stream>::WatchSession(Stream stream, WatchHub& hub, const ServerOptions& options, std::string peer)
     : ws_(std::move(stream)), hub_(hub), options_(options), peer_(std::move(peer)) {}
 
-WatchSession::~WatchSession() {
+template <class Stream>
+WatchSession<Stream>::~WatchSession() {
   if (joined_) hub_.leave(this);
 }
 
+template <class Stream>
 template <class Step>
-void WatchSession::guarded(const char* what, Step&& step) {
+void WatchSession<Stream>::guarded(const char* what, Step&& step) {
   try {
     step();
   } catch (const std::exception& e) {
@@ -30,46 +34,52 @@ void WatchSession::guarded(const char* what, Step&& step) {
   }
 }
 
-void WatchSession::run(Request upgrade) {
+template <class Stream>
+void WatchSession<Stream>::run(Request upgrade) {
   // The HTTP idle timeout does not apply to a watch: websocket pings keep it honest.
   beast::get_lowest_layer(ws_).expires_never();
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(http::field::server, "physiod"); }));
-  ws_.read_message_max(kMaxClientMessage);
+  ws_.read_message_max(kWatchMaxClientMessage);
   ws_.text(true);
-  ws_.async_accept(upgrade, beast::bind_front_handler(&WatchSession::on_accept, shared_from_this()));
+  ws_.async_accept(upgrade, beast::bind_front_handler(&WatchSession<Stream>::on_accept, this->shared_from_this()));
 }
 
-void WatchSession::on_accept(beast::error_code ec) {
+template <class Stream>
+void WatchSession<Stream>::on_accept(beast::error_code ec) {
   if (ec) {
     options_.log(7, "watch: " + peer_ + ": handshake failed: " + ec.message());
     return;
   }
   guarded("joining", [&] {
     joined_ = true;
-    for (std::shared_ptr<const std::string>& frame : hub_.join(shared_from_this())) queue(std::move(frame));
+    for (std::shared_ptr<const std::string>& frame : hub_.join(this->shared_from_this())) queue(std::move(frame));
     read();
   });
 }
 
-void WatchSession::read() {
-  ws_.async_read(buffer_, beast::bind_front_handler(&WatchSession::on_read, shared_from_this()));
+template <class Stream>
+void WatchSession<Stream>::read() {
+  ws_.async_read(buffer_, beast::bind_front_handler(&WatchSession<Stream>::on_read, this->shared_from_this()));
 }
 
-void WatchSession::on_read(beast::error_code ec, std::size_t) {
+template <class Stream>
+void WatchSession<Stream>::on_read(beast::error_code ec, std::size_t) {
   if (ec) return;  // closed, reset, timed out or too long: the last handler's release ends the session
   buffer_.consume(buffer_.size());  // the watch is one-way; what a client says is ignored
   guarded("reading", [&] { read(); });
 }
 
-void WatchSession::send(std::shared_ptr<const std::string> frame) {
+template <class Stream>
+void WatchSession<Stream>::send(std::shared_ptr<const std::string> frame) {
   boost::asio::post(ws_.get_executor(),
-                    beast::bind_front_handler(&WatchSession::queue, shared_from_this(), std::move(frame)));
+                    beast::bind_front_handler(&WatchSession<Stream>::queue, this->shared_from_this(), std::move(frame)));
 }
 
-void WatchSession::queue(std::shared_ptr<const std::string> frame) {
-  if (queue_.size() >= kMaxQueued) {
+template <class Stream>
+void WatchSession<Stream>::queue(std::shared_ptr<const std::string> frame) {
+  if (queue_.size() >= kWatchMaxQueued) {
     hub_.count_dropped();
     return;
   }
@@ -79,12 +89,14 @@ void WatchSession::queue(std::shared_ptr<const std::string> frame) {
   });
 }
 
-void WatchSession::write_next() {
+template <class Stream>
+void WatchSession<Stream>::write_next() {
   ws_.async_write(boost::asio::buffer(*queue_.front()),
-                  beast::bind_front_handler(&WatchSession::on_write, shared_from_this()));
+                  beast::bind_front_handler(&WatchSession<Stream>::on_write, this->shared_from_this()));
 }
 
-void WatchSession::on_write(beast::error_code ec, std::size_t) {
+template <class Stream>
+void WatchSession<Stream>::on_write(beast::error_code ec, std::size_t) {
   if (ec) {
     queue_.clear();
     return;
@@ -92,5 +104,8 @@ void WatchSession::on_write(beast::error_code ec, std::size_t) {
   queue_.pop_front();
   if (!queue_.empty()) guarded("writing", [&] { write_next(); });
 }
+
+template class WatchSession<PlainStream>;
+template class WatchSession<TlsStream>;
 
 }  // namespace physiod::api

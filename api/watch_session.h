@@ -1,11 +1,12 @@
 // One WebSocket watch client (see watch_hub.h): the handshake on the upgraded HTTP
 // connection, then the frames the hub hands it, written one at a time in order. Its
-// queue is bounded (kMaxQueued frames, about 10 s of the daemon's frames): a client that
+// queue is bounded (kWatchMaxQueued frames, about 10 s of the daemon's frames): a client that
 // reads too slowly loses the newest frames rather than growing the daemon's memory, and
 // the hub counts them. What the client sends is read and ignored (the watch is
-// one-way), at most kMaxClientMessage bytes a message (a "watch" object is far less);
+// one-way), at most kWatchMaxClientMessage bytes a message (a "watch" object is far less);
 // its close ends the session. No exception leaves its handlers: one is logged with the
-// peer, counted (ServerOptions::faults) and ends the session.
+// peer, counted (ServerOptions::faults) and ends the session. Built for a plain and for a
+// TLS connection (streams.h; explicit instantiations in watch_session.cpp).
 #pragma once
 
 #include <boost/beast/core.hpp>
@@ -17,24 +18,27 @@
 
 #include "api/http_types.h"
 #include "api/server_options.h"
+#include "api/streams.h"
+#include "api/watch_subscriber.h"
 
 namespace physiod::api {
 
 class WatchHub;
 
-class WatchSession : public std::enable_shared_from_this<WatchSession> {
- public:
-  static constexpr std::size_t kMaxQueued = 1024;
-  static constexpr std::size_t kMaxClientMessage = 64 << 10;  // bytes; Beast's default is 16 MiB
+inline constexpr std::size_t kWatchMaxQueued = 1024;
+inline constexpr std::size_t kWatchMaxClientMessage = 64 << 10;  // bytes; Beast's default is 16 MiB
 
+template <class Stream>
+class WatchSession final : public WatchSubscriber, public std::enable_shared_from_this<WatchSession<Stream>> {
+ public:
   // `peer`: "ADDRESS:PORT" of the client, for log lines.
-  WatchSession(boost::beast::tcp_stream stream, WatchHub& hub, const ServerOptions& options, std::string peer);
-  ~WatchSession();
+  WatchSession(Stream stream, WatchHub& hub, const ServerOptions& options, std::string peer);
+  ~WatchSession() override;
 
   // Completes the handshake for `upgrade` (the HTTP request that asked for it).
   void run(Request upgrade);
   // Thread-safe: queues `frame` on the session's executor.
-  void send(std::shared_ptr<const std::string> frame);
+  void send(std::shared_ptr<const std::string> frame) override;
 
  private:
   void on_accept(boost::beast::error_code ec);
@@ -47,7 +51,7 @@ class WatchSession : public std::enable_shared_from_this<WatchSession> {
   template <class Step>
   void guarded(const char* what, Step&& step);
 
-  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  boost::beast::websocket::stream<Stream> ws_;
   boost::beast::flat_buffer buffer_;
   WatchHub& hub_;
   const ServerOptions& options_;
@@ -55,5 +59,8 @@ class WatchSession : public std::enable_shared_from_this<WatchSession> {
   std::deque<std::shared_ptr<const std::string>> queue_;  // the executor's only
   bool joined_ = false;
 };
+
+extern template class WatchSession<PlainStream>;
+extern template class WatchSession<TlsStream>;
 
 }  // namespace physiod::api

@@ -30,6 +30,7 @@
 #include "db/imu_chunk.h"
 #include "db/session_store.h"
 #include "db/store_writer.h"
+#include "model/text/utc_time.h"
 
 namespace {
 
@@ -115,7 +116,7 @@ Result run(const std::filesystem::path& dir, Synchronous sync, int minutes, bool
   {
     Database d = Database::open(path);
     session = create_session(
-        d, NewSession{std::nullopt, utc_text(std::chrono::system_clock::now()), "{}", "{}", "bench", ""});
+        d, NewSession{std::nullopt, physiod::text::utc_text(std::chrono::system_clock::now()), "{}", "{}", "bench", ""});
   }
   StoreWriterOptions options;
   options.commit_interval = std::chrono::hours{24};  // one flush() per session-second

@@ -84,6 +84,11 @@ const std::vector<Field>& fields() {
       {"api.open_read", Kind::boolean, 0, 0, {}, [](Config& c, const json& v) { c.api.open_read = v; },
        [](const Config& c) { return std::string(c.api.open_read ? "true" : "false"); },
        "the live watch and health readable without the token from any address; false: from loopback only"},
+      {"tls.cert", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.tls.cert = v; },
+       [](const Config& c) { return quote(c.tls.cert); },
+       "PEM certificate for HTTPS and WSS on the same port as HTTP; empty (or tls.key empty): plain HTTP only"},
+      {"tls.key", Kind::string, 0, 0, {}, [](Config& c, const json& v) { c.tls.key = v; },
+       [](const Config& c) { return quote(c.tls.key); }, "PEM private key of tls.cert, readable by physiod only"},
   };
   return kFields;
 }

@@ -45,6 +45,10 @@ struct Config {
     std::string token;                       // empty: the state folder's token file (api_token.h)
     bool open_read = false;                  // the watch and health without the token from any peer
   } api;
+  struct Tls {
+    std::string cert;                        // both set: HTTPS and WSS beside HTTP (api/tls_context.h)
+    std::string key;
+  } tls;
 };
 
 struct ConfigResult {

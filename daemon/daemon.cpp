@@ -10,6 +10,7 @@
 
 #include "api/json_text.h"
 #include "api/listener.h"
+#include "api/tls_context.h"
 #include "api/static_files.h"
 #include "api/watch_hub.h"
 #include "api/access.h"
@@ -22,6 +23,7 @@
 #include "daemon/imu_service.h"
 #include "daemon/sd_notify.h"
 #include "daemon/socket_activation.h"
+#include "daemon/state_folder.h"
 #include "daemon/simulated_athlete.h"
 #include "daemon/simulation_truth.h"
 #include "daemon/state_paths.h"
@@ -139,10 +141,9 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
 
   const fs::path db_path = database_path(config);
-  std::error_code ec;
-  if (db_path.has_parent_path()) fs::create_directories(db_path.parent_path(), ec);
-  if (ec) {
-    log.error("physiod: cannot create the folder of " + db_path.string() + ": " + ec.message());
+  if (const std::string e = prepare_state_folder(db_path.has_parent_path() ? db_path.parent_path() : fs::path("."));
+      !e.empty()) {
+    log.error("physiod: " + e);
     return 1;
   }
   // The API token, before anything serves: a token file others may read stops physiod
@@ -298,28 +299,46 @@ int run_daemon(const CommandLine& args, Logger& log) {
   server_options.log = [&log](int priority, std::string_view m) { log.log(static_cast<LogLevel>(priority), m); };
 
   boost::asio::io_context ioc;
-  std::shared_ptr<api::Listener> listener;
-  // Under physiod.socket systemd has bound the port (80: physiod holds no capability to
-  // bind below 1024) and passes it; else physiod binds `listen` itself.
-  const ActivationResult activation = take_activation_socket();
+  // TLS beside plain HTTP on every listening port when tls.cert and tls.key load; a
+  // certificate that does not load is logged and HTTP goes on alone (a gateway nobody
+  // logs into must still serve its coach).
+  std::shared_ptr<boost::asio::ssl::context> tls;
+  if (!config.tls.cert.empty() && !config.tls.key.empty()) {
+    try {
+      tls = api::make_tls_context(config.tls.cert, config.tls.key);
+    } catch (const std::exception& e) {
+      log.error(std::string("physiod: tls: ") + e.what() + "; serving plain HTTP only");
+    }
+  } else if (!config.tls.cert.empty() || !config.tls.key.empty()) {
+    log.error("physiod: tls: tls.cert and tls.key are set together or not at all; serving plain HTTP only");
+  }
+  std::vector<std::shared_ptr<api::Listener>> listeners;
+  // Under physiod.socket systemd has bound the ports (80 and 443: physiod holds no
+  // capability to bind below 1024) and passes them; else physiod binds `listen` itself.
+  const ActivationResult activation = take_activation_sockets();
   if (!activation.error.empty()) {
     log.error("physiod: " + activation.error);
     return 1;
   }
   try {
-    if (activation.socket) {
-      listener = std::make_shared<api::Listener>(ioc, api::adopt_acceptor(ioc, activation.socket->fd), routes,
-                                                 server_options);
-      log.info("physiod: serving on the socket systemd passed (physiod.socket); 'listen' is not used");
+    for (const ActivationSocket& socket : activation.sockets)
+      listeners.push_back(
+          std::make_shared<api::Listener>(ioc, api::adopt_acceptor(ioc, socket.fd), tls, routes, server_options));
+    if (!activation.sockets.empty()) {
+      const std::size_t n = activation.sockets.size();
+      log.info("physiod: serving on the " + (n == 1 ? std::string("socket") : std::to_string(n) + " sockets") +
+               " systemd passed (physiod.socket); 'listen' is not used");
     } else {
-      listener = std::make_shared<api::Listener>(ioc, api::bind_acceptor(ioc, *endpoint), routes, server_options);
+      listeners.push_back(
+          std::make_shared<api::Listener>(ioc, api::bind_acceptor(ioc, *endpoint), tls, routes, server_options));
     }
   } catch (const boost::system::system_error& e) {
-    log.error("physiod: cannot listen on " + (activation.socket ? std::string("the socket systemd passed") : config.listen) +
-              ": " + e.code().message());
+    log.error("physiod: cannot listen on " +
+              (activation.sockets.empty() ? config.listen : std::string("a socket systemd passed")) + ": " +
+              e.code().message());
     return 1;
   }
-  listener->start();
+  for (const std::shared_ptr<api::Listener>& l : listeners) l->start();
   integrity.emplace(database->path(), log);
   Notifier notifier;
 
@@ -340,7 +359,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
     if (e) return;
     log.info(std::string("physiod: ") + (signo == SIGTERM ? "SIGTERM" : "SIGINT") + ", stopping");
     notifier.send("STOPPING=1");
-    listener->stop();
+    for (const std::shared_ptr<api::Listener>& l : listeners) l->stop();
     watchdog.cancel();
     ioc.stop();
   });
@@ -405,10 +424,16 @@ int run_daemon(const CommandLine& args, Logger& log) {
 
   // Ready is said only now that SIGTERM and SIGHUP are caught: a reload or a stop sent
   // the moment the dashboard is announced must find the handlers in place.
-  const std::string url = url_for(listener->local_endpoint());
+  const std::string url = url_for(listeners.front()->local_endpoint());
   log.info("physiod: devices " + std::string(config.simulate ? "simulated" : "hardware") +
            (clock.speed() != 1.0 ? " at " + text::fixed(clock.speed(), 1) + " times real time" : std::string()) +
            "; dashboard at " + url);
+  if (tls) {
+    std::string https;
+    for (const std::shared_ptr<api::Listener>& l : listeners)
+      https += std::string(https.empty() ? "" : ", ") + "https" + url_for(l->local_endpoint()).substr(4);
+    log.info("physiod: tls: certificate " + config.tls.cert + "; HTTPS and WSS at " + https + " too");
+  }
   notifier.send("READY=1\nSTATUS=serving " + url);
 
   // The last guard: a handler's exception leaves run() (Asio's contract), is logged and
@@ -426,7 +451,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
       log.error("physiod: event loop: internal error: an exception that is not a std::exception; serving on");
     }
   }
-  listener.reset();
+  listeners.clear();
   integrity.reset();  // waits for the check, which reads the database
   imu.reset();
   gas.reset();

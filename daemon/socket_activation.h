@@ -1,11 +1,13 @@
 // systemd socket activation (sd_listen_fds(3)) without libsystemd: the listening socket
-// that physiod.socket opened (port 80, which physiod itself may not bind: its unit leaves
-// it no capability, CAP_NET_BIND_SERVICE included) is passed as file descriptor 3, with
-// $LISTEN_PID naming this process and $LISTEN_FDS the count.
+// sockets that physiod.socket opened (ports 80 and 443, which physiod itself may not bind:
+// its unit leaves it no capability, CAP_NET_BIND_SERVICE included) are passed as file
+// descriptors 3, 4, ..., with $LISTEN_PID naming this process and $LISTEN_FDS the count.
+// Every socket serves HTTP and, when TLS is configured, HTTPS alike (the first bytes of a
+// connection say which), so physiod needs no names for them.
 #pragma once
 
-#include <optional>
 #include <string>
+#include <vector>
 
 namespace physiod::daemon {
 
@@ -14,13 +16,13 @@ struct ActivationSocket {
 };
 
 struct ActivationResult {
-  std::optional<ActivationSocket> socket;  // none: physiod binds its configured address
-  std::string error;                       // non-empty: systemd passed something unusable
+  std::vector<ActivationSocket> sockets;  // empty: physiod binds its configured address
+  std::string error;                      // non-empty: systemd passed something unusable
 };
 
 // Reads and unsets LISTEN_PID, LISTEN_FDS and LISTEN_FDNAMES (so that a child process
-// does not take them for its own). One passed descriptor that is a listening stream
-// socket is the result; more than one, or one of another kind, is an error.
-ActivationResult take_activation_socket();
+// does not take them for its own). The passed descriptors, each a listening stream
+// socket, are the result; one of another kind is an error.
+ActivationResult take_activation_sockets();
 
 }  // namespace physiod::daemon

@@ -44,6 +44,9 @@ struct NewSession {
   std::string software_version;
   std::string notes;
   std::optional<bool> clock_synchronized;  // the wall clock at the start (started_utc); none: unknown
+  // Whose clock started_utc is: "gateway", or "client" (the start request's client_utc,
+  // taken when the gateway's clock was not synchronised); empty: unknown (older rows).
+  std::string started_utc_source;
 };
 
 struct StoredSession {

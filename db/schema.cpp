@@ -165,6 +165,12 @@ ALTER TABLE sessions ADD COLUMN last_commit_monotonic_ns INTEGER;
               R"sql(
 ALTER TABLE sessions ADD COLUMN clock_synchronized INTEGER CHECK (clock_synchronized IN (0, 1));
 )sql"},
+    // Migration 5: whose clock started_utc was read from: the gateway's, or (the gateway's
+    // not synchronised) the client's that started the session. NULL for older sessions.
+    Migration{5, "the session's started_utc_source",
+              R"sql(
+ALTER TABLE sessions ADD COLUMN started_utc_source TEXT CHECK (started_utc_source IN ('gateway', 'client'));
+)sql"},
 };
 
 }  // namespace

@@ -1,17 +1,17 @@
 // Athletes, sessions, calibrations and retention.
 #include "db/session_store.h"
 
-#include <ctime>
-
 #include "db/appender.h"
 #include "db/boot_clock.h"
+#include "model/text/utc_time.h"
 
 namespace physiod::db {
 namespace {
 
 constexpr std::string_view kSessionColumns =
     "id, athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, ended_utc, state, "
-    "last_seq, last_commit_utc, last_t_s, last_commit_boot_id, last_commit_monotonic_ns, clock_synchronized";
+    "last_seq, last_commit_utc, last_t_s, last_commit_boot_id, last_commit_monotonic_ns, clock_synchronized, "
+    "started_utc_source";
 
 SessionState state_from_text(const std::string& s, const Database& db) {
   if (s == "running") return SessionState::running;
@@ -43,6 +43,7 @@ StoredSession read_session(const Statement& s, const Database& db) {
   out.last_commit_boot_id = optional_text(s, 12);
   if (!s.column_is_null(13)) out.last_commit_monotonic_ns = s.column_int(13);
   if (!s.column_is_null(14)) out.session.clock_synchronized = s.column_int(14) != 0;
+  if (!s.column_is_null(15)) out.session.started_utc_source = s.column_text(15);
   return out;
 }
 
@@ -81,15 +82,6 @@ auto in_transaction(Database& db, Fn&& fn) {
 }
 
 }  // namespace
-
-std::string utc_text(std::chrono::system_clock::time_point t) {
-  const std::time_t secs = std::chrono::system_clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[sizeof "2026-12-17T08:00:00Z"];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 std::int64_t create_athlete(Database& db, const NewAthlete& athlete) {
   if (athlete.name.empty()) throw DbError("database " + db.path().string() + ": an athlete needs a name");
@@ -135,8 +127,8 @@ std::int64_t create_session(Database& db, const NewSession& session) {
     }
     auto s = db.prepare(
         "INSERT INTO sessions (athlete_id, started_utc, protocol_json, calibration_json, software_version, notes, "
-        "state, last_t_s, last_commit_boot_id, last_commit_monotonic_ns, clock_synchronized) "
-        "VALUES (?, ?, ?, ?, ?, ?, 'running', 0, ?, ?, ?)");
+        "state, last_t_s, last_commit_boot_id, last_commit_monotonic_ns, clock_synchronized, started_utc_source) "
+        "VALUES (?, ?, ?, ?, ?, ?, 'running', 0, ?, ?, ?, ?)");
     if (session.athlete_id)
       s.bind(1, *session.athlete_id);
     else
@@ -158,6 +150,10 @@ std::int64_t create_session(Database& db, const NewSession& session) {
       s.bind(9, std::int64_t{*session.clock_synchronized ? 1 : 0});
     else
       s.bind_null(9);
+    if (session.started_utc_source.empty())
+      s.bind_null(10);
+    else
+      s.bind(10, session.started_utc_source);
     s.run();
     return sqlite3_last_insert_rowid(db.handle());
   });
@@ -213,7 +209,7 @@ std::optional<StoredCalibration> latest_calibration(const Database& db, std::str
 
 std::int64_t delete_imu_chunks_older_than(Database& db, std::chrono::days keep,
                                           std::chrono::system_clock::time_point now) {
-  const std::string cutoff = utc_text(now - keep);
+  const std::string cutoff = text::utc_text(now - keep);
   // ISO 8601 UTC text of one format orders as time does.
   auto s = db.prepare(
       "DELETE FROM imu_chunks WHERE session_id IN (SELECT id FROM sessions WHERE started_utc < ? "

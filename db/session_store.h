@@ -27,9 +27,6 @@ class SessionConflict : public DbError {
   std::int64_t running_id_;
 };
 
-// ISO 8601 UTC text to the second, as the *_utc columns hold it.
-std::string utc_text(std::chrono::system_clock::time_point t);
-
 std::int64_t create_athlete(Database& db, const NewAthlete& athlete);
 std::optional<StoredAthlete> find_athlete(const Database& db, std::int64_t id);
 std::vector<StoredAthlete> find_athletes_by_name(const Database& db, std::string_view name);

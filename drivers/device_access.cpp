@@ -4,6 +4,7 @@
 #include <grp.h>
 #include <pwd.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace physiod::drivers {
 namespace {
@@ -28,10 +29,18 @@ std::string user_name(uid_t u) {
 
 }  // namespace
 
+std::string node_description(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return "";
+  return path + " is " + user_name(st.st_uid) + ":" + group_name(st.st_gid) + " " + mode_text(st.st_mode);
+}
+
+std::string effective_user_name() { return user_name(::geteuid()); }
+
 std::string access_hint(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return "";
-  const std::string node = path + " is " + user_name(st.st_uid) + ":" + group_name(st.st_gid) + " " + mode_text(st.st_mode);
+  const std::string node = node_description(path);
   if ((st.st_mode & S_IRGRP) && (st.st_mode & S_IWGRP))
     return " (" + node + ": the user physiod runs as must be in group " + group_name(st.st_gid) + ")";
   return " (" + node + ": its group has no read and write access; a udev rule must give it, as "

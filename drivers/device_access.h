@@ -13,4 +13,10 @@ namespace physiod::drivers {
 // dialout)"; empty when the node cannot be read at all (then the error says enough).
 std::string access_hint(const std::string& path);
 
+// "PATH is OWNER:GROUP MODE" as `ls -l` shows them (any file: the state folder's messages
+// use it too); empty when `path` cannot be read at all.
+std::string node_description(const std::string& path);
+// The name of the user this process runs as (its effective uid), else the number.
+std::string effective_user_name();
+
 }  // namespace physiod::drivers

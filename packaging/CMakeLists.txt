@@ -27,6 +27,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/physio.1.gz DESTINATION ${CMAKE_INSTAL
 set(doc_dir ${CMAKE_INSTALL_DATADIR}/doc/physiod)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/changelog.gz debian/copyright DESTINATION ${doc_dir})
 install(FILES ${PHYSIOD_ROOT}/README.md ${PHYSIOD_ROOT}/THIRD_PARTY_NOTICES.md DESTINATION ${doc_dir})
+# The gateway's own TLS certificate, made by postinst (physiod(8), TLS).
+install(PROGRAMS make-tls-certificate DESTINATION lib/physiod)
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME physiod)
@@ -47,7 +49,8 @@ live how VO2 and VCO2 respond to the phase, and stores every session in
 SQLite. It serves a REST and WebSocket API and the coach's phone dashboard.
 
 This package holds the daemon, the physio field tool, the hardened systemd
-unit and the dashboard.")
+unit and the dashboard, served over HTTP and over HTTPS with a certificate
+made for each gateway at installation.")
 # Architecture: dpkg's name for the target (arm64 from the cross toolchain's processor).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
@@ -56,9 +59,9 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
 endif()
 # Library dependencies from the binaries (dpkg-shlibdeps), and what the maintainer scripts
 # and the unit call: systemd-sysusers and systemd-tmpfiles (systemd), deb-systemd-helper
-# and deb-systemd-invoke (init-system-helpers).
+# and deb-systemd-invoke (init-system-helpers), openssl (make-tls-certificate).
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd, init-system-helpers (>= 1.54)")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd, init-system-helpers (>= 1.54), openssl")
 # avahi-daemon announces the dashboard as http://HOSTNAME.local/ (systemd/physiod.avahi.xml).
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "avahi-daemon")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA

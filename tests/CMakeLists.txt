@@ -5,9 +5,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(physiod_test_support STATIC support/process.cpp support/pty.cpp support/raw_http.cpp support/temp_dir.cpp support/daemon.cpp
-  support/test_data.cpp support/sqlite_rows.cpp support/watch_client.cpp)
+  support/test_data.cpp support/sqlite_rows.cpp support/watch_client.cpp support/tls_client.cpp)
 target_include_directories(physiod_test_support PUBLIC ${PHYSIOD_ROOT})
 target_link_libraries(physiod_test_support PUBLIC GTest::gtest nlohmann_json::nlohmann_json Boost::headers Threads::Threads
+  OpenSSL::SSL
   PRIVATE SQLite::SQLite3 physiod_warnings)
 # support/daemon.cpp asks the daemon with the real `physio health`.
 target_compile_definitions(physiod_test_support PRIVATE PHYSIO_BIN="$<TARGET_FILE:physio>"

@@ -3,6 +3,7 @@
 // GET /api/v1/sessions/{id}). Prints the session's JSON; exit 1 with the daemon's reason
 // when it refuses (a session already running, no such session, a bad athlete). Every
 // route it uses needs the API token (api/access.h), found as `physio token` finds it.
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "api/json_text.h"
@@ -11,16 +12,20 @@
 #include "daemon/cli/numbers.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/token_source.h"
+#include "model/text/utc_time.h"
 
 namespace physiod::cli {
 namespace {
 
 constexpr std::string_view kUsage =
-    "start --name NAME (--age Y | --hr-max BPM) [--mass-kg M] [--url http://HOST:PORT] [TOKEN OPTIONS]\n"
+    "start --name NAME (--age Y | --hr-max BPM) [--mass-kg M] [--client-utc TIME] [--url http://HOST:PORT]\n"
+    "       [TOKEN OPTIONS]\n"
     "       physio session stop ID [--url ...] [TOKEN OPTIONS]\n"
     "       physio session status ID [--url ...] [TOKEN OPTIONS]\n"
     "  start: a session for the athlete (HRmax measured with --hr-max, else from --age by\n"
-    "  seed eq. 5.1); one at a time. stop: ends session ID. status: what the store holds.\n"
+    "  seed eq. 5.1); one at a time. It sends this machine's clock (or --client-utc, RFC 3339),\n"
+    "  which physiod takes for the session's UTC when its own clock is not synchronised.\n"
+    "  stop: ends session ID. status: what the store holds.\n"
     "  Prints the session as JSON. --url defaults to http://127.0.0.1:8080.\n"
     "  TOKEN OPTIONS: the API token, as physio token finds it: --token T, --config FILE,\n"
     "  --db FILE or --state-dir D (default /var/lib/physiod/token; physio help token).";
@@ -45,12 +50,15 @@ int run(const Args& args, Io& io) {
   if (args.empty()) return usage(io, "a subcommand is needed: start, stop or status");
   const std::string verb = args.front();
   const Args rest(args.begin() + 1, args.end());
-  static constexpr OptionSpec kStart[] = {{"--name"},  {"--age"},    {"--hr-max"}, {"--mass-kg"},  {"--url"},
-                                          {"--token"}, {"--config"}, {"--db"},     {"--state-dir"}};
+  static constexpr OptionSpec kStart[] = {{"--name"},  {"--age"},    {"--hr-max"}, {"--mass-kg"},   {"--url"},
+                                          {"--token"}, {"--config"}, {"--db"},     {"--state-dir"}, {"--client-utc"}};
   static constexpr OptionSpec kOther[] = {{"--url"}, {"--token"}, {"--config"}, {"--db"}, {"--state-dir"}};
   TokenSourceOptions source;
   std::string url = "http://127.0.0.1:8080";
   nlohmann::json athlete = nlohmann::json::object();
+  // This machine's clock, which physiod takes for the session's UTC when its own is not
+  // synchronised (a gateway without a real-time clock); --client-utc gives another.
+  std::string client_utc = text::utc_text(std::chrono::system_clock::now());
   std::string id;
   try {
     if (verb == "start") {
@@ -60,6 +68,10 @@ int run(const Args& args, Io& io) {
           url = o.value;
         } else if (o.name == "--name") {
           athlete["name"] = o.value;
+        } else if (o.name == "--client-utc") {
+          if (!text::parse_utc_text(o.value))
+            return usage(io, "--client-utc takes an RFC 3339 time such as 2026-12-18T09:30:00Z (got '" + o.value + "')");
+          client_utc = o.value;
         } else {
           const std::optional<double> v = to_double(o.value);
           if (!v) return usage(io, "option " + std::string(o.name) + " takes a number (got '" + o.value + "')");
@@ -89,7 +101,7 @@ int run(const Args& args, Io& io) {
     if (verb == "start")
       return reply_of(io,
                       http_post(parse_url(url + "/api/v1/sessions"),
-                                api::json_text(nlohmann::json{{"athlete", athlete}}), request),
+                                api::json_text(nlohmann::json{{"athlete", athlete}, {"client_utc", client_utc}}), request),
                       201);
     if (verb == "stop")
       return reply_of(io, http_post(parse_url(url + "/api/v1/sessions/" + id + "/stop"), "", request), 200);

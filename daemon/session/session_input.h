@@ -3,6 +3,7 @@
 // nothing else; every stage (phase, protocol, identification, storage) is the pipeline's.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -58,7 +59,10 @@ struct SessionControl {
   Kind kind = Kind::start;
   std::int64_t session_id = 0;
   std::int64_t t_ns = 0;   // when it was asked (CLOCK_MONOTONIC); a start is the new session clock's 0
-  std::string ended_utc;   // stop: the wall-clock end, as stored
+  std::string ended_utc;   // stop: the session's UTC end, as stored
+  // start, resume: the session's UTC at t_s = 0 (started_utc); a stop that brings no
+  // ended_utc (the recovery's end) ends at this plus its t_s, on the session clock.
+  std::chrono::system_clock::time_point started_utc{};
   protocol::ProtocolOptions protocol;  // start: the athlete's HRmax (or age) and the protocol
   std::optional<double> mass_kg;       // start: the athlete's, when known (models per kg)
   std::string software;                // start: the version that runs it (in every model)

@@ -2,6 +2,7 @@
 #include "daemon/session/session_manager.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 
 #include "api/json_text.h"
@@ -10,11 +11,12 @@
 #include "db/boot_clock.h"
 #include "db/session_store.h"
 #include "model/protocol/controller.h"
+#include "model/text/utc_time.h"
 
 namespace physiod::daemon::session {
 namespace {
 
-std::string now_utc() { return db::utc_text(std::chrono::system_clock::now()); }
+std::string now_utc() { return text::utc_text(std::chrono::system_clock::now()); }
 
 // Whether the wall clock is synchronised (a gateway without a real-time clock boots at the
 // last saved time): systemd-timesyncd creates this file at its first synchronisation
@@ -64,6 +66,7 @@ bool SessionManager::resume(const db::StoredSession& s, std::chrono::seconds wit
     // again under its id, its clock at 0.
     SessionControl start = read.start->start;
     start.t_ns = clock_.now_ns();
+    live_zero_ns_ = start.t_ns;
     pipeline_.push(std::move(start));
   } else {
     if (!read.start->imu_rate_hz) return false;  // rows, but not its start: cannot be run again
@@ -86,10 +89,12 @@ bool SessionManager::resume(const db::StoredSession& s, std::chrono::seconds wit
     SessionControl c = read.start->start;
     c.kind = SessionControl::Kind::resume;
     c.t_ns = clock_.now_ns();
+    live_zero_ns_ = c.t_ns - static_cast<std::int64_t>(std::llround(r.t_s * 1e9));
     c.resume = std::move(r);
     pipeline_.push(std::move(c));
   }
   live_ = s.id;
+  live_started_utc_ = read.start->start.started_utc;
   resumed_at_start_ = s.id;
   resumed_after_s_ = wall_gap_s;
   return true;
@@ -128,8 +133,14 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     db::NewSession s;
     s.calibration_json = api::json_text(calibration.record);
     s.athlete_id = db::create_athlete(database_, athlete);
-    s.started_utc = now_utc();
+    // The session's UTC: the gateway's clock when it is synchronised, else the starting
+    // client's when it sent one (a phone's clock is set from its network), else the
+    // gateway's as it is (flagged by clock_synchronized = false).
     s.clock_synchronized = wall_clock_synchronized();
+    const bool from_client = !*s.clock_synchronized && r.client_utc.has_value();
+    const std::chrono::system_clock::time_point started = from_client ? *r.client_utc : std::chrono::system_clock::now();
+    s.started_utc = text::utc_text(started);
+    s.started_utc_source = from_client ? "client" : "gateway";
     s.protocol_json = protocol_json(*athlete.hr_max_bpm, db::to_text(*athlete.hr_max_source));
     s.software_version = software_version_;
     const std::int64_t id = db::create_session(database_, s);
@@ -140,6 +151,9 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     start.software = "physiod " + software_version_;
     start.calibration = calibration.in_use;
     start.calibration_warnings = calibration.warnings;
+    start.started_utc = started;
+    live_zero_ns_ = start.t_ns;
+    live_started_utc_ = started;
     pipeline_.push(std::move(start));
     live_ = id;
     return {api::SessionOutcome::created, "", load(id)};
@@ -162,8 +176,11 @@ api::SessionReply SessionManager::stop(std::int64_t id) {
     const std::string state = v->state == "running" || v->state == "recovering" ? "stopping" : v->state;
     return {api::SessionOutcome::conflict, "session " + std::to_string(id) + " is not running (" + state + ")", {}};
   }
-  const std::string ended = now_utc();
-  pipeline_.push(SessionControl{SessionControl::Kind::stop, id, clock_.now_ns(), ended, {}});
+  const std::int64_t now_ns = clock_.now_ns();
+  const std::string ended = text::utc_text(
+      live_started_utc_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                              std::chrono::nanoseconds(now_ns - live_zero_ns_)));
+  pipeline_.push(SessionControl{SessionControl::Kind::stop, id, now_ns, ended, {}});
   live_.reset();
   // The store records the stop behind the session's last rows (within a commit interval);
   // the reply says what it will hold.
@@ -190,6 +207,7 @@ std::optional<api::SessionView> SessionManager::load(std::int64_t id) const {
   v.last_seq = s->last_seq;
   v.calibration_json = s->session.calibration_json;
   v.clock_synchronized = s->session.clock_synchronized;
+  v.started_utc_source = s->session.started_utc_source;
   if (s->session.athlete_id)
     if (const std::optional<db::StoredAthlete> a = db::find_athlete(database_, *s->session.athlete_id)) {
       v.athlete = a->athlete.name;

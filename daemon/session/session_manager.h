@@ -65,6 +65,11 @@ class SessionManager {
   // commit interval, so a stop answered from the store alone could be repeated. A session
   // that stopped by itself is forgotten once the store says so (forget_finished).
   std::optional<std::int64_t> live_;
+  // live_'s UTC at t_s = 0 and its t_s = 0 on clock_: a stop's UTC is the start's plus
+  // the session's duration on the monotonic clock (one clock for the whole session,
+  // whatever the wall clock does meanwhile, e.g. its first synchronisation).
+  std::chrono::system_clock::time_point live_started_utc_{};
+  std::int64_t live_zero_ns_ = 0;
 };
 
 }  // namespace physiod::daemon::session

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "model/text/number_format.h"
+#include "model/text/utc_time.h"
 
 namespace physiod::daemon::session {
 namespace {
@@ -96,6 +97,7 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
     t0_ns_ = t_ns;
     detector_ = make_detector(rate_hz_, *log_);
     session_id_ = c.session_id;
+    started_utc_ = c.started_utc;
     log_->info("physiod: session " + std::to_string(c.session_id) + " started");
     out_->session_started(c.session_id, t0_ns_, rate_hz_);
     // The request's athlete was checked against the controller's own ranges
@@ -124,11 +126,17 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
   }
 }
 
-void SessionStages::finish(double t_s, const std::string& ended_utc) {
+void SessionStages::finish(double t_s, const std::string& asked_ended_utc) {
   const std::int64_t id = *session_id_;
   const SessionResults results = live_ ? live_->finish() : SessionResults{};
+  // The recovery's end has no request: the session's UTC start plus its duration.
+  const std::string ended_utc =
+      !asked_ended_utc.empty()
+          ? asked_ended_utc
+          : text::utc_text(started_utc_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                                              std::chrono::duration<double>(t_s)));
   out_->session_stopped(id, t_s, ended_utc, results);
-  log_->info("physiod: session " + std::to_string(id) + " stopped" + (ended_utc.empty() ? " (its recovery ended)" : ""));
+  log_->info("physiod: session " + std::to_string(id) + " stopped" + (asked_ended_utc.empty() ? " (its recovery ended)" : ""));
   session_id_.reset();
   protocol_.reset();
   live_.reset();
@@ -175,6 +183,7 @@ void SessionStages::resume(const SessionControl& c, std::int64_t t_ns) {
   out_ = &sink_;
   set_imu_rate(live_rate_hz);  // the chip's rate now (a new detector only if it changed)
   t0_ns_ = t_ns - static_cast<std::int64_t>(std::llround(r.t_s * 1e9));
+  started_utc_ = c.started_utc;
   log_->info("physiod: session " + std::to_string(c.session_id) + " resumed at " + text::fixed(r.t_s, 1) + " s, " +
             text::fixed(r.gap_s, 1) + " s after its last commit");
   out_->session_resumed(ResumedSession{c.session_id, t0_ns_, r.t_s, r.gap_s, r.last_seq, protocol_ended_, last_cue_});

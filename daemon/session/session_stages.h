@@ -22,6 +22,7 @@
 // the clock so that the session goes on at the resume's t_s.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -76,6 +77,7 @@ class SessionStages {
   const LiveIdentificationOptions live_options_;
   std::int64_t t0_ns_;
   std::optional<std::int64_t> session_id_;
+  std::chrono::system_clock::time_point started_utc_{};  // the session's UTC at t_s = 0
   double rate_hz_;
   std::optional<phase::PhaseDetector> detector_;        // none at a rate it refuses
   std::optional<protocol::ProtocolController> protocol_;  // while a session runs

@@ -10,6 +10,7 @@
 #include "daemon/session/session_json.h"
 #include "daemon/session/stored_breath.h"
 #include "db/session_store.h"
+#include "model/text/utc_time.h"
 
 namespace physiod::daemon::session {
 
@@ -97,7 +98,7 @@ void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::
                                  api::json_text(final_options_json(m))});
   // A session that stopped by itself (its recovery ended) has no request's time: now.
   writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped,
-                                      ended_utc.empty() ? db::utc_text(std::chrono::system_clock::now()) : ended_utc});
+                                      ended_utc.empty() ? text::utc_text(std::chrono::system_clock::now()) : ended_utc});
   session_id_.reset();
 }
 

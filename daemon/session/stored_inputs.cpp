@@ -9,6 +9,7 @@
 #include "db/imu_chunk.h"
 #include "db/session_reader.h"
 #include "db/session_store.h"
+#include "model/text/utc_time.h"
 
 namespace physiod::daemon::session {
 namespace {
@@ -52,6 +53,8 @@ StoredStartRead read_stored_start(const db::Database& db, std::int64_t session_i
   out.imu_rate_hz = rate_hz;
   out.start = SessionControl{SessionControl::Kind::start, session_id, 0, "", {}};
   out.start.software = "physiod " + session->session.software_version;  // as session_manager.cpp gives it
+  // Written by text::utc_text, so it reads back; a row that does not leaves the epoch.
+  out.start.started_utc = text::parse_utc_text(session->session.started_utc).value_or(std::chrono::system_clock::time_point{});
   out.start.calibration = calibration_from_record(session->session.calibration_json);
   std::optional<db::StoredAthlete> athlete;
   if (session->session.athlete_id) athlete = db::find_athlete(db, *session->session.athlete_id);

@@ -38,7 +38,7 @@ class Server {
       lines_.push_back("<" + std::to_string(priority) + ">" + std::string(m));
     };
     listener_ = std::make_shared<Listener>(
-        ioc_, bind_acceptor(ioc_, boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0)), ctx_,
+        ioc_, bind_acceptor(ioc_, boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0)), nullptr, ctx_,
         options_);
     listener_->start();
     thread_ = std::thread([this] { ioc_.run(); });

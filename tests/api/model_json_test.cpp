@@ -7,8 +7,12 @@
 #include "api/calibration_json.h"
 #include "api/session_json.h"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace physiod::api {
 namespace {
@@ -281,6 +285,30 @@ TEST(JsonBodies, ANumberBeyondADoubleIsABadTextNotAnException) {
   const auto s = parse_session_start(text);
   ASSERT_TRUE(std::holds_alternative<std::string>(s));
   EXPECT_EQ(std::get<std::string>(s), "the body must be a JSON object");
+}
+
+// The starting client's clock (client_utc): RFC 3339, offsets read, implausible years and
+// other kinds refused with the member named.
+TEST(JsonBodies, ASessionStartReadsTheClientsClock) {
+  const std::string athlete = R"("athlete": {"name": "A", "age_years": 30})";
+  const auto with = [&](const std::string& member) { return parse_session_start("{" + athlete + member + "}"); };
+  const auto none = with("");
+  ASSERT_TRUE(std::holds_alternative<SessionStart>(none));
+  EXPECT_FALSE(std::get<SessionStart>(none).client_utc);
+  EXPECT_FALSE(std::get<SessionStart>(with(R"(, "client_utc": null)")).client_utc);
+  const auto given = with(R"(, "client_utc": "2026-12-18T10:30:00.250+01:00")");
+  ASSERT_TRUE(std::holds_alternative<SessionStart>(given)) << std::get<std::string>(given);
+  using namespace std::chrono;
+  EXPECT_EQ(*std::get<SessionStart>(given).client_utc, sys_days{year{2026} / 12 / 18} + 9h + 30min + 250ms);
+  for (const auto& [member, message] : std::vector<std::pair<std::string, std::string>>{
+           {R"(, "client_utc": "2026-12-18 09:30")", "client_utc must be an RFC 3339 time"},
+           {R"(, "client_utc": 1766050200)", "client_utc must be an RFC 3339 time"},
+           {R"(, "client_utc": "1970-01-01T00:00:00Z")", "is not a plausible time (years 2025 to 2099)"},
+           {R"(, "client_utc": "2150-01-01T00:00:00Z")", "is not a plausible time"}}) {
+    const auto r = with(member);
+    ASSERT_TRUE(std::holds_alternative<std::string>(r)) << member;
+    EXPECT_NE(std::get<std::string>(r).find(message), std::string::npos) << std::get<std::string>(r);
+  }
 }
 
 TEST(ModelJson, VocabularyMatchesPhysioOptions) {

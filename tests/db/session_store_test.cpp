@@ -225,11 +225,6 @@ TEST(SessionStore, CalibrationsKeepTheLatestOfEachSensor) {
   EXPECT_FALSE(latest_calibration(d, "gyro"));
 }
 
-TEST(SessionStore, UtcTextIsIso8601) {
-  EXPECT_EQ(utc_text(std::chrono::sys_days{std::chrono::year{2026} / 12 / 17} + 8h + 5min + 3s),
-            "2026-12-17T08:05:03Z");
-}
-
 TEST(SessionStore, APagedReadDoesNotPinTheWalBetweenPages) {
   TempDir dir;
   const auto path = dir / "s.db";

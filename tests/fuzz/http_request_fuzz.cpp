@@ -136,7 +136,7 @@ void run_websocket(const api::Request& upgrade, std::string_view client_bytes) {
   beast::websocket::stream<beast::test::stream> ws(ioc);
   beast::test::stream client(ioc);
   ws.next_layer().connect(client);
-  ws.read_message_max(api::WatchSession::kMaxClientMessage);
+  ws.read_message_max(api::kWatchMaxClientMessage);
   beast::error_code ec;
   ws.accept(upgrade, ec);
   if (ec) return;
@@ -145,7 +145,7 @@ void run_websocket(const api::Request& upgrade, std::string_view client_bytes) {
   beast::flat_buffer buffer;
   for (int frames = 0; frames < 64 && !ec; ++frames) {
     ws.read(buffer, ec);
-    check(buffer.size() <= api::WatchSession::kMaxClientMessage);
+    check(buffer.size() <= api::kWatchMaxClientMessage);
     buffer.consume(buffer.size());
   }
 }

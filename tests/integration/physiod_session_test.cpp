@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "model/text/utc_time.h"
 #include "tests/support/daemon.h"
 #include "tests/support/process.h"
 #include "tests/support/sqlite_rows.h"
@@ -172,14 +173,24 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
 // time merge's watermark and the store's commit interval: physiod drains its pipeline and
 // commits before it exits, so the next start finds the session stopped, not left running
 // (which it would resume).
+// physiod --simulate on the database `db`, and its URL without the trailing '/' (empty
+// when it did not serve).
+struct SimulatedDaemon {
+  explicit SimulatedDaemon(const fs::path& db)
+      : process({PHYSIOD_BIN, "--simulate", "--db", db.string(), "--listen", "127.0.0.1:0"}), url(daemon_url(process)) {
+    if (!url.empty()) url.pop_back();
+  }
+  Process process;
+  std::string url;
+};
+
 TEST(PhysiodSession, AStopAnsweredJustBeforeSigtermIsStored) {
   TempDir dir;
   const fs::path db = dir.path() / "s.db";
-  const std::vector<std::string> argv{PHYSIOD_BIN, "--simulate", "--db", db.string(), "--listen", "127.0.0.1:0"};
-  Process daemon(argv);
-  std::string url = daemon_url(daemon);
+  SimulatedDaemon simulated(db);
+  Process& daemon = simulated.process;
+  const std::string& url = simulated.url;
   ASSERT_FALSE(url.empty()) << daemon.output();
-  url.pop_back();
   RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::this_thread::sleep_for(1500ms);
@@ -192,6 +203,59 @@ TEST(PhysiodSession, AStopAnsweredJustBeforeSigtermIsStored) {
   EXPECT_EQ(query(db, "SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'session' AND "
                       "json_extract(payload_json, '$.state') = 'stopped'"),
             (std::vector<std::string>{"1"}));
+}
+
+// A gateway without a real-time clock boots at its last saved time: a session started
+// before the clock is synchronised takes its UTC from the client that started it (the
+// request's client_utc), and its end is that start plus the session's duration on the
+// monotonic clock. With the clock synchronised the gateway's own is kept.
+TEST(PhysiodSession, BeforeTheClockIsSynchronisedTheClientsClockDatesTheSession) {
+  TempDir dir;
+  const fs::path db = dir.path() / "s.db";
+  SimulatedDaemon first(db);
+  Process& daemon = first.process;
+  const std::string& url = first.url;
+  ASSERT_FALSE(url.empty()) << daemon.output();
+  const std::string client = "2031-05-06T07:08:09Z";
+  RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--client-utc", client, "--url",
+                     url, "--db", db.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json s = session_json(r);
+  const bool synchronized = fs::exists("/run/systemd/timesync/synchronized");
+  EXPECT_EQ(s["clock_synchronized"], synchronized) << s.dump();
+  EXPECT_EQ(s["started_utc_source"], synchronized ? "gateway" : "client") << s.dump();
+  if (!synchronized) {
+    EXPECT_EQ(s["started_utc"], client) << s.dump();
+  }
+  std::this_thread::sleep_for(2500ms);
+  r = run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", db.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json stopped = session_json(r);
+  const auto started = text::parse_utc_text(stopped["started_utc"].get<std::string>());
+  const auto ended = text::parse_utc_text(stopped["ended_utc"].get<std::string>());
+  ASSERT_TRUE(started && ended) << stopped.dump();
+  // 2.5 s of session (speed 1) plus the commands' own time, to the second.
+  EXPECT_GE(*ended - *started, 2s) << stopped.dump();
+  EXPECT_LE(*ended - *started, 6s) << stopped.dump();
+  daemon.signal(SIGTERM);
+  ASSERT_EQ(daemon.wait(5s), 0) << daemon.output();
+  EXPECT_EQ(query(db, "SELECT started_utc_source, ended_utc FROM sessions WHERE id = 1"),
+            (std::vector<std::string>{synchronized ? "gateway" : "client", stopped["ended_utc"].get<std::string>()}));
+
+  // A client clock that cannot be is refused with the member named, before anything is stored.
+  SimulatedDaemon second(db);
+  Process& again = second.process;
+  ASSERT_FALSE(second.url.empty()) << again.output();
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--age", "30", "--client-utc", "1970-01-01T00:00:00Z",
+           "--url", second.url, "--db", db.string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("client_utc 1970-01-01T00:00:00Z is not a plausible time"), std::string::npos) << r.err;
+  r = run({PHYSIO_BIN, "session", "start", "--name", "Bob", "--age", "30", "--client-utc", "yesterday", "--url", second.url});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--client-utc takes an RFC 3339 time"), std::string::npos) << r.err;
+  EXPECT_EQ(query(db, "SELECT COUNT(*) FROM sessions"), (std::vector<std::string>{"1"}));
+  again.signal(SIGTERM);
+  EXPECT_EQ(again.wait(5s), 0) << again.output();
 }
 
 }  // namespace

@@ -9,7 +9,9 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -182,6 +184,60 @@ TEST(Physiod, BadConfigurationExitsWithCode2AndNamesTheKey) {
   }
 }
 
+// A state folder physiod cannot write, or cannot create, is one error line naming the
+// folder, its owner and mode, the user physiod runs as and the command that fixes it;
+// a missing one it can create is created. Run as an unprivileged user (root writes
+// anywhere): the test needs root to switch to nobody, as CI has.
+TEST(Physiod, AStateFolderItCannotWriteIsNamedWithTheFix) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root, to run physiod as nobody";
+  TempDir dir;
+  fs::permissions(dir.path(), fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                  fs::perms::others_read | fs::perms::others_exec);
+  // physiod where nobody may run it (the build tree may be in a folder only root enters).
+  const fs::path physiod = dir / "physiod";
+  fs::copy_file(PHYSIOD_BIN, physiod);
+  const auto as_nobody = [&](const fs::path& db) {
+    return run({"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", physiod.string(), "--simulate",
+                "--db", db.string(), "--listen", "127.0.0.1:0"});
+  };
+  const std::string user = [] {
+    const RunResult r = run({"/usr/bin/getent", "passwd", "65534"});
+    return r.out.substr(0, r.out.find(':'));
+  }();
+  ASSERT_FALSE(user.empty());
+
+  fs::create_directory(dir / "root-owned");  // 0755 root:root, as the umask gives
+  fs::permissions(dir / "root-owned", fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                          fs::perms::others_read | fs::perms::others_exec);
+  RunResult r = as_nobody(dir / "root-owned" / "s.db");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("the state folder " + (dir / "root-owned").string() + " is not writable by the user physiod runs as (" +
+                       user + "): Permission denied (" + (dir / "root-owned").string() + " is root:root drwxr-xr-x); run 'chown " +
+                       user + " " + (dir / "root-owned").string() + "'"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  EXPECT_TRUE(fs::is_empty(dir / "root-owned"));
+
+  r = as_nobody(dir / "root-owned" / "missing" / "s.db");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("cannot create the state folder " + (dir / "root-owned" / "missing").string() +
+                       ": Permission denied (" + (dir / "root-owned").string() + " is root:root drwxr-xr-x; physiod runs as " +
+                       user + "); create it for that user ('install -d -o " + user + " -m 0700 "),
+            std::string::npos)
+      << r.err;
+
+  // A missing folder it may create: created, and physiod serves from it.
+  fs::create_directory(dir / "open");
+  fs::permissions(dir / "open", fs::perms::all);
+  Process p({"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", physiod.string(), "--simulate",
+             "--db", (dir / "open" / "state" / "s.db").string(), "--listen", "127.0.0.1:0"});
+  ASSERT_TRUE(p.wait_for_line("dashboard at", 20s)) << p.output();
+  EXPECT_TRUE(fs::exists(dir / "open" / "state" / "s.db"));
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(5s), 0) << p.output();
+}
+
 TEST(Physiod, RefusesANewerDatabaseWithoutTouchingIt) {
   TempDir dir;
   const fs::path db = dir / "future.db";
@@ -264,34 +320,41 @@ TEST(Physiod, SighupAppliesWhatItCanAndNamesWhatNeedsARestart) {
   EXPECT_FALSE(p.wait(300ms)) << p.output();  // still serving
 }
 
-// Under physiod.socket systemd binds the port and passes it (sd_listen_fds(3));
-// systemd-socket-activate(1) does the same here: physiod serves on the passed socket and
-// does not bind its 'listen' address (port 1 here, which it could not bind anyway).
-TEST(Physiod, ServesOnTheSocketSystemdPasses) {
+// Under physiod.socket systemd binds the ports (80 and 443) and passes them
+// (sd_listen_fds(3)); systemd-socket-activate(1) does the same here: physiod serves on
+// both passed sockets and does not bind its 'listen' address (port 1 here, which it could
+// not bind anyway).
+TEST(Physiod, ServesOnTheSocketsSystemdPasses) {
   TempDir dir;
-  // A free port: bound by the kernel's choice, then released for systemd-socket-activate.
-  const int probe = socket(AF_INET, SOCK_STREAM, 0);
-  ASSERT_GE(probe, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  ASSERT_EQ(bind(probe, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  ASSERT_EQ(getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len), 0);
-  const int port = ntohs(a.sin_port);
-  close(probe);
-  const std::string address = "127.0.0.1:" + std::to_string(port);
-  Process p({"/usr/bin/env", "systemd-socket-activate", "--listen", address, PHYSIOD_BIN, "--db",
-             (dir / "a.db").string(), "--listen", "127.0.0.1:1", "--simulate"});
+  // Two free ports: bound by the kernel's choice (both at once, so they differ), then
+  // released for systemd-socket-activate.
+  std::vector<std::string> addresses;
+  int probes[2];
+  for (int& probe : probes) {
+    probe = socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(probe, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    ASSERT_EQ(bind(probe, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    ASSERT_EQ(getsockname(probe, reinterpret_cast<sockaddr*>(&a), &len), 0);
+    addresses.push_back("127.0.0.1:" + std::to_string(ntohs(a.sin_port)));
+  }
+  for (const int probe : probes) close(probe);
+  Process p({"/usr/bin/env", "systemd-socket-activate", "--listen", addresses[0], "--listen", addresses[1], PHYSIOD_BIN,
+             "--db", (dir / "a.db").string(), "--listen", "127.0.0.1:1", "--simulate"});
   ASSERT_TRUE(p.wait_for_line("Listening on", 10s)) << "systemd-socket-activate (package systemd): " << p.output();
   // The first connection starts physiod (Accept=no); the kernel queues it meanwhile.
-  RunResult r = run({PHYSIO_BIN, "health", "--url", "http://" + address});
-  EXPECT_EQ(r.exit_code, 0) << r.err << p.output();
-  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "ok") << r.out;
-  EXPECT_TRUE(p.wait_for_line("serving on the socket systemd passed", 5s)) << p.output();
+  for (const std::string& address : addresses) {
+    RunResult r = run({PHYSIO_BIN, "health", "--url", "http://" + address});
+    EXPECT_EQ(r.exit_code, 0) << r.err << p.output();
+    EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "ok") << r.out;
+  }
+  EXPECT_TRUE(p.wait_for_line("serving on the 2 sockets systemd passed", 5s)) << p.output();
   const auto announced = p.wait_for_line("dashboard at", 5s);
   ASSERT_TRUE(announced) << p.output();
-  EXPECT_NE(announced->find("dashboard at http://" + address + "/"), std::string::npos) << *announced;
+  EXPECT_NE(announced->find("dashboard at http://" + addresses[0] + "/"), std::string::npos) << *announced;
   p.signal(SIGTERM);
   EXPECT_EQ(p.wait(5s), 0) << p.output();
 }
