@@ -112,7 +112,9 @@ void HttpSession<Stream>::answer(Request req) {
         log_refusal(req, *refused);
         return write(std::move(*refused));
       }
-      // The connection becomes a watch client; this session ends when on_read returns.
+      // The connection becomes a watch client; this session ends when on_read returns,
+      // and touches the moved-from stream no more (internal_error).
+      handed_over_ = true;
       std::make_shared<WatchSession<Stream>>(std::move(stream_), *ctx_.watch, options_, peer_)->run(std::move(req));
       return;
     }
@@ -146,6 +148,7 @@ void HttpSession<Stream>::internal_error(unsigned version, std::string_view what
   FaultCounters& faults = *options_.faults;
   faults.count(faults.http_internal_errors);
   options_.log(3, "http: " + peer_ + ": internal error, connection closed: " + std::string(what));
+  if (handed_over_) return;  // the watch session owns the connection (and closes it)
   if (beast::get_lowest_layer(stream_).socket().is_open())
     write(error_response(http::status::internal_server_error, "internal error", version, false));
 }

@@ -51,6 +51,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   Caller caller_;     // what the access rules know of the client
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> pending_;
+  bool handed_over_ = false;  // stream_ moved into a WatchSession
 };
 
 extern template class HttpSession<PlainStream>;
