@@ -20,9 +20,14 @@
 //   order n = 150 s: the FIR must cover TD + 4 tau of VO2 on-kinetics, up to about
 //     20 + 4 x 30 = 140 s for an untrained adult on stairs (METHOD.md section 2; phase II
 //     tau 20-40 s), and VCO2's slower response is still mostly inside it;
-//   window W = 400 samples (forgetting f = 1 - 1/400): the smallest the LiveFir accepts
-//     above 2n with margin, about 7 min of memory, so a 12-min session's later periods
-//     outweigh its start;
+//   window W = 400 samples, exponential (forgetting f = 1 - 1/400; live.h, Windows): the
+//     smallest the LiveFir accepts above 2n with margin, about 7 min of memory, so a
+//     12-min session's later periods outweigh its start. Not the sliding window, though
+//     it forgets the rest at the start for good (W + n samples after it): on the 400 s of
+//     descents and ascents it then holds, the constant and the FIR's gain are told apart
+//     by the transients alone, and the gain at 12 minutes scatters: -52 % to +35 % of the
+//     athlete's step over 6 seeds, against -37 % to -36 % with forgetting
+//     (tests/daemon/live_identification_test.cpp, the disabled test, has the figures);
 //   warm-up 250 samples: the first estimate comes 250 grid points after the first
 //     breath, i.e. before minute 5 of the session, as the issue asks (the warm-up must
 //     end after the rest: a tune on a constant input starts the steps from a degenerate
@@ -34,10 +39,9 @@
 //     (rest 1.3, descent 3.5, ascent 8.8 MET): a model anchored at rest keeps a
 //     compromise slope for the whole session; one with its own constant moves to the
 //     descent-to-ascent step as the rest is forgotten. Slowly: several W after the rest
-//     (tests/daemon/live_identification_test.cpp has the figures; at 12 minutes the two
-//     are within 1 % of each other). The whole-session batch model keeps the baseline
-//     offset (final_options()), reproduced by physio fit with the recorded options.
-//     baseline_samples is then used by the whole-session model only.
+//     (at 12 minutes the two are within a few % of each other). The whole-session batch
+//     model keeps the baseline offset (final_options()), reproduced by physio fit with
+//     the recorded options. baseline_samples is then used by the whole-session model only.
 // Pure of I/O and clock; the pipeline's thread only.
 #pragma once
 
@@ -69,6 +73,7 @@ struct LiveIdentificationOptions {
     identification::LiveFirOptions o;
     o.order = 150;
     o.window_samples = 400.0;
+    o.window = identification::LiveWindow::exponential;
     o.warmup_samples = 250;
     o.offset = identification::OffsetMode::constant;
     return o;

@@ -28,7 +28,20 @@ std::string_view to_string(FeedStatus s) {
   return "?";
 }
 
+std::string_view to_string(LiveWindow w) {
+  switch (w) {
+    case LiveWindow::exponential: return "exponential";
+    case LiveWindow::sliding: return "sliding";
+  }
+  return "?";
+}
+
 namespace {
+
+// A downdate whose solution a has |a|^2 this close to 1 removes a row the factor all but
+// depends on (R^T R - x x^T singular to rounding): the factor is made again from the
+// window's rows instead (a relative 1e-8 of the row's weight in the Gram matrix).
+constexpr double kDowndateMargin = 1e-8;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -52,6 +65,10 @@ std::string validate(const LiveFirOptions& o) {
     return "window_samples W = " + number(o.window_samples) + " is below 2n = " + number(two_n) +
            ": the forgetting window must stay well above the order n = " + std::to_string(o.order) +
            " (METHOD.md, online identification)";
+  if (o.window != LiveWindow::exponential && o.window != LiveWindow::sliding)
+    return "window must be exponential or sliding";
+  if (o.window == LiveWindow::sliding && !std::isfinite(o.window_samples))
+    return "a sliding window needs a finite window_samples W (got " + number(o.window_samples) + ")";
   if (o.offset != OffsetMode::baseline && o.offset != OffsetMode::constant) return "offset must be baseline or constant";
   if (o.offset == OffsetMode::baseline && o.baseline_samples < 1)
     return "baseline_samples must be at least 1 (got " + std::to_string(o.baseline_samples) + ")";
@@ -85,12 +102,21 @@ LiveFir::LiveFir(const LiveFirOptions& o)
       n_(o.order),
       p0_(o.offset == OffsetMode::constant ? 1 : 0),
       warmup_(o.warmup_samples > 0 ? o.warmup_samples : 2 * o.order) {
-  f_ = std::isinf(o.window_samples) ? 1.0 : 1.0 - 1.0 / o.window_samples;
+  const int m = p0_ + n_ + 1;
+  if (o.window == LiveWindow::sliding) {
+    f_ = 1.0;  // inside the window every row weighs 1; older rows are removed
+    window_slots_ = std::lround(o.window_samples);
+    ring_.setZero(window_slots_, m);
+    ring_has_row_.assign(static_cast<std::size_t>(window_slots_), 0);
+  } else {
+    f_ = std::isinf(o.window_samples) ? 1.0 : 1.0 - 1.0 / o.window_samples;
+  }
   sqrt_f_ = std::sqrt(f_);
   next_tune_at_ = warmup_;
-  R_.setZero(p0_ + n_ + 1, p0_ + n_ + 1);
+  R_.setZero(m, m);
   reg_.setZero(n_);
-  row_.setZero(p0_ + n_ + 1);
+  row_.setZero(m);
+  work_.setZero(m);
   if (p0_ > 0) {
     // Constant mode: no baseline; the raw samples enter from the first (header, Offsets).
     state_ = LiveState::warming_up;
@@ -171,29 +197,27 @@ FeedStatus LiveFir::feed(double u, double y) {
 
 void LiveFir::absorb(double u, double y) {
   const int m = p0_ + n_ + 1;
-  double* R = R_.data();  // row-major: row i starts at R + i * m
-  if (std::isfinite(y)) {
+  const bool has_row = std::isfinite(y);
+  if (has_row) {
     if (p0_ > 0) row_(0) = 1.0;
     row_.segment(p0_, n_) = reg_;
     row_(m - 1) = y;
-    double* x = row_.data();
-    // Forget (scale by sqrt f) and rotate [1, phi_t, y_t] into the factor, row by row:
-    // the rotation in the (i, new) plane zeroes x_i against R_ii (kept >= 0).
-    for (int i = 0; i < m; ++i) {
-      double* Ri = R + static_cast<std::ptrdiff_t>(i) * m;
-      const double a = Ri[i] * sqrt_f_, b = x[i];
-      if (b == 0.0) {
-        for (int j = i; j < m; ++j) Ri[j] *= sqrt_f_;
-        continue;
-      }
-      const double r = std::hypot(a, b), c = a / r, s = b / r;
-      for (int j = i; j < m; ++j) {
-        const double rj = Ri[j] * sqrt_f_, xj = x[j];
-        Ri[j] = c * rj + s * xj;
-        x[j] = c * xj - s * rj;
-      }
-      Ri[i] = r;
-    }
+  }
+  // Sliding window: the slot of this sample time takes the new row; the row it held (the
+  // sample time W samples ago) leaves once the new one is in.
+  bool leaving = false;
+  if (window_slots_ > 0) {
+    const auto slot = static_cast<std::size_t>(ring_head_);
+    leaving = ring_filled_ == window_slots_ && ring_has_row_[slot];
+    double* ring_row = ring_.data() + static_cast<std::ptrdiff_t>(ring_head_) * m;
+    if (leaving) std::copy(ring_row, ring_row + m, work_.data());
+    if (has_row) std::copy(row_.data(), row_.data() + m, ring_row);
+    ring_has_row_[slot] = has_row ? 1 : 0;
+    ring_head_ = (ring_head_ + 1) % window_slots_;
+    ring_filled_ = std::min(ring_filled_ + 1, window_slots_);
+  }
+  if (has_row) {
+    rotate_in(row_.data());
     n_eff_ = f_ * n_eff_ + 1.0;
     sum_y_ = f_ * sum_y_ + y;
     sum_yy_ = f_ * sum_yy_ + y * y;
@@ -205,9 +229,107 @@ void LiveFir::absorb(double u, double y) {
     sum_y_ *= f_;
     sum_yy_ *= f_;
   }
+  if (window_slots_ > 0) {
+    if (leaving) {
+      const double y_old = work_(m - 1);
+      ++counters_.rows_removed;
+      if (downdate(work_.data())) {
+        n_eff_ -= 1.0;
+        sum_y_ -= y_old;
+        sum_yy_ -= y_old * y_old;
+      } else {
+        rebuild();
+      }
+    }
+    if (++since_rebuild_ >= window_slots_) rebuild();
+  }
   // Shift register: phi_{t+1} = [u(t), u(t-1), ..., u(t-n+1)].
   std::copy_backward(reg_.data(), reg_.data() + n_ - 1, reg_.data() + n_);
   reg_(0) = u;
+}
+
+void LiveFir::rotate_in(double* x) {
+  const int m = p0_ + n_ + 1;
+  double* R = R_.data();  // row-major: row i starts at R + i * m
+  // Forget (scale by sqrt f) and rotate [1, phi_t, y_t] into the factor, row by row:
+  // the rotation in the (i, new) plane zeroes x_i against R_ii (kept >= 0).
+  for (int i = 0; i < m; ++i) {
+    double* Ri = R + static_cast<std::ptrdiff_t>(i) * m;
+    const double a = Ri[i] * sqrt_f_, b = x[i];
+    if (b == 0.0) {
+      for (int j = i; j < m; ++j) Ri[j] *= sqrt_f_;
+      continue;
+    }
+    const double r = std::hypot(a, b), c = a / r, s = b / r;
+    for (int j = i; j < m; ++j) {
+      const double rj = Ri[j] * sqrt_f_, xj = x[j];
+      Ri[j] = c * rj + s * xj;
+      x[j] = c * xj - s * rj;
+    }
+    Ri[i] = r;
+  }
+}
+
+bool LiveFir::downdate(const double* x) {
+  const int m = p0_ + n_ + 1;
+  double* R = R_.data();
+  const auto at = [&](int i, int j) -> double& { return R[static_cast<std::ptrdiff_t>(i) * m + j]; };
+  // R^T a = x by forward substitution (R^T is lower triangular).
+  std::vector<double> a(static_cast<std::size_t>(m)), c(a.size()), s(a.size());
+  double norm2 = 0.0;
+  for (int i = 0; i < m; ++i) {
+    double v = x[i];
+    for (int k = 0; k < i; ++k) v -= at(k, i) * a[static_cast<std::size_t>(k)];
+    if (!(at(i, i) > 0.0)) return false;  // a singular factor: nothing to solve against
+    a[static_cast<std::size_t>(i)] = v / at(i, i);
+    norm2 += a[static_cast<std::size_t>(i)] * a[static_cast<std::size_t>(i)];
+  }
+  if (!(norm2 < 1.0 - kDowndateMargin)) return false;
+  // The rotations that take [a; alpha] to [0; 1], last component first.
+  double alpha = std::sqrt(1.0 - norm2);
+  for (int i = m - 1; i >= 0; --i) {
+    const double ai = a[static_cast<std::size_t>(i)], r = std::hypot(alpha, ai);
+    c[static_cast<std::size_t>(i)] = alpha / r;
+    s[static_cast<std::size_t>(i)] = ai / r;
+    alpha = r;
+  }
+  // Applied to [R; 0] row by row from the last: column j meets rotations j, j-1, ..., 0 in
+  // that order (dchdd's column loop, reordered to run along R's rows); z ends as x.
+  std::fill(a.begin(), a.end(), 0.0);  // z
+  for (int i = m - 1; i >= 0; --i) {
+    const double ci = c[static_cast<std::size_t>(i)], si = s[static_cast<std::size_t>(i)];
+    double* Ri = R + static_cast<std::ptrdiff_t>(i) * m;
+    for (int j = i; j < m; ++j) {
+      double& zj = a[static_cast<std::size_t>(j)];
+      const double t = ci * zj + si * Ri[j];
+      Ri[j] = ci * Ri[j] - si * zj;
+      zj = t;
+    }
+    if (Ri[i] < 0.0)  // rows are free in sign (R^T R is unchanged); keep R_ii >= 0 as rotate_in does
+      for (int j = i; j < m; ++j) Ri[j] = -Ri[j];
+  }
+  return true;
+}
+
+void LiveFir::rebuild() {
+  const int m = p0_ + n_ + 1;
+  R_.setZero();
+  n_eff_ = sum_y_ = sum_yy_ = 0.0;
+  const long first = ring_filled_ == window_slots_ ? ring_head_ : 0;
+  Eigen::VectorXd x(m);
+  for (long k = 0; k < ring_filled_; ++k) {
+    const long slot = (first + k) % window_slots_;
+    if (!ring_has_row_[static_cast<std::size_t>(slot)]) continue;
+    const double* ring_row = ring_.data() + static_cast<std::ptrdiff_t>(slot) * m;
+    std::copy(ring_row, ring_row + m, x.data());
+    const double y = x(m - 1);
+    rotate_in(x.data());
+    n_eff_ += 1.0;
+    sum_y_ += y;
+    sum_yy_ += y * y;
+  }
+  since_rebuild_ = 0;
+  ++counters_.factor_rebuilds;
 }
 
 QrData LiveFir::qr_data() const {
@@ -434,7 +556,8 @@ FirModel LiveFir::fir_model(bool with_sd) const {
     return m;
   }
   m.status = e.factor == FactorStatus::cholesky ? FitStatus::ok : FitStatus::warning;
-  m.message = "live: W = " + number(options_.window_samples) + " samples, effective N = " + number(n_eff_) + "; " +
+  m.message = "live: " + std::string(to_string(options_.window)) + " W = " + number(options_.window_samples) +
+              " samples, effective N = " + number(n_eff_) + "; " +
               e.message;
   if (e.factor != FactorStatus::cholesky) m.message += "; Q factored by " + std::string(to_string(e.factor));
   m.kernel = options_.kernel;

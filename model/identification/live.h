@@ -13,6 +13,25 @@
 // and tuning.h applies unchanged to the forgotten data. (Constant mode: the row is
 // [1, phi_t, y_t] and R is (n+2) x (n+2); see Offsets.)
 //
+// Windows (LiveFirOptions::window):
+//   exponential  as above: every row keeps the weight f^(T-t) > 0.
+//   sliding      the factor is that of the rows of the last W sample times, each weighted 1
+//                (f = 1). Per sample the new row is rotated in as above, then the row of
+//                the sample time that left the window is removed by a downdate of the
+//                factor: R'^T R' = R^T R - x x^T, with a solved from R^T a = x and the
+//                rotations that take [a; sqrt(1 - |a|^2)] to e_(m+1) applied to [R; 0]
+//                (LINPACK dchdd, Dongarra et al. 1979, ch. 10; Golub and Van Loan, 4th ed.,
+//                6.5.4). The window's rows are kept as they entered (W x (n + 2) doubles)
+//                because the downdate needs them, and the factor is made again from them
+//                (W rotations in time order, the O(W n^2) of one batch compression) every
+//                W samples and whenever a downdate finds R^T R - x x^T not positive
+//                definite to rounding (|a| >= 1), so that rounding cannot build up.
+//                Why both: exponential forgetting never drops a row, so a stretch of data
+//                far from the model's line keeps pulling it for many W (Offsets below);
+//                a sliding window describes the last W s alone, the figure a live model of
+//                "the last minutes" is read as, at twice the per-sample cost of rotations
+//                (the downdate) and the ring's memory. n_samples is then the rows held.
+//
 // Offsets (LiveFirOptions::offset, the same two as fit_fir, METHOD.md "Offsets"):
 //   baseline  the mean of the first K samples of u and y is subtracted (the rest
 //             baseline); the FIR is anchored there for the whole session.
@@ -45,7 +64,8 @@
 //             and sum(theta) apart through its transients only, so a few rest rows of small
 //             weight still pin the constant (tests/model/live_fir_test.cpp,
 //             ConstantOffsetRecoversTheRecentStepOfANonlinearResponse: 28 % low 2 W after
-//             the rest, within 5 % from 4 W).
+//             the rest, within 5 % from 4 W). A sliding window drops them at once, W
+//             samples later (Windows above).
 //             No baseline is collected: the state machine starts in warming_up, with raw u
 //             and y (the ones column absorbs any level, and the hold prewindow is the first
 //             input, as fit_fir's on the raw record).
@@ -107,12 +127,21 @@
 
 namespace physiod::identification {
 
+// How old rows leave the problem (header, Windows).
+enum class LiveWindow {
+  exponential,  // row t weighted f^(T-t), f = 1 - 1/W: old rows fade but never leave
+  sliding,      // the last W sample times weighted 1, every older row removed exactly
+};
+std::string_view to_string(LiveWindow w);
+
 struct LiveFirOptions {
   KernelKind kernel = KernelKind::ss;
   int order = 100;                       // n, samples
-  // Effective window W (samples); forgetting factor f = 1 - 1/W. Must be >= 2n (METHOD.md:
-  // the window must stay well above n). +infinity: no forgetting (f = 1).
+  // Window W (samples): the effective window of exponential forgetting (f = 1 - 1/W;
+  // +infinity: no forgetting, f = 1), or the sliding window's length (finite; rounded to
+  // whole samples). Must be >= 2n (METHOD.md: the window must stay well above n).
   double window_samples = 600.0;
+  LiveWindow window = LiveWindow::exponential;
   OffsetMode offset = OffsetMode::baseline;  // see the header comment (Offsets)
   int baseline_samples = 60;             // K: rest samples whose mean is the offset (baseline mode)
   // Samples used (baseline included) before the first batch tune; 0: 2n. Must exceed n.
@@ -153,6 +182,8 @@ struct LiveCounters {
   long steps = 0;              // per-sample re-tuning steps judged
   long steps_accepted = 0;     // the others were refused, each halving the trust radius
   long evaluations = 0;        // O(n^3) evaluations spent by feed() (batch tune included)
+  long rows_removed = 0;       // sliding window: rows downdated out of the factor
+  long factor_rebuilds = 0;    // sliding window: factors made again from the window's rows
 };
 
 // The current estimate (the forgotten data's figures).
@@ -210,6 +241,10 @@ class LiveFir {
  private:
   explicit LiveFir(const LiveFirOptions& options);
   void absorb(double u, double y);  // u, y baseline-subtracted (raw in constant mode); y NaN: the row is skipped
+  void rotate_in(double* x);        // Givens rotations of the row x (length m) into sqrt(f) R; x is overwritten
+  bool downdate(const double* x);   // R^T R - x x^T, refactored in place (LINPACK dchdd); false: not positive
+  void slide();                     // sliding window: the row that left is removed; periodic exact rebuild
+  void rebuild();                   // the factor made again from the window's rows, in time order
   void start_tracking();
   void step();
   void propose(const Eigen::VectorXd& g);
@@ -237,6 +272,15 @@ class LiveFir {
   Eigen::VectorXd row_;                      // work row [1 (constant mode), phi_t, y_t]
   double n_eff_ = 0.0;
   double sum_y_ = 0.0, sum_yy_ = 0.0;        // forgotten sums of y (for the fit figure)
+
+  // Sliding window: the rows [1, phi_t, y_t] of the last W sample times as they entered
+  // (a ring, row-major, W x m), whether each slot holds a row (a missing output does not),
+  // the next slot to write, the slots filled, and the slots written since the last rebuild.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> ring_;
+  std::vector<char> ring_has_row_;
+  long window_slots_ = 0;
+  long ring_head_ = 0, ring_filled_ = 0, since_rebuild_ = 0;
+  Eigen::VectorXd work_;                     // downdate's solution vector and the row being rotated
 
   Hyper hyper_;
   Eigen::VectorXd z_;                        // ml: the accepted point (hyper_)

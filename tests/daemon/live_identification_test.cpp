@@ -22,13 +22,22 @@ namespace {
 // MET, descent 3.5 MET; VO2 TD 15 s, tau 30 s.
 constexpr double kMlPerKgMinPerMet = 3.5, kAscentMet = 8.8, kDescentMet = 3.5, kTd_s = 15.0, kTau_s = 30.0;
 
-// Rest 90 s, then ascents of 120 s (a 10-s landing in the middle, level) and descents of
-// 90 s until 720 s.
+// Rest 90 s, then ascents of 70 s (a 10-s landing in the middle, level) and descents of
+// 50 s until 720 s: bouts of about the length the protocol's zone makes them (the closed-
+// loop session of session_run_test.cpp: 9 cues in the 570 s after the rest). The
+// detector's phase:
 ExercisePhase scripted(double t_s) {
   if (t_s < 90.0) return ExercisePhase::rest;
-  const double in_period = std::fmod(t_s - 90.0, 210.0);
-  if (in_period < 120.0) return in_period >= 55.0 && in_period < 65.0 ? ExercisePhase::level : ExercisePhase::ascending;
+  const double in_period = std::fmod(t_s - 90.0, 120.0);
+  if (in_period < 70.0) return in_period >= 30.0 && in_period < 40.0 ? ExercisePhase::level : ExercisePhase::ascending;
   return ExercisePhase::descending;
+}
+// The athlete's bout: a landing inside a climb is part of the climb, for its metabolism
+// as for the model's input (identification_input(); the simulated athlete of the session
+// tests does the same, daemon/simulated_athlete.h Activity).
+ExercisePhase bout(double t_s) {
+  const ExercisePhase p = scripted(t_s);
+  return p == ExercisePhase::level ? ExercisePhase::ascending : p;
 }
 
 struct SessionRun {
@@ -51,13 +60,15 @@ SessionRun run_session(const LiveIdentificationOptions& options, std::uint32_t s
       phase = scripted(t);
       live.phase(t, phase);
     }
-    for (const signal::BreathRecord& b : athlete.advance_to(t, phase)) {
+    for (const signal::BreathRecord& b : athlete.advance_to(t, bout(t))) {
       ++r.breaths;
       if (live.breath(b.t_s, b, r.snapshots).outlier()) ++r.outliers;
     }
   }
   return r;
 }
+
+const LiveIdentificationOptions kDefaults{};
 
 const LiveSnapshot* last_of(const SessionRun& r, LiveOutput o) {
   for (auto it = r.snapshots.rbegin(); it != r.snapshots.rend(); ++it)
@@ -66,46 +77,45 @@ const LiveSnapshot* last_of(const SessionRun& r, LiveOutput o) {
 }
 
 // The criterion: the live VO2 model's gain within 10 % and its time index within
-// 15 % of the athlete's descent-to-ascent step. NOT MET, so disabled (run it with
-// --gtest_also_run_disabled_tests: it prints the figures of both offset modes). Measured
-// with seeds 11 and 12 (gain in ml/min per input unit against 1298.5; time index against
-// 56.6 s):
-//   offset = baseline (the rest baseline, before):   751.6 / 52 s and 764.6 / 47 s;
-//   offset = constant (the live default now):        757.2 / 51 s and 769.7 / 47 s.
-// The live estimator is not the cause: on the athlete's noise-free VO2 on this schedule
-// LiveFir ends at 773 (baseline) and 782 (constant), the batch fit_fir of the same 720 s at
-// 771 and 773. The athlete is not linear in the phase code (rest to descent 2.2 MET per
-// unit, descent to ascent 5.3 MET): anchored at the rest baseline the model fits a
-// compromise slope for good. With the constant estimated on the forgotten data (live.h,
-// Offsets) it forgets the rest, but far too slowly for 12 minutes: the 1 <-> 2 alternation
-// tells the constant and the gain apart only through its transients, while the rest rows
-// (misfit ~ 2 MET on the line through descent and ascent, against a noise sd of a few
-// tenths) pin the constant until f^T (misfit / sd)^2 is small, i.e. several W after the
-// rest (LiveFir.ConstantOffsetRecoversTheRecentStepOfANonlinearResponse in
-// tests/model/live_fir_test.cpp: 28 % low 2 W after the rest, within 5 % from 4 W). Here
-// the session ends 630 s = 1.6 W after the rest. Noise-free, the constant-offset live gain
-// on this schedule continued past 720 s: 782 at 12 min, 853 at 24 min, 1231 at 40 min.
-// Two other limits remain even without the rest: the landing (3.5 MET) inside each ascent
-// keeps code 2 (exercise_phase.h), which costs about 8 % of the gain (noise-free, no rest:
-// 1195), and with the rest rows left out altogether (every row whose regressor reaches
-// into the rest) the two cycles of 12 minutes give 1554 (+20 %), noise-free.
+// 15 % of the athlete's descent-to-ascent step (in ml/min per input unit: 1298.5; 56.6 s).
+// NOT MET, so disabled (run it with --gtest_also_run_disabled_tests: it prints, for seeds
+// 11 to 16, the live default and the two other live model classes). Measured:
+//   exponential forgetting, constant (the live default):  -38 % to -36 %, 44-48 s;
+//   exponential forgetting, rest baseline:                 -37 % to -36 %, 44-48 s;
+//   sliding window, constant:                              -52 % to +35 %, 41-69 s.
+// Why (live.h, Offsets and Windows): the athlete is not linear in the phase code (rest to
+// descent 2.2 MET per unit, descent to ascent 5.3). With forgetting, the rest rows still
+// weigh f^630 = 0.21 at the end and pin the line near the compromise of the two slopes.
+// The sliding window drops them (at 720 s it holds the rows from 320 s, whose regressors
+// reach back to 170 s, after the rest), and its mean over seeds is near the athlete's
+// step, but on a window of codes 1 and 2 alone the constant and the FIR's sum are told
+// apart by the transients only: bouts of 50 to 70 s reach 70 to 80 % of their steady
+// state, so the FIR's tail beyond a bout, and with it the gain, is set by the noise and
+// the kernel's prior. A closed-loop session (session_run_test.cpp) scatters as much. What
+// would meet it is a model class that ties the rest to the exercise with the same
+// dynamics (e.g. a static map of the three codes before the FIR, one parameter more),
+// so that the rest anchors the level; not built.
 TEST(LiveIdentification, DISABLED_TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
-  for (std::uint32_t seed : {11u, 12u}) {
-    // The descent-to-ascent step of one input unit (code 1 -> 2): (8.8 - 3.5) MET.
-    const double gain = (kAscentMet - kDescentMet) * kMlPerKgMinPerMet * 70.0;
-    // The mono-exponential with delay reaches 75 % at TD + tau ln 4.
-    const double time_index = kTd_s + kTau_s * std::log(4.0);
-    LiveIdentificationOptions anchored;
-    anchored.fir.offset = identification::OffsetMode::baseline;
-    for (const LiveIdentificationOptions& o : {anchored, LiveIdentificationOptions{}}) {
-      const SessionRun r = run_session(o, seed);
+  // The descent-to-ascent step of one input unit (code 1 -> 2): (8.8 - 3.5) MET.
+  const double gain = (kAscentMet - kDescentMet) * kMlPerKgMinPerMet * 70.0;
+  // The mono-exponential with delay reaches 75 % at TD + tau ln 4.
+  const double time_index = kTd_s + kTau_s * std::log(4.0);
+  LiveIdentificationOptions anchored, sliding;
+  anchored.fir.offset = identification::OffsetMode::baseline;
+  sliding.fir.window = identification::LiveWindow::sliding;
+  for (std::uint32_t seed : {11u, 12u, 13u, 14u, 15u, 16u}) {
+    const LiveIdentificationOptions* const classes[] = {&anchored, &sliding, &kDefaults};
+    for (const LiveIdentificationOptions* o : classes) {
+      const SessionRun r = run_session(*o, seed);
       const LiveSnapshot* vo2 = last_of(r, LiveOutput::vo2);
       ASSERT_NE(vo2, nullptr) << "seed " << seed;
-      std::printf("[ measured ] seed %u, offset %s: live VO2 gain %.1f ml/min per unit (athlete %.1f), time index %.1f s "
-                  "(%.1f), level %.1f ml/min\n",
-                  seed, std::string(identification::to_string(vo2->model.offset)).c_str(), vo2->model.gain, gain,
-                  vo2->model.time_index_s, time_index, vo2->model.baseline_output);
-      if (o.fir.offset == identification::OffsetMode::baseline) continue;
+      std::printf("[ measured ] seed %u, %s window, offset %s: live VO2 gain %.1f ml/min per unit (athlete %.1f, "
+                  "%+.0f %%), time index %.1f s (%.1f), level %.1f ml/min\n",
+                  seed, std::string(identification::to_string(o->fir.window)).c_str(),
+                  std::string(identification::to_string(vo2->model.offset)).c_str(), vo2->model.gain, gain,
+                  100.0 * (vo2->model.gain / gain - 1.0), vo2->model.time_index_s, time_index,
+                  vo2->model.baseline_output);
+      if (o != &kDefaults) continue;
       EXPECT_NEAR(vo2->model.gain, gain, 0.10 * gain) << "seed " << seed;
       EXPECT_NEAR(vo2->model.time_index_s, time_index, 0.15 * time_index) << "seed " << seed;
     }
@@ -127,8 +137,8 @@ TEST(LiveIdentification, TracksBeforeMinuteFiveAndKeepsOutliersOut) {
     EXPECT_EQ(std::fmod(r.snapshots.front().t_s, 5.0), 0.0);
     // The athlete coughs and swallows (1 % each), and the causal median lags the steep
     // rises after a phase change (online_breath_filter_test.cpp measures about 11 % of
-    // the good breaths flagged in the 90 s after a change): 27 and 30 of 230 breaths
-    // flagged with these seeds, where a change comes every 90 to 120 s.
+    // the good breaths flagged in the 90 s after a change): some flagged, well under a
+    // fifth, where a change comes every 50 to 70 s.
     EXPECT_GT(r.outliers, 0) << "seed " << seed;
     EXPECT_LT(r.outliers, r.breaths / 5) << "seed " << seed;
   }

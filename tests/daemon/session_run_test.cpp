@@ -4,7 +4,8 @@
 // breathes through the virtual athlete of physiod --simulate (VO2max 38 ml/kg/min, HR at
 // rest 70 bpm, age 30); the stages' cues go back to the athlete at their session time.
 // Checked against the simulators' truth: the phase, the cues alternating and followed,
-// the periods, every breath through, the live models tracking by minute 5, and the
+// the periods, every breath through, the live models tracking by minute 5, the live VO2
+// model at the protocol's end on the athlete's own descent-to-ascent step, and the
 // whole-session models equal to `physio fit` on the session's grid CSV.
 // Seeds: the athlete's reactions 5, its ankle 20240611 (SimulatedAthleteOptions), the
 // virtual athlete 1 (AthleteOptions).
@@ -154,6 +155,25 @@ TEST(SessionRun, AClosedLoopSessionOnTheSimulators) {
     // The live models track before minute 5.
     ASSERT_FALSE(sink.snapshots.empty());
     EXPECT_LT(sink.snapshots.front().t_s, 300.0);
+    // The live VO2 model at the protocol's end (the last snapshot before the recovery),
+    // printed against the virtual athlete's own descent-to-ascent step (virtual_athlete.h):
+    // one input unit (code 1 -> 2) is (8.8 - 3.5) MET x 3.5 ml/kg/min x 70 kg (the session
+    // has no mass, so the model is in ml/min); the mono-exponential with delay reaches 75 %
+    // at TD + tau ln 4 (15 s, 30 s). Issue 14 asks 10 % and 15 %; not met by the live model
+    // class (live_identification_test.cpp, the disabled test, has the figures and why).
+    const auto ended = sink.of(protocol::EventKind::session_ended);
+    ASSERT_EQ(ended.size(), 1u);
+    const LiveSnapshot* vo2 = nullptr;
+    for (const LiveSnapshot& snap : sink.snapshots)
+      if (snap.output == LiveOutput::vo2 && snap.t_s <= ended.front().t_s) vo2 = &snap;
+    ASSERT_NE(vo2, nullptr);
+    EXPECT_EQ(vo2->column, "vo2_ml_min");
+    const double step_gain = (8.8 - 3.5) * 3.5 * 70.0, time_index = 15.0 + 30.0 * std::log(4.0);
+    std::printf("[ measured ] live VO2 model at %.0f s: gain %.1f ml/min per unit (athlete %.1f, %+.1f %%), time index "
+                "%.1f s (%.1f, %+.1f %%)\n",
+                vo2->t_s, vo2->model.gain, step_gain, 100.0 * (vo2->model.gain / step_gain - 1.0),
+                vo2->model.time_index_s, time_index, 100.0 * (vo2->model.time_index_s / time_index - 1.0));
+    EXPECT_GT(vo2->model.gain, 0.0) << "VO2 rises with the input code";
   }
 
   // The whole-session models: what physio fit gives on the session's grid CSV, with the

@@ -71,8 +71,15 @@ Simulated first_order(const Eigen::VectorXd& u, const std::vector<double>& gain,
 // Batch reference of the live factor after the first T samples: baseline = mean of the
 // first K, regressor of the baseline-subtracted input, row t weighted sqrt(f^(T-1-t)),
 // row weights of `drop` rows zero (missing outputs); one Householder QR (regression.h).
+// With sliding > 0 the weights are those of a sliding window of that many sample times
+// instead: 1 for t >= T - sliding, 0 before (f unused).
+double row_weight2(double f, int sliding, int T, int t) {
+  if (sliding > 0) return t >= T - sliding ? 1.0 : 0.0;
+  return std::pow(f, T - 1 - t);
+}
+
 QrData forgotten_batch(const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_all, int n, double f, int K,
-                       Prewindow pre, int T, const std::vector<int>& drop = {}) {
+                       Prewindow pre, int T, const std::vector<int>& drop = {}, int sliding = 0) {
   Eigen::VectorXd u = u_all.head(T), y = y_all.head(T);
   const double bu = u.head(K).mean(), by = y.head(K).mean();
   u.array() -= bu;
@@ -80,7 +87,7 @@ QrData forgotten_batch(const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_al
   Eigen::MatrixXd Phi = fir_regressor(u, n, pre);
   double n_eff = 0.0;
   for (int t = 0; t < T; ++t) {
-    double w2 = std::pow(f, T - 1 - t);
+    double w2 = row_weight2(f, sliding, T, t);
     for (int d : drop)
       if (d == t) w2 = 0.0;
     const double w = std::sqrt(w2);
@@ -97,11 +104,11 @@ QrData forgotten_batch(const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_al
 // means, is (I - q0 q0^T) W^1/2 [Phi Y] with q0 = W^1/2 1 / |W^1/2 1|, whose QR factor is
 // the trailing block of the factor of W^1/2 [1 Phi Y]; n_samples sum w - 1.
 QrData forgotten_batch_constant(const Eigen::VectorXd& u_all, const Eigen::VectorXd& y_all, int n, double f,
-                                Prewindow pre, int T) {
+                                Prewindow pre, int T, int sliding = 0) {
   Eigen::VectorXd y = y_all.head(T);
   Eigen::MatrixXd Phi = fir_regressor(u_all.head(T), n, pre);
   Eigen::VectorXd w(T);
-  for (int t = 0; t < T; ++t) w(t) = std::pow(f, T - 1 - t);
+  for (int t = 0; t < T; ++t) w(t) = row_weight2(f, sliding, T, t);
   const double sw = w.sum();
   const Eigen::RowVectorXd phi_mean = (w.transpose() * Phi) / sw;
   const double y_mean = w.dot(y) / sw;
@@ -216,6 +223,73 @@ TEST(LiveFir, MissingSamplesMatchTheBatchFactorWithThoseRowsAbsent) {
   EXPECT_EQ(fresh.feed(std::nan(""), 1.0), FeedStatus::refused);
   EXPECT_EQ(fresh.counters().samples_refused, 1);
   EXPECT_EQ(fresh.counters().samples_fed, 1);
+}
+
+TEST(LiveFir, SlidingWindowFactorEqualsTheBatchFactorOfTheLastWRows) {
+  // Seed 13: u normal, y from a random decaying FIR plus noise and an offset; n = 15,
+  // W = 40 sliding, K = 10; every 7th output missing (a slot without a row). Checked while
+  // the window fills, just after it is full, between and after the exact rebuilds (every
+  // W samples), for both offsets: the factor is the batch factor of the rows of the last W
+  // sample times, with the regressor of the whole record (the inputs before the window
+  // still fill its lags).
+  const int n = 15, K = 10, N = 400, W = 40;
+  Rng rng(13);
+  Eigen::VectorXd u(N), y(N), g(n);
+  for (int k = 0; k < n; ++k) g(k) = std::pow(0.8, k) * rng.normal();
+  for (int t = 0; t < N; ++t) u(t) = 3.0 + rng.normal();
+  const Eigen::MatrixXd Phi = fir_regressor(u, n, Prewindow::hold);
+  for (int t = 0; t < N; ++t) y(t) = 5.0 + Phi.row(t).dot(g) + 0.3 * rng.normal();
+  std::vector<int> missing;
+  for (int t = K + 3; t < N; t += 7) missing.push_back(t);
+  for (OffsetMode offset : {OffsetMode::baseline, OffsetMode::constant}) {
+    LiveFirOptions o;
+    o.order = n;
+    o.window_samples = W;
+    o.window = LiveWindow::sliding;
+    o.offset = offset;
+    o.baseline_samples = K;
+    o.tune.tuning = Tuning::fixed;
+    LiveFir live = make(o);
+    EXPECT_EQ(live.forgetting(), 1.0);
+    double worst = 0.0;
+    for (int T = 1; T <= N; ++T) {
+      const bool miss = std::find(missing.begin(), missing.end(), T - 1) != missing.end();
+      live.feed(u(T - 1), miss ? std::numeric_limits<double>::quiet_NaN() : y(T - 1));
+      if (T < K + 1 || !(T == K + 5 || T == W || T == W + 1 || T % 37 == 0 || T == N)) continue;
+      std::vector<int> drop;
+      for (int d : missing)
+        if (d < T) drop.push_back(d);
+      QrData b;
+      if (offset == OffsetMode::constant) {
+        // forgotten_batch_constant's reference with the missing outputs' rows at weight 0.
+        Eigen::MatrixXd P = fir_regressor(u.head(T), n, Prewindow::hold);
+        Eigen::VectorXd yy = y.head(T), w(T);
+        for (int t = 0; t < T; ++t) w(t) = row_weight2(1.0, W, T, t);
+        for (int d : drop) w(d) = 0.0;
+        const double sw = w.sum();
+        const Eigen::RowVectorXd pm = (w.transpose() * P) / sw;
+        const double ym = w.dot(yy) / sw;
+        P.rowwise() -= pm;
+        yy.array() -= ym;
+        for (int t = 0; t < T; ++t) P.row(t) *= std::sqrt(w(t)), yy(t) *= std::sqrt(w(t));
+        b = compress(P, yy, sw - 1.0);
+      } else {
+        b = forgotten_batch(u, y, n, 1.0, K, Prewindow::hold, T, drop, W);
+      }
+      const QrData a = live.qr_data();
+      ASSERT_NEAR(a.n_samples, b.n_samples, 1e-9) << "T = " << T;
+      const FactorDiff diff = factor_diff(a, b, T >= W);
+      worst = std::max({worst, diff.gram, diff.cross, diff.resid});
+      EXPECT_LT(diff.gram, 1e-10) << "T = " << T;
+      EXPECT_LT(diff.cross, 1e-10) << "T = " << T;
+      EXPECT_LT(diff.resid, 1e-8) << "T = " << T;
+    }
+    const LiveCounters& c = live.counters();
+    std::printf("[ measured ] sliding factor (%s): worst relative difference %.1e; %ld rows removed, %ld rebuilds\n",
+                std::string(to_string(offset)).c_str(), worst, c.rows_removed, c.factor_rebuilds);
+    EXPECT_GT(c.rows_removed, 300);
+    EXPECT_GE(c.factor_rebuilds, N / W - 1);
+  }
 }
 
 TEST(LiveFir, WithoutForgettingAndFixedHyperparametersThetaEqualsBatchFit) {
@@ -577,14 +651,26 @@ TEST(LiveFir, ConstantOffsetRecoversTheRecentStepOfANonlinearResponse) {
   ob.offset = OffsetMode::baseline;
   ob.baseline_samples = rest;
   LiveFir anchored = make(ob);
-  std::printf("[ measured ] nonlinear levels, live gain with the constant (anchored at the rest baseline):");
+  LiveFirOptions os = o;
+  os.window = LiveWindow::sliding;
+  LiveFir slid = make(os);
+  // The sliding window holds no row whose regressor reaches into the rest from W + n
+  // samples after it: from then on its model is that of codes 1 and 2 alone.
+  const int clear = rest + static_cast<int>(W) + n;
+  double slid_worst = 0.0;
+  std::printf("[ measured ] nonlinear levels, live gain with the constant (anchored at the rest baseline) [sliding]:");
   for (int t = 0; t < N; ++t) {
     live.feed(code(t), s.y(t));
     anchored.feed(code(t), s.y(t));
+    slid.feed(code(t), s.y(t));
+    if (t + 1 >= clear && (t + 1 - clear) % 30 == 0)
+      slid_worst = std::max(slid_worst, std::abs(slid.snapshot().gain - truth) / truth);
     if (t + 1 > rest && (t + 1 - rest) % static_cast<int>(2 * W) == 0)
-      std::printf(" %.0f W: %.1f (%.1f);", (t + 1 - rest) / W, live.snapshot().gain, anchored.snapshot().gain);
+      std::printf(" %.0f W: %.1f (%.1f) [%.1f];", (t + 1 - rest) / W, live.snapshot().gain, anchored.snapshot().gain,
+                  slid.snapshot().gain);
   }
-  std::printf(" truth %.1f\n", truth);
+  std::printf(" truth %.1f; sliding, every 30 s from W + n after the rest: worst %.1f %%\n", truth,
+              100.0 * slid_worst);
   const LiveEstimate est = live.snapshot(), base = anchored.snapshot();
   ASSERT_TRUE(est.available && base.available);
   // The live estimate against the batch ML tune of its own forgotten factor.
@@ -600,6 +686,7 @@ TEST(LiveFir, ConstantOffsetRecoversTheRecentStepOfANonlinearResponse) {
   EXPECT_NEAR(est.gain, ref_gain, 2e-3 * std::abs(ref_gain));
   EXPECT_NEAR(est.intercept, level_of[2] - 2.0 * step_gain, 0.1 * step_gain);
   EXPECT_LT(base.gain, 0.9 * truth);  // the anchored model's compromise
+  EXPECT_LT(slid_worst, 0.10);  // the sliding window has forgotten the rest for good
 }
 
 TEST(LiveFir, StatesCountersAndSnapshots) {
