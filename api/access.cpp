@@ -17,7 +17,7 @@ bool is_read(http::verb m) { return m == http::verb::get || m == http::verb::hea
 }  // namespace
 
 AccessNeed access_need(std::string_view path) {
-  if (!path.starts_with(kApiPrefix)) return AccessNeed::open;
+  if (!path.starts_with(kApiPrefix) || path == kOpenApiPath) return AccessNeed::open;
   if (path == kHealthPath || path == kWatchPath) return AccessNeed::live_read;
   return AccessNeed::token;
 }

@@ -2,7 +2,8 @@
 // header) and the caller (loopback or not) to allowed or refused, for the router and the
 // watch's handshake. No clock, no I/O: tested table by table (tests/api/access_test.cpp).
 //
-// - The dashboard's static files are open: the page must load to read its token.
+// - The dashboard's static files are open: the page must load to read its token. So is
+//   the OpenAPI document (it describes the routes and holds no data).
 // - The live watch and health are live reads: open from loopback (the gateway itself),
 //   or from anywhere when AccessPolicy::open_read; else they need the token.
 // - Every other /api/ route needs the token: every write, and every read of stored data

@@ -1,4 +1,4 @@
-// The route table of the REST API and the static dashboard files.
+// Routing: the REST API's routes (the table of routes.h) and the static dashboard files.
 #include "api/router.h"
 
 #include <boost/beast/websocket/rfc6455.hpp>
@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "api/json_mapping.h"
+#include "api/openapi_document.h"
+#include "api/routes.h"
 #include "api/session_json.h"
 #include "api/target.h"
 
@@ -60,23 +62,41 @@ Response session_response(const Request& req, const SessionReply& r) {
   return json_response(status_of(r.outcome), to_json(*r.session), req.version(), req.keep_alive());
 }
 
-// POST /api/v1/sessions, POST /api/v1/sessions/{id}/stop, GET /api/v1/sessions/{id}.
-std::optional<Response> route_sessions(const Request& req, const std::string& path, Backend& backend) {
-  if (path == kSessionsPath) {
-    if (req.method() != http::verb::post) return method_not_allowed(req, "POST");
-    const auto parsed = parse_session_start(req.body());
-    if (const std::string* error = std::get_if<std::string>(&parsed))
-      return error_response(http::status::bad_request, *error, req.version(), req.keep_alive());
-    return session_response(req, backend.start_session(std::get<SessionStart>(parsed)));
+Response openapi_response(const Request& req) {
+  Response res{http::status::ok, req.version()};
+  res.set(http::field::content_type, "application/json");
+  res.keep_alive(req.keep_alive());
+  res.body() = std::string(openapi_document());
+  res.prepare_payload();
+  return res;
+}
+
+// A matched route whose table entry takes the request's method (routes.h).
+Response dispatch(const Request& req, const RouteMatch& m, const RouteContext& ctx) {
+  switch (m.spec->id) {
+    case RouteId::health:
+      return json_response(http::status::ok, to_json(ctx.backend.health()), req.version(), req.keep_alive());
+    case RouteId::watch: {
+      if (!ctx.watch)
+        return error_response(http::status::service_unavailable, "the watch is not running", req.version(),
+                              req.keep_alive());
+      Response r = error_response(http::status::upgrade_required,
+                                  "a WebSocket endpoint: connect with 'Upgrade: websocket'", req.version(),
+                                  req.keep_alive());
+      r.set(http::field::upgrade, "websocket");
+      return r;
+    }
+    case RouteId::openapi: return openapi_response(req);
+    case RouteId::sessions: {
+      const auto parsed = parse_session_start(req.body());
+      if (const std::string* error = std::get_if<std::string>(&parsed))
+        return error_response(http::status::bad_request, *error, req.version(), req.keep_alive());
+      return session_response(req, ctx.backend.start_session(std::get<SessionStart>(parsed)));
+    }
+    case RouteId::session: return session_response(req, ctx.backend.session(*m.id));
+    case RouteId::session_stop: return session_response(req, ctx.backend.stop_session(*m.id));
   }
-  const std::optional<SessionPath> p = parse_session_path(path);
-  if (!p) return std::nullopt;
-  if (p->stop) {
-    if (req.method() != http::verb::post) return method_not_allowed(req, "POST");
-    return session_response(req, backend.stop_session(p->id));
-  }
-  if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
-  return session_response(req, backend.session(p->id));
+  return error_response(http::status::internal_server_error, "unrouted", req.version(), req.keep_alive());
 }
 
 }  // namespace
@@ -111,21 +131,10 @@ Response route(const Request& req, const RouteContext& ctx, const Caller& caller
                             req.version(), false);
     if (std::optional<Response> refused = access_refusal(req, ctx, caller)) return std::move(*refused);
     const std::string& path = target->path;
-    if (path == kHealthPath) {
-      if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");
-      return json_response(http::status::ok, to_json(ctx.backend.health()), req.version(), req.keep_alive());
+    if (const std::optional<RouteMatch> m = match_route(path)) {
+      if (!find_operation(*m->spec, req.method())) return method_not_allowed(req, allow_list(*m->spec));
+      return dispatch(req, *m, ctx);
     }
-    if (path == kWatchPath) {
-      if (!ctx.watch)
-        return error_response(http::status::service_unavailable, "the watch is not running", req.version(),
-                              req.keep_alive());
-      Response r = error_response(http::status::upgrade_required,
-                                  "a WebSocket endpoint: connect with 'Upgrade: websocket'", req.version(),
-                                  req.keep_alive());
-      r.set(http::field::upgrade, "websocket");
-      return r;
-    }
-    if (std::optional<Response> r = route_sessions(req, path, ctx.backend)) return std::move(*r);
     if (path.starts_with(kApiPrefix))
       return error_response(http::status::not_found, "no such endpoint: " + path, req.version(), req.keep_alive());
     if (!is_read(req)) return method_not_allowed(req, "GET, HEAD");

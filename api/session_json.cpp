@@ -1,7 +1,6 @@
 // The session routes' wire form (see session_json.h).
 #include "api/session_json.h"
 
-#include <charconv>
 #include <chrono>
 #include <cmath>
 
@@ -98,25 +97,6 @@ nlohmann::json to_json(const SessionView& s) {
           {"calibration", calibration_of(s)},
           {"stored", {{"breaths", s.breaths}, {"vo2_sum_ml_min", s.vo2_sum_ml_min}, {"events", s.events},
                       {"last_seq", s.last_seq}}}};
-}
-
-std::optional<SessionPath> parse_session_path(std::string_view path) {
-  constexpr std::size_t kMaxIdDigits = 18;  // below 2^63
-  std::string_view prefix = kSessionsPath;
-  if (!path.starts_with(prefix) || path.size() <= prefix.size() || path[prefix.size()] != '/') return std::nullopt;
-  std::string_view rest = path.substr(prefix.size() + 1);
-  SessionPath p;
-  constexpr std::string_view kStop = "/stop";
-  if (rest.ends_with(kStop)) {
-    p.stop = true;
-    rest.remove_suffix(kStop.size());
-  }
-  if (rest.empty() || rest.size() > kMaxIdDigits) return std::nullopt;
-  for (char c : rest)
-    if (c < '0' || c > '9') return std::nullopt;
-  std::from_chars(rest.data(), rest.data() + rest.size(), p.id);
-  if (p.id <= 0) return std::nullopt;
-  return p;
 }
 
 }  // namespace physiod::api

@@ -20,14 +20,6 @@ std::variant<SessionStart, std::string> parse_session_start(std::string_view bod
 
 nlohmann::json to_json(const SessionView& s);
 
-// "/api/v1/sessions/ID" and "/api/v1/sessions/ID/stop" -> ID; nullopt for any other path
-// (an ID is 1..18 decimal digits).
-struct SessionPath {
-  std::int64_t id = 0;
-  bool stop = false;
-};
-std::optional<SessionPath> parse_session_path(std::string_view path);
-
 inline constexpr std::string_view kSessionsPath = "/api/v1/sessions";
 
 }  // namespace physiod::api

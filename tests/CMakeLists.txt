@@ -77,3 +77,7 @@ endif()
 add_test(NAME DashboardBrowser COMMAND ${PHYSIOD_NODE} --test ${PHYSIOD_ROOT}/tests/web/dashboard.test.mjs)
 set_tests_properties(DashboardBrowser PROPERTIES LABELS web TIMEOUT 120
   ENVIRONMENT "PHYSIOD_BIN=$<TARGET_FILE:physiod>;SCREENSHOT_DIR=${CMAKE_BINARY_DIR}")
+# The OpenAPI document (api/openapi.json) through an independent OpenAPI 3.1 validator from
+# npm (tests/web/package-lock.json pins it; scripts/test installs it).
+add_test(NAME OpenApiValidator COMMAND ${PHYSIOD_NODE} --test ${PHYSIOD_ROOT}/tests/web/openapi.test.mjs)
+set_tests_properties(OpenApiValidator PROPERTIES LABELS web TIMEOUT 60)

@@ -1,0 +1,104 @@
+// The REST API's route table and its path matcher (routes.h).
+#include "api/routes.h"
+
+#include <charconv>
+
+#include "api/paths.h"
+#include "api/session_json.h"
+
+namespace physiod::api {
+namespace {
+
+using http_status = boost::beast::http::status;
+using verb = boost::beast::http::verb;
+
+const std::vector<RouteSpec>& table() {
+  static const std::vector<RouteSpec> kTable = {
+      {RouteId::health,
+       kHealthPath,
+       {{verb::get, {http_status::ok, http_status::unauthorized}}, {verb::head, {http_status::ok, http_status::unauthorized}}}},
+      {RouteId::watch,
+       kWatchPath,
+       {{verb::get,
+         {http_status::switching_protocols, http_status::unauthorized, http_status::upgrade_required,
+          http_status::service_unavailable}}}},
+      {RouteId::openapi, kOpenApiPath, {{verb::get, {http_status::ok}}, {verb::head, {http_status::ok}}}},
+      {RouteId::sessions,
+       kSessionsPath,
+       {{verb::post, {http_status::created, http_status::bad_request, http_status::unauthorized, http_status::conflict}}}},
+      {RouteId::session,
+       "/api/v1/sessions/{id}",
+       {{verb::get, {http_status::ok, http_status::unauthorized, http_status::not_found}},
+        {verb::head, {http_status::ok, http_status::unauthorized, http_status::not_found}}}},
+      {RouteId::session_stop,
+       "/api/v1/sessions/{id}/stop",
+       {{verb::post, {http_status::ok, http_status::unauthorized, http_status::not_found, http_status::conflict}}}},
+  };
+  return kTable;
+}
+
+constexpr std::string_view kIdSegment = "{id}";
+constexpr std::size_t kMaxIdDigits = 18;  // below 2^63
+
+std::optional<std::int64_t> parse_id(std::string_view s) {
+  if (s.empty() || s.size() > kMaxIdDigits) return std::nullopt;
+  for (char c : s)
+    if (c < '0' || c > '9') return std::nullopt;
+  std::int64_t id = 0;
+  std::from_chars(s.data(), s.data() + s.size(), id);
+  if (id <= 0) return std::nullopt;
+  return id;
+}
+
+// The '/'-separated segments after the leading '/' (empty ones kept: "/a//b/" has four).
+std::vector<std::string_view> segments(std::string_view path) {
+  std::vector<std::string_view> out;
+  if (!path.starts_with('/')) return out;
+  path.remove_prefix(1);
+  for (std::size_t slash; (slash = path.find('/')) != std::string_view::npos; path.remove_prefix(slash + 1))
+    out.push_back(path.substr(0, slash));
+  out.push_back(path);
+  return out;
+}
+
+std::optional<RouteMatch> match(const RouteSpec& spec, std::string_view path) {
+  const std::vector<std::string_view> t = segments(spec.path), p = segments(path);
+  if (t.size() != p.size() || p.empty()) return std::nullopt;
+  RouteMatch m{&spec, std::nullopt};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] == kIdSegment) {
+      m.id = parse_id(p[i]);
+      if (!m.id) return std::nullopt;
+    } else if (t[i] != p[i]) {
+      return std::nullopt;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+std::span<const RouteSpec> route_table() { return table(); }
+
+std::optional<RouteMatch> match_route(std::string_view path) {
+  for (const RouteSpec& spec : table())
+    if (std::optional<RouteMatch> m = match(spec, path)) return m;
+  return std::nullopt;
+}
+
+const Operation* find_operation(const RouteSpec& spec, boost::beast::http::verb method) {
+  for (const Operation& op : spec.operations)
+    if (op.method == method) return &op;
+  return nullptr;
+}
+
+std::string allow_list(const RouteSpec& spec) {
+  std::string out;
+  for (const Operation& op : spec.operations) {
+    if (!out.empty()) out += ", ";
+    out += std::string(boost::beast::http::to_string(op.method));
+  }
+  return out;
+}
+
+}  // namespace physiod::api
