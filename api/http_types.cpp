@@ -5,6 +5,14 @@
 
 namespace physiod::api {
 
+bool is_json_content_type(std::string_view content_type) {
+  if (content_type.empty()) return true;
+  std::string type(content_type.substr(0, content_type.find(';')));
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
+  for (char& c : type) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);  // RFC 9110 8.3.1: case-insensitive
+  return type == "application/json" || (type.starts_with("application/") && type.ends_with("+json"));
+}
+
 Response json_response(http::status status, const nlohmann::json& body, unsigned version, bool keep_alive) {
   Response res{status, version};
   res.set(http::field::content_type, "application/json");

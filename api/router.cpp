@@ -88,9 +88,14 @@ Response dispatch(const Request& req, const RouteMatch& m, const RouteContext& c
     }
     case RouteId::openapi: return openapi_response(req);
     case RouteId::sessions: {
+      if (!is_json_content_type(req[http::field::content_type]))
+        return error_response(http::status::unsupported_media_type,
+                              "the body must be application/json (got Content-Type " +
+                                  std::string(req[http::field::content_type]) + ")",
+                              req.version(), req.keep_alive());
       const auto parsed = parse_session_start(req.body());
-      if (const std::string* error = std::get_if<std::string>(&parsed))
-        return error_response(http::status::bad_request, *error, req.version(), req.keep_alive());
+      if (const BodyError* error = std::get_if<BodyError>(&parsed))
+        return error_response(error->status, error->message, req.version(), req.keep_alive());
       return session_response(req, ctx.backend.start_session(std::get<SessionStart>(parsed)));
     }
     case RouteId::session: return session_response(req, ctx.backend.session(*m.id));

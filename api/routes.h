@@ -10,8 +10,9 @@
 // Statuses: those the route's handler or the access rules (401, access.h) can answer for
 // a well-formed target; 101 is the watch's upgrade, which the HTTP session answers
 // (http_session.h, is_watch_upgrade() of router.h: a GET asking for a WebSocket). Every route also answers 400 to
-// a malformed target (target.h) before it is matched, and 405 to a method it lacks; the
-// document states both once, in its description, as this table does here.
+// a malformed target (target.h) before it is matched, and 405 to a method it lacks, and
+// the server's parser (http_session.h) answers 400, 413 and 431 before any route; the
+// document states these once, in its description, as this comment does here.
 #pragma once
 
 #include <boost/beast/http/status.hpp>

@@ -26,44 +26,48 @@ constexpr std::size_t kMaxNameBytes = 200;
 constexpr int kFirstPlausibleYear = 2025;
 constexpr int kLastPlausibleYear = 2099;
 
-std::string read_number(const nlohmann::json& athlete, const Range& r, std::optional<double>& out) {
+BodyError shape(std::string message) { return {http::status::bad_request, std::move(message)}; }
+BodyError impossible(std::string message) { return {http::status::unprocessable_entity, std::move(message)}; }
+
+std::optional<BodyError> read_number(const nlohmann::json& athlete, const Range& r, std::optional<double>& out) {
   const auto it = athlete.find(r.member);
-  if (it == athlete.end() || it->is_null()) return {};
-  if (!it->is_number()) return std::string("athlete.") + r.member + " must be a number";
+  if (it == athlete.end() || it->is_null()) return std::nullopt;
+  if (!it->is_number()) return shape(std::string("athlete.") + r.member + " must be a number");
   const double v = it->get<double>();
   if (!std::isfinite(v) || v < r.lo || v > r.hi)
-    return std::string("athlete.") + r.member + " must lie in [" + text::shortest(r.lo) + ", " +
-           text::shortest(r.hi) + "] (got " + text::shortest(v) + ")";
+    return impossible(std::string("athlete.") + r.member + " must lie in [" + text::shortest(r.lo) + ", " +
+                      text::shortest(r.hi) + "] (got " + text::shortest(v) + ")");
   out = v;
-  return {};
+  return std::nullopt;
 }
 
 }  // namespace
 
-std::variant<SessionStart, std::string> parse_session_start(std::string_view body) {
+std::variant<SessionStart, BodyError> parse_session_start(std::string_view body) {
   const nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return std::string("the body must be a JSON object");
+  if (j.is_discarded()) return BodyError{http::status::unsupported_media_type, "the body is not JSON"};
+  if (!j.is_object()) return shape("the body must be a JSON object");
   const auto a = j.find("athlete");
-  if (a == j.end() || !a->is_object()) return std::string("athlete must be an object");
+  if (a == j.end() || !a->is_object()) return shape("athlete must be an object");
   SessionStart s;
   const auto name = a->find("name");
-  if (name == a->end() || !name->is_string()) return std::string("athlete.name must be a string");
+  if (name == a->end() || !name->is_string()) return shape("athlete.name must be a string");
   s.athlete = name->get<std::string>();
   if (s.athlete.empty() || s.athlete.size() > kMaxNameBytes || !text::is_valid_utf8(s.athlete))
-    return "athlete.name must be 1 to " + std::to_string(kMaxNameBytes) + " bytes of UTF-8";
+    return impossible("athlete.name must be 1 to " + std::to_string(kMaxNameBytes) + " bytes of UTF-8");
   for (const auto& [range, out] : {std::pair{&kAge, &s.age_years}, std::pair{&kMass, &s.mass_kg},
                                    std::pair{&kHrMax, &s.hr_max_bpm}})
-    if (std::string e = read_number(*a, *range, *out); !e.empty()) return e;
+    if (std::optional<BodyError> e = read_number(*a, *range, *out)) return *e;
   if (!s.age_years && !s.hr_max_bpm)
-    return std::string("athlete.age_years or athlete.hr_max_bpm is needed: the zone is a fraction of HRmax");
+    return shape("athlete.age_years or athlete.hr_max_bpm is needed: the zone is a fraction of HRmax");
   if (const auto c = j.find("client_utc"); c != j.end() && !c->is_null()) {
     const std::optional<std::chrono::system_clock::time_point> t =
         c->is_string() ? text::parse_utc_text(c->get<std::string>()) : std::nullopt;
-    if (!t) return "client_utc must be an RFC 3339 time such as 2026-12-18T09:30:00Z (got " + c->dump() + ")";
+    if (!t) return shape("client_utc must be an RFC 3339 time such as 2026-12-18T09:30:00Z (got " + c->dump() + ")");
     const int year = static_cast<int>(std::chrono::year_month_day(std::chrono::floor<std::chrono::days>(*t)).year());
     if (year < kFirstPlausibleYear || year > kLastPlausibleYear)
-      return "client_utc " + c->get<std::string>() + " is not a plausible time (years " +
-             std::to_string(kFirstPlausibleYear) + " to " + std::to_string(kLastPlausibleYear) + ")";
+      return impossible("client_utc " + c->get<std::string>() + " is not a plausible time (years " +
+                        std::to_string(kFirstPlausibleYear) + " to " + std::to_string(kLastPlausibleYear) + ")");
     s.client_utc = *t;
   }
   return s;

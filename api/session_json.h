@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "api/backend.h"
+#include "api/http_types.h"
 
 namespace physiod::api {
 
@@ -15,8 +16,9 @@ namespace physiod::api {
 //  "client_utc": RFC 3339 TEXT}: name required; age or a measured HRmax required (the
 // protocol's zone is a fraction of HRmax); client_utc optional (the client's clock, taken
 // as the session's UTC when the gateway's is not synchronised; years 2025 to 2099). The
-// error text says which member is wrong and why.
-std::variant<SessionStart, std::string> parse_session_start(std::string_view body);
+// error says which member is wrong and why, with its status (BodyError, http_types.h): 415
+// not JSON, 400 not the shape, 422 out of range.
+std::variant<SessionStart, BodyError> parse_session_start(std::string_view body);
 
 nlohmann::json to_json(const SessionView& s);
 

@@ -283,8 +283,9 @@ TEST(JsonBodies, ANumberBeyondADoubleIsABadTextNotAnException) {
   EXPECT_FALSE(c.ok);
   EXPECT_NE(c.message.find("not JSON"), std::string::npos) << c.message;
   const auto s = parse_session_start(text);
-  ASSERT_TRUE(std::holds_alternative<std::string>(s));
-  EXPECT_EQ(std::get<std::string>(s), "the body must be a JSON object");
+  ASSERT_TRUE(std::holds_alternative<BodyError>(s));
+  EXPECT_EQ(std::get<BodyError>(s).status, http::status::unsupported_media_type);
+  EXPECT_EQ(std::get<BodyError>(s).message, "the body is not JSON");
 }
 
 // The starting client's clock (client_utc): RFC 3339, offsets read, implausible years and
@@ -297,17 +298,20 @@ TEST(JsonBodies, ASessionStartReadsTheClientsClock) {
   EXPECT_FALSE(std::get<SessionStart>(none).client_utc);
   EXPECT_FALSE(std::get<SessionStart>(with(R"(, "client_utc": null)")).client_utc);
   const auto given = with(R"(, "client_utc": "2026-12-18T10:30:00.250+01:00")");
-  ASSERT_TRUE(std::holds_alternative<SessionStart>(given)) << std::get<std::string>(given);
+  ASSERT_TRUE(std::holds_alternative<SessionStart>(given)) << std::get<BodyError>(given).message;
   using namespace std::chrono;
   EXPECT_EQ(*std::get<SessionStart>(given).client_utc, sys_days{year{2026} / 12 / 18} + 9h + 30min + 250ms);
-  for (const auto& [member, message] : std::vector<std::pair<std::string, std::string>>{
-           {R"(, "client_utc": "2026-12-18 09:30")", "client_utc must be an RFC 3339 time"},
-           {R"(, "client_utc": 1766050200)", "client_utc must be an RFC 3339 time"},
-           {R"(, "client_utc": "1970-01-01T00:00:00Z")", "is not a plausible time (years 2025 to 2099)"},
-           {R"(, "client_utc": "2150-01-01T00:00:00Z")", "is not a plausible time"}}) {
+  // Not a time: the shape is wrong (400); a time no clock can have had: impossible (422).
+  for (const auto& [member, status, message] : std::vector<std::tuple<std::string, http::status, std::string>>{
+           {R"(, "client_utc": "2026-12-18 09:30")", http::status::bad_request, "client_utc must be an RFC 3339 time"},
+           {R"(, "client_utc": 1766050200)", http::status::bad_request, "client_utc must be an RFC 3339 time"},
+           {R"(, "client_utc": "1970-01-01T00:00:00Z")", http::status::unprocessable_entity,
+            "is not a plausible time (years 2025 to 2099)"},
+           {R"(, "client_utc": "2150-01-01T00:00:00Z")", http::status::unprocessable_entity, "is not a plausible time"}}) {
     const auto r = with(member);
-    ASSERT_TRUE(std::holds_alternative<std::string>(r)) << member;
-    EXPECT_NE(std::get<std::string>(r).find(message), std::string::npos) << std::get<std::string>(r);
+    ASSERT_TRUE(std::holds_alternative<BodyError>(r)) << member;
+    EXPECT_EQ(std::get<BodyError>(r).status, status) << member;
+    EXPECT_NE(std::get<BodyError>(r).message.find(message), std::string::npos) << std::get<BodyError>(r).message;
   }
 }
 

@@ -148,6 +148,8 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
       {verb::post, "/api/v1/sessions", ann},  // a second running session
       {verb::post, "/api/v1/sessions", R"({"athlete":{"age_years":30}})"},
       {verb::post, "/api/v1/sessions", ann, false},
+      {verb::post, "/api/v1/sessions", "not json"},
+      {verb::post, "/api/v1/sessions", R"({"athlete":{"name":"Ann","age_years":300}})"},
       {verb::get, "/api/v1/sessions/1", ""},
       {verb::head, "/api/v1/sessions/1", ""},
       {verb::get, "/api/v1/sessions/7", ""},

@@ -80,19 +80,39 @@ TEST_F(RouterTest, SessionRoutesStartStopAndRefuseWithReasons) {
   r = post("/api/v1/sessions/1/stop", "");
   EXPECT_EQ(r.result(), http::status::conflict);
   EXPECT_NE(r.body().find("not running"), std::string::npos) << r.body();
-  // Bad bodies: each says which member and why.
-  for (const auto& [body, needle] : std::vector<std::pair<std::string, std::string>>{
-           {"not json", "JSON object"},
-           {R"({"athlete":{"age_years":30}})", "athlete.name"},
-           {R"({"athlete":{"name":"Ann"}})", "age_years or athlete.hr_max_bpm"},
-           {R"({"athlete":{"name":"Ann","age_years":300}})", "athlete.age_years must lie in [10, 100] (got 300)"},
-           {R"({"athlete":{"name":"Ann","age_years":30,"mass_kg":"heavy"}})", "athlete.mass_kg must be a number"},
-           {"{\"athlete\":{\"name\":\"\xff\",\"age_years\":30}}", "JSON object"},
+  // Bad bodies: each says which member and why, with its status: 415 not JSON (bytes
+  // that are not UTF-8 make no JSON string), 400 not the shape, 422 out of range.
+  for (const auto& [body, status, needle] : std::vector<std::tuple<std::string, http::status, std::string>>{
+           {"not json", http::status::unsupported_media_type, "not JSON"},
+           {"{\"athlete\":{\"name\":\"\xff\",\"age_years\":30}}", http::status::unsupported_media_type, "not JSON"},
+           {"[1]", http::status::bad_request, "JSON object"},
+           {R"({"athlete":{"age_years":30}})", http::status::bad_request, "athlete.name"},
+           {R"({"athlete":{"name":"Ann"}})", http::status::bad_request, "age_years or athlete.hr_max_bpm"},
+           {R"({"athlete":{"name":"Ann","age_years":30,"mass_kg":"heavy"}})", http::status::bad_request,
+            "athlete.mass_kg must be a number"},
+           {R"({"athlete":{"name":"Ann","age_years":300}})", http::status::unprocessable_entity,
+            "athlete.age_years must lie in [10, 100] (got 300)"},
+           {R"({"athlete":{"name":"","age_years":30}})", http::status::unprocessable_entity, "athlete.name must be 1 to"},
        }) {
     SCOPED_TRACE(body);
     r = post("/api/v1/sessions", body);
-    EXPECT_EQ(r.result(), http::status::bad_request);
+    EXPECT_EQ(r.result(), status);
     EXPECT_NE(r.body().find(needle), std::string::npos) << r.body();
+  }
+  // A Content-Type that is not JSON: 415 whatever the body; JSON types, with parameters or
+  // in any case, pass (to the running session's 409).
+  ASSERT_EQ(post("/api/v1/sessions", ann).result(), http::status::created);
+  for (const auto& [type, status] : std::vector<std::pair<std::string, http::status>>{
+           {"text/plain", http::status::unsupported_media_type},
+           {"application/x-www-form-urlencoded", http::status::unsupported_media_type},
+           {"Application/JSON; charset=utf-8", http::status::conflict},
+           {"application/merge-patch+json", http::status::conflict}}) {
+    Request req{http::verb::post, "/api/v1/sessions", 11};
+    req.set(http::field::authorization, "Bearer " + access_.token);
+    req.set(http::field::content_type, type);
+    req.body() = ann;
+    req.prepare_payload();
+    EXPECT_EQ(route(req, ctx(), kLocal).result(), status) << type;
   }
   EXPECT_EQ(get("/api/v1/sessions").result(), http::status::method_not_allowed);
   EXPECT_EQ(get("/api/v1/sessions/0").result(), http::status::not_found);
