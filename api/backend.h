@@ -87,6 +87,20 @@ struct SessionReply {
   std::optional<SessionView> session;
 };
 
+// GET /api/v1/sessions: newest first, at most `limit` (1 to 100), below the cursor
+// `before` (the last id of the page before), of the athlete named exactly `athlete`,
+// started in [from, to).
+struct SessionQuery {
+  int limit = 20;
+  std::optional<std::int64_t> before;
+  std::optional<std::string> athlete;
+  std::optional<std::chrono::system_clock::time_point> from, to;
+};
+struct SessionPage {
+  std::vector<SessionView> sessions;
+  std::optional<std::int64_t> next_before;  // the cursor of the next page; none: this is the last
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -96,6 +110,7 @@ class Backend {
   // Stops the running session `id` (ok), or not_found / conflict (it is not running).
   virtual SessionReply stop_session(std::int64_t id) = 0;
   virtual SessionReply session(std::int64_t id) const = 0;
+  virtual SessionPage sessions(const SessionQuery& query) const = 0;
 };
 
 }  // namespace physiod::api

@@ -31,15 +31,9 @@ std::optional<std::string> bearer_token(std::string_view authorization) {
 }
 
 std::optional<std::string> query_token(std::string_view query) {
-  while (!query.empty()) {
-    const std::size_t amp = query.find('&');
-    const std::string_view pair = query.substr(0, amp);
-    query = amp == std::string_view::npos ? std::string_view() : query.substr(amp + 1);
-    const std::size_t eq = pair.find('=');
-    if (pair.substr(0, eq) != kParameter || eq == std::string_view::npos) continue;
-    return percent_decode(pair.substr(eq + 1));
-  }
-  return std::nullopt;
+  const std::optional<std::string_view> raw = raw_query_parameter(query, kParameter);
+  if (!raw) return std::nullopt;
+  return percent_decode(*raw);
 }
 
 std::string token_syntax_error(std::string_view token) {

@@ -72,7 +72,7 @@ Response openapi_response(const Request& req) {
 }
 
 // A matched route whose table entry takes the request's method (routes.h).
-Response dispatch(const Request& req, const RouteMatch& m, const RouteContext& ctx) {
+Response dispatch(const Request& req, const RouteMatch& m, std::string_view target_query, const RouteContext& ctx) {
   switch (m.spec->id) {
     case RouteId::health:
       return json_response(http::status::ok, to_json(ctx.backend.health()), req.version(), req.keep_alive());
@@ -88,6 +88,13 @@ Response dispatch(const Request& req, const RouteMatch& m, const RouteContext& c
     }
     case RouteId::openapi: return openapi_response(req);
     case RouteId::sessions: {
+      if (is_read(req)) {
+        const auto query = parse_session_query(target_query);
+        if (const BodyError* error = std::get_if<BodyError>(&query))
+          return error_response(error->status, error->message, req.version(), req.keep_alive());
+        return json_response(http::status::ok, to_json(ctx.backend.sessions(std::get<SessionQuery>(query))),
+                             req.version(), req.keep_alive());
+      }
       if (!is_json_content_type(req[http::field::content_type]))
         return error_response(http::status::unsupported_media_type,
                               "the body must be application/json (got Content-Type " +
@@ -138,7 +145,7 @@ Response route(const Request& req, const RouteContext& ctx, const Caller& caller
     const std::string& path = target->path;
     if (const std::optional<RouteMatch> m = match_route(path)) {
       if (!find_operation(*m->spec, req.method())) return method_not_allowed(req, allow_list(*m->spec));
-      return dispatch(req, *m, ctx);
+      return dispatch(req, *m, target->query, ctx);
     }
     if (path.starts_with(kApiPrefix))
       return error_response(http::status::not_found, "no such endpoint: " + path, req.version(), req.keep_alive());

@@ -1,9 +1,12 @@
 // The session routes' wire form (see session_json.h).
 #include "api/session_json.h"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
+#include "api/target.h"
 #include "model/text/number_format.h"
 #include "model/text/utc_time.h"
 #include "model/text/utf8.h"
@@ -101,6 +104,57 @@ nlohmann::json to_json(const SessionView& s) {
           {"calibration", calibration_of(s)},
           {"stored", {{"breaths", s.breaths}, {"vo2_sum_ml_min", s.vo2_sum_ml_min}, {"events", s.events},
                       {"last_seq", s.last_seq}}}};
+}
+
+std::variant<SessionQuery, BodyError> parse_session_query(std::string_view raw_query) {
+  SessionQuery q;
+  q.limit = kSessionPageDefault;
+  const auto value = [&](std::string_view name) -> std::variant<std::monostate, std::string, BodyError> {
+    const std::optional<std::string_view> raw = raw_query_parameter(raw_query, name);
+    if (!raw) return std::monostate{};
+    std::optional<std::string> decoded = percent_decode(*raw);
+    if (!decoded || !text::is_valid_utf8(*decoded))
+      return shape("query parameter " + std::string(name) + " is not percent-encoded UTF-8");
+    return std::move(*decoded);
+  };
+  const auto whole = [](const std::string& v, long long lo, long long hi) -> std::optional<long long> {
+    long long n = 0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+    if (ec != std::errc() || end != v.data() + v.size() || n < lo || n > hi) return std::nullopt;
+    return n;
+  };
+  const auto time = [](const std::string& v) { return text::parse_utc_text(v); };
+  for (std::string_view name : {"limit", "before", "athlete", "from", "to"}) {
+    auto v = value(name);
+    if (const BodyError* e = std::get_if<BodyError>(&v)) return *e;
+    const std::string* given = std::get_if<std::string>(&v);
+    if (!given) continue;
+    if (name == "limit") {
+      const auto n = whole(*given, 1, kSessionPageMax);
+      if (!n) return shape("query parameter limit must be a whole number from 1 to " + std::to_string(kSessionPageMax));
+      q.limit = static_cast<int>(*n);
+    } else if (name == "before") {
+      const auto n = whole(*given, 1, std::numeric_limits<std::int64_t>::max());
+      if (!n) return shape("query parameter before must be a session id (a positive whole number)");
+      q.before = *n;
+    } else if (name == "athlete") {
+      if (given->empty() || given->size() > kMaxNameBytes)
+        return shape("query parameter athlete must be a name of 1 to " + std::to_string(kMaxNameBytes) + " bytes");
+      q.athlete = *given;
+    } else {
+      const auto t = time(*given);
+      if (!t) return shape("query parameter " + std::string(name) + " must be an RFC 3339 time such as 2026-12-18T09:30:00Z");
+      (name == "from" ? q.from : q.to) = *t;
+    }
+  }
+  return q;
+}
+
+nlohmann::json to_json(const SessionPage& page) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const SessionView& s : page.sessions) list.push_back(to_json(s));
+  return {{"sessions", std::move(list)},
+          {"next_before", page.next_before ? nlohmann::json(*page.next_before) : nlohmann::json(nullptr)}};
 }
 
 }  // namespace physiod::api

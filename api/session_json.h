@@ -22,6 +22,16 @@ std::variant<SessionStart, BodyError> parse_session_start(std::string_view body)
 
 nlohmann::json to_json(const SessionView& s);
 
+// GET /api/v1/sessions's query: limit (1 to 100, default 20), before (a session id),
+// athlete (a name, percent-encoded), from and to (RFC 3339); other parameters (the token)
+// are not this route's. A bad one is a 400 naming it.
+inline constexpr int kSessionPageDefault = 20;
+inline constexpr int kSessionPageMax = 100;
+std::variant<SessionQuery, BodyError> parse_session_query(std::string_view raw_query);
+
+// {"sessions": [session, ...], "next_before": ID or null}
+nlohmann::json to_json(const SessionPage& page);
+
 inline constexpr std::string_view kSessionsPath = "/api/v1/sessions";
 
 }  // namespace physiod::api

@@ -15,6 +15,7 @@ class StubBackend final : public Backend {
   SessionReply start_session(const SessionStart&) override { return {SessionOutcome::conflict, "none here", {}}; }
   SessionReply stop_session(std::int64_t) override { return {SessionOutcome::not_found, "none here", {}}; }
   SessionReply session(std::int64_t) const override { return {SessionOutcome::not_found, "none here", {}}; }
+  SessionPage sessions(const SessionQuery&) const override { return {}; }
 };
 
 void BM_RouteHealth(benchmark::State& state) {

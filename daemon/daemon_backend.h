@@ -28,6 +28,7 @@ class DaemonBackend final : public api::Backend {
   api::SessionReply start_session(const api::SessionStart& request) override { return sessions_.start(request); }
   api::SessionReply stop_session(std::int64_t id) override { return sessions_.stop(id); }
   api::SessionReply session(std::int64_t id) const override { return sessions_.view(id); }
+  api::SessionPage sessions(const api::SessionQuery& query) const override { return sessions_.list(query); }
 
  private:
   const db::Database& database_;

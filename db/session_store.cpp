@@ -173,6 +173,23 @@ std::optional<StoredSession> find_live_session(const Database& db) {
   return read_session(s, db);
 }
 
+std::vector<std::int64_t> list_session_ids(const Database& db, const SessionListQuery& q) {
+  // A session made before migration 2 has its athlete's name in sessions.athlete only.
+  auto s = db.prepare(
+      "SELECT s.id FROM sessions s LEFT JOIN athletes a ON a.id = s.athlete_id "
+      "WHERE (?1 IS NULL OR s.id < ?1) AND (?2 IS NULL OR coalesce(a.name, s.athlete) = ?2) "
+      "AND (?3 IS NULL OR s.started_utc >= ?3) AND (?4 IS NULL OR s.started_utc < ?4) "
+      "ORDER BY s.id DESC LIMIT ?5");
+  if (q.before_id) s.bind(1, *q.before_id); else s.bind_null(1);
+  if (q.athlete_name) s.bind(2, std::string_view(*q.athlete_name)); else s.bind_null(2);
+  if (q.from_utc) s.bind(3, std::string_view(*q.from_utc)); else s.bind_null(3);
+  if (q.to_utc) s.bind(4, std::string_view(*q.to_utc)); else s.bind_null(4);
+  s.bind(5, static_cast<std::int64_t>(q.limit));
+  std::vector<std::int64_t> ids;
+  while (s.step()) ids.push_back(s.column_int(0));
+  return ids;
+}
+
 void set_session_state(Database& db, std::int64_t session_id, SessionState state,
                        std::optional<std::string> ended_utc) {
   Appender(db).set_state(session_id, state, ended_utc);

@@ -38,6 +38,18 @@ std::int64_t create_session(Database& db, const NewSession& session);
 std::optional<StoredSession> find_session(const Database& db, std::int64_t id);
 // The running or recovering session, if any.
 std::optional<StoredSession> find_live_session(const Database& db);
+
+// Which sessions a list asks for: newest first (by id, the order they were created in,
+// whatever the clocks that dated them), at most `limit`, those below `before_id` (the
+// page's cursor), of the athlete named exactly so, started in [from_utc, to_utc) (texts
+// as utc_text writes them, model/text/utc_time.h, so that they compare as times).
+struct SessionListQuery {
+  int limit = 20;
+  std::optional<std::int64_t> before_id;
+  std::optional<std::string> athlete_name;
+  std::optional<std::string> from_utc, to_utc;
+};
+std::vector<std::int64_t> list_session_ids(const Database& db, const SessionListQuery& query);
 // Sets the state; ended_utc is written when given (stopped, interrupted). Throws DbError
 // if there is no such session, or if it is finished (stopped or interrupted) and state
 // is another one.

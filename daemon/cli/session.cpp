@@ -1,12 +1,13 @@
 // physio session: start, stop and query a stair session on a running physiod, over its
 // REST API (POST /api/v1/sessions, POST /api/v1/sessions/{id}/stop,
-// GET /api/v1/sessions/{id}). Prints the session's JSON; exit 1 with the daemon's reason
+// GET /api/v1/sessions/{id}, GET /api/v1/sessions). Prints the session's JSON; exit 1 with the daemon's reason
 // when it refuses (a session already running, no such session, a bad athlete). Every
 // route it uses needs the API token (api/access.h), found as `physio token` finds it.
 #include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "api/json_text.h"
+#include "api/target.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/http_client.h"
 #include "daemon/cli/numbers.h"
@@ -22,10 +23,14 @@ constexpr std::string_view kUsage =
     "       [TOKEN OPTIONS]\n"
     "       physio session stop ID [--url ...] [TOKEN OPTIONS]\n"
     "       physio session status ID [--url ...] [TOKEN OPTIONS]\n"
+    "       physio session list [--athlete NAME] [--from TIME] [--to TIME] [--limit N] [--before ID]\n"
+    "       [--url ...] [TOKEN OPTIONS]\n"
     "  start: a session for the athlete (HRmax measured with --hr-max, else from --age by\n"
     "  seed eq. 5.1); one at a time. It sends this machine's clock (or --client-utc, RFC 3339),\n"
     "  which physiod takes for the session's UTC when its own clock is not synchronised.\n"
-    "  stop: ends session ID. status: what the store holds.\n"
+    "  stop: ends session ID. status: what the store holds. list: the stored sessions, newest\n"
+    "  first, a page of --limit (default 20, at most 100) below --before (the next_before of\n"
+    "  the page before); --athlete the name exactly, started in [--from, --to) (RFC 3339).\n"
     "  Prints the session as JSON. --url defaults to http://127.0.0.1:8080.\n"
     "  TOKEN OPTIONS: the API token, as physio token finds it: --token T, --config FILE,\n"
     "  --db FILE or --state-dir D (default /var/lib/physiod/token; physio help token).";
@@ -47,12 +52,15 @@ int reply_of(Io& io, const HttpReply& r, unsigned expected) {
 }
 
 int run(const Args& args, Io& io) {
-  if (args.empty()) return usage(io, "a subcommand is needed: start, stop or status");
+  if (args.empty()) return usage(io, "a subcommand is needed: start, stop, status or list");
   const std::string verb = args.front();
   const Args rest(args.begin() + 1, args.end());
   static constexpr OptionSpec kStart[] = {{"--name"},  {"--age"},    {"--hr-max"}, {"--mass-kg"},   {"--url"},
                                           {"--token"}, {"--config"}, {"--db"},     {"--state-dir"}, {"--client-utc"}};
   static constexpr OptionSpec kOther[] = {{"--url"}, {"--token"}, {"--config"}, {"--db"}, {"--state-dir"}};
+  static constexpr OptionSpec kList[] = {{"--athlete"}, {"--from"},   {"--to"}, {"--limit"},    {"--before"},
+                                         {"--url"},     {"--token"}, {"--config"}, {"--db"}, {"--state-dir"}};
+  std::string list_query;  // list: the query, each value percent-encoded (the daemon checks them)
   TokenSourceOptions source;
   std::string url = "http://127.0.0.1:8080";
   nlohmann::json athlete = nlohmann::json::object();
@@ -86,8 +94,17 @@ int run(const Args& args, Io& io) {
       if (p.positional.empty()) return usage(io, verb + " needs the session ID");
       id = p.positional.front();
       if (!to_int(id) || *to_int(id) <= 0) return usage(io, "the session ID is a positive integer (got '" + id + "')");
+    } else if (verb == "list") {
+      for (const ParsedOption& o : parse_options(rest, kList).options) {
+        if (take_token_option(o, source)) continue;
+        if (o.name == "--url") {
+          url = o.value;
+          continue;
+        }
+        list_query += (list_query.empty() ? "?" : "&") + std::string(o.name.substr(2)) + "=" + api::percent_encode(o.value);
+      }
     } else {
-      return usage(io, "unknown subcommand '" + verb + "' (start, stop or status)");
+      return usage(io, "unknown subcommand '" + verb + "' (start, stop, status or list)");
     }
   } catch (const UsageError& e) {
     return usage(io, e.message);
@@ -105,13 +122,14 @@ int run(const Args& args, Io& io) {
                       201);
     if (verb == "stop")
       return reply_of(io, http_post(parse_url(url + "/api/v1/sessions/" + id + "/stop"), "", request), 200);
+    if (verb == "list") return reply_of(io, http_get(parse_url(url + "/api/v1/sessions" + list_query), request), 200);
     return reply_of(io, http_get(parse_url(url + "/api/v1/sessions/" + id), request), 200);
   } catch (const std::exception& e) {
     return report_failure(io, "physio session", e.what());
   }
 }
 
-const Registration kReg{{"session", "start, stop or query a stair session on a running physiod", kUsage, run}};
+const Registration kReg{{"session", "start, stop, query or list stair sessions on a running physiod", kUsage, run}};
 
 }  // namespace
 }  // namespace physiod::cli

@@ -195,6 +195,23 @@ api::SessionReply SessionManager::view(std::int64_t id) const {
   return {api::SessionOutcome::ok, "", v};
 }
 
+api::SessionPage SessionManager::list(const api::SessionQuery& q) const {
+  db::SessionListQuery dq;
+  dq.limit = q.limit + 1;  // one more than asked: whether there is a next page
+  dq.before_id = q.before;
+  dq.athlete_name = q.athlete;
+  if (q.from) dq.from_utc = text::utc_text(*q.from);
+  if (q.to) dq.to_utc = text::utc_text(*q.to);
+  std::vector<std::int64_t> ids = db::list_session_ids(database_, dq);
+  api::SessionPage page;
+  const bool more = static_cast<int>(ids.size()) > q.limit;
+  if (more) ids.resize(static_cast<std::size_t>(q.limit));
+  for (std::int64_t id : ids)
+    if (std::optional<api::SessionView> v = load(id)) page.sessions.push_back(std::move(*v));
+  if (more && !ids.empty()) page.next_before = ids.back();
+  return page;
+}
+
 std::optional<api::SessionView> SessionManager::load(std::int64_t id) const {
   const std::optional<db::StoredSession> s = db::find_session(database_, id);
   if (!s) return std::nullopt;

@@ -39,6 +39,8 @@ class SessionManager {
   api::SessionReply start(const api::SessionStart& request);
   api::SessionReply stop(std::int64_t id);
   api::SessionReply view(std::int64_t id) const;
+  // The stored sessions a list asks for, newest first, with the next page's cursor.
+  api::SessionPage list(const api::SessionQuery& query) const;
 
   // How many sessions the start-up found left running and marked interrupted.
   int interrupted_at_start() const { return interrupted_at_start_; }

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "api/target.h"
+
 #include "api/bearer.h"
 #include "api/constant_time.h"
 #include "api/peer.h"
@@ -74,6 +76,18 @@ TEST(IsLoopbackPeer, Ipv4Ipv6AndMapped) {
   EXPECT_FALSE(is_loopback_peer(make_address("0.0.0.0")));
 }
 
+// A query value percent-encoded and back: every byte but the unreserved ones encoded.
+TEST(PercentEncode, UnreservedAsTheyAreEverythingElseAsHexAndBack) {
+  EXPECT_EQ(percent_encode("Ann-B._~9"), "Ann-B._~9");
+  EXPECT_EQ(percent_encode("Ann B&c=d+%/?#"), "Ann%20B%26c%3Dd%2B%25%2F%3F%23");
+  EXPECT_EQ(percent_encode("\xC3\xA9\x01"), "%C3%A9%01");
+  for (const std::string s : {"", "a b", "Zo\xC3\xAB \"&=?", "2026-12-18T10:30:00+01:00"})
+    EXPECT_EQ(percent_decode(percent_encode(s)), s) << s;
+  EXPECT_EQ(raw_query_parameter("a=1&athlete=Ann%20B&athlete=x", "athlete"), "Ann%20B");
+  EXPECT_EQ(raw_query_parameter("athlete&a=1", "athlete"), std::nullopt);
+  EXPECT_EQ(raw_query_parameter("athlete=", "athlete"), "");
+}
+
 TEST(AccessNeed, FilesOpenWatchAndHealthLiveEverythingElseUnderApiTheToken) {
   EXPECT_EQ(access_need("/"), AccessNeed::open);
   EXPECT_EQ(access_need("/app.js"), AccessNeed::open);
@@ -85,6 +99,7 @@ TEST(AccessNeed, FilesOpenWatchAndHealthLiveEverythingElseUnderApiTheToken) {
   EXPECT_EQ(access_need("/api/v1/sessions/3/export.csv"), AccessNeed::token);
   EXPECT_EQ(access_need("/api/v1/health/x"), AccessNeed::token);
   EXPECT_EQ(access_need("/api/v2/anything"), AccessNeed::token);
+  EXPECT_EQ(access_need("/api/v1/openapi.json"), AccessNeed::open) << "the document holds no data";
 }
 
 struct AccessCase {

@@ -42,6 +42,12 @@ class FixedBackend final : public Backend {
     if (running_ && running_->id == id) return {SessionOutcome::ok, "", running_};
     return {SessionOutcome::not_found, "no session " + std::to_string(id), {}};
   }
+  // The running session, when the query does not leave it out by its cursor.
+  SessionPage sessions(const SessionQuery& q) const override {
+    SessionPage page;
+    if (running_ && (!q.before || running_->id < *q.before)) page.sessions.push_back(*running_);
+    return page;
+  }
 
  private:
   std::optional<SessionView> running_;

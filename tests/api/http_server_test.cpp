@@ -28,6 +28,7 @@ class ThrowingBackend final : public Backend {
   SessionReply start_session(const SessionStart&) override { throw std::runtime_error("backend bug"); }
   SessionReply stop_session(std::int64_t) override { throw std::runtime_error("backend bug"); }
   SessionReply session(std::int64_t) const override { throw std::runtime_error("backend bug"); }
+  SessionPage sessions(const SessionQuery&) const override { throw std::runtime_error("backend bug"); }
 };
 
 class Server {

@@ -315,6 +315,42 @@ TEST(JsonBodies, ASessionStartReadsTheClientsClock) {
   }
 }
 
+// The session list's query: each parameter read and checked, a bad one named (400).
+TEST(JsonBodies, ASessionListQueryReadsItsParameters) {
+  const auto q = parse_session_query("token=abc&limit=5&before=12&athlete=Ann%20B%C3%A9&from=2026-12-01T00:00:00Z&to=2026-12-18T10:30:00%2B01:00");
+  ASSERT_TRUE(std::holds_alternative<SessionQuery>(q)) << std::get<BodyError>(q).message;
+  const SessionQuery& s = std::get<SessionQuery>(q);
+  EXPECT_EQ(s.limit, 5);
+  EXPECT_EQ(s.before, 12);
+  EXPECT_EQ(s.athlete, "Ann B\xC3\xA9");
+  using namespace std::chrono;
+  EXPECT_EQ(s.from, sys_days{year{2026} / 12 / 1});
+  EXPECT_EQ(s.to, sys_days{year{2026} / 12 / 18} + 9h + 30min);
+  const auto none = parse_session_query("");
+  ASSERT_TRUE(std::holds_alternative<SessionQuery>(none));
+  EXPECT_EQ(std::get<SessionQuery>(none).limit, kSessionPageDefault);
+  EXPECT_FALSE(std::get<SessionQuery>(none).before || std::get<SessionQuery>(none).athlete);
+  EXPECT_EQ(std::get<SessionQuery>(parse_session_query("limit=100")).limit, 100);
+  for (const auto& [query, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"limit=0", "limit must be a whole number from 1 to 100"},
+           {"limit=101", "limit"},
+           {"limit=5x", "limit"},
+           {"limit=", "limit"},
+           {"before=0", "before must be a session id"},
+           {"before=-3", "before"},
+           {"before=99999999999999999999", "before"},
+           {"athlete=", "athlete must be a name"},
+           {"athlete=%FF", "athlete is not percent-encoded UTF-8"},
+           {"athlete=%4", "athlete is not percent-encoded UTF-8"},
+           {"from=2026-12-01", "from must be an RFC 3339 time"},
+           {"to=yesterday", "to must be an RFC 3339 time"}}) {
+    const auto r = parse_session_query(query);
+    ASSERT_TRUE(std::holds_alternative<BodyError>(r)) << query;
+    EXPECT_EQ(std::get<BodyError>(r).status, http::status::bad_request) << query;
+    EXPECT_NE(std::get<BodyError>(r).message.find(needle), std::string::npos) << std::get<BodyError>(r).message;
+  }
+}
+
 TEST(ModelJson, VocabularyMatchesPhysioOptions) {
   EXPECT_EQ(parse_tuning("gcv"), id::Tuning::gcv);
   EXPECT_EQ(parse_tuning("GCV"), std::nullopt);

@@ -17,6 +17,7 @@
 #include "api/openapi_document.h"
 #include "api/router.h"
 #include "api/routes.h"
+#include "api/target.h"
 #include "api/watch_hub.h"
 #include "tests/api/fixed_backend.h"
 #include "tests/support/temp_dir.h"
@@ -150,6 +151,12 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
       {verb::post, "/api/v1/sessions", ann, false},
       {verb::post, "/api/v1/sessions", "not json"},
       {verb::post, "/api/v1/sessions", R"({"athlete":{"name":"Ann","age_years":300}})"},
+      {verb::get, "/api/v1/sessions?limit=5&athlete=Ann%20B", ""},
+      {verb::head, "/api/v1/sessions", ""},
+      {verb::get, "/api/v1/sessions?limit=0", ""},
+      {verb::head, "/api/v1/sessions?from=yesterday", ""},
+      {verb::get, "/api/v1/sessions", "", false},
+      {verb::head, "/api/v1/sessions", "", false},
       {verb::get, "/api/v1/sessions/1", ""},
       {verb::head, "/api/v1/sessions/1", ""},
       {verb::get, "/api/v1/sessions/7", ""},
@@ -165,7 +172,9 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
   for (const Ask& a : asks) {
     const Response r = ask(a);
     const std::string what = std::string(http::to_string(a.method)) + " " + a.target;
-    const std::optional<RouteMatch> m = match_route(a.target);
+    const std::optional<Target> target = parse_target(a.target);
+    ASSERT_TRUE(target) << what;
+    const std::optional<RouteMatch> m = match_route(target->path);
     ASSERT_TRUE(m) << what;
     const Operation* op = find_operation(*m->spec, a.method);
     ASSERT_NE(op, nullptr) << what;

@@ -114,7 +114,16 @@ TEST_F(RouterTest, SessionRoutesStartStopAndRefuseWithReasons) {
     req.prepare_payload();
     EXPECT_EQ(route(req, ctx(), kLocal).result(), status) << type;
   }
-  EXPECT_EQ(get("/api/v1/sessions").result(), http::status::method_not_allowed);
+  // The list: the running session (FixedBackend lists it), and no next page.
+  r = get("/api/v1/sessions");
+  ASSERT_EQ(r.result(), http::status::ok) << r.body();
+  const nlohmann::json list = nlohmann::json::parse(r.body());
+  ASSERT_EQ(list["sessions"].size(), 1u);
+  EXPECT_EQ(list["sessions"][0]["id"], 2);
+  EXPECT_TRUE(list["next_before"].is_null());
+  EXPECT_EQ(nlohmann::json::parse(get("/api/v1/sessions?before=2").body())["sessions"].size(), 0u);
+  EXPECT_EQ(get("/api/v1/sessions?limit=1000").result(), http::status::bad_request);
+  EXPECT_EQ(get("/api/v1/sessions", http::verb::put).result(), http::status::method_not_allowed);
   EXPECT_EQ(get("/api/v1/sessions/0").result(), http::status::not_found);
   EXPECT_EQ(get("/api/v1/sessions/x1").result(), http::status::not_found);
 }

@@ -42,6 +42,36 @@ TEST(SessionStore, AthleteRoundTripsAndNeedsANameAndAConsistentHrMax) {
   EXPECT_THROW(d.exec("INSERT INTO athletes (name, hr_max_source) VALUES ('Eve', 'age')"), DbError);
 }
 
+TEST(SessionStore, SessionsAreListedNewestFirstInPagesWithFilters) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto ann = create_athlete(d, {"Ann", 30.0, {}, {}, {}}), bob = create_athlete(d, {"Bob", 40.0, {}, {}, {}});
+  // Five sessions, one running at a time: Ann, Bob, Ann, Bob, Ann, a day apart; the third
+  // dated by a client clock behind the others (ids, not dates, order the list).
+  const char* started[] = {"2026-12-10T08:00:00Z", "2026-12-11T08:00:00Z", "2026-12-01T08:00:00Z",
+                           "2026-12-13T08:00:00Z", "2026-12-14T08:00:00Z"};
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i < 5; ++i) {
+    NewSession s = a_session(i % 2 == 0 ? ann : bob);
+    s.started_utc = started[i];
+    ids.push_back(create_session(d, s));
+    set_session_state(d, ids.back(), SessionState::stopped, "2026-12-14T09:00:00Z");
+  }
+  const auto list = [&](SessionListQuery q) { return list_session_ids(d, q); };
+  EXPECT_EQ(list({}), (std::vector<std::int64_t>{ids[4], ids[3], ids[2], ids[1], ids[0]}));
+  // Pages of two, each from the last id of the one before.
+  EXPECT_EQ(list({2, {}, {}, {}, {}}), (std::vector<std::int64_t>{ids[4], ids[3]}));
+  EXPECT_EQ(list({2, ids[3], {}, {}, {}}), (std::vector<std::int64_t>{ids[2], ids[1]}));
+  EXPECT_EQ(list({2, ids[1], {}, {}, {}}), (std::vector<std::int64_t>{ids[0]}));
+  EXPECT_TRUE(list({2, ids[0], {}, {}, {}}).empty());
+  EXPECT_EQ(list({20, {}, "Bob", {}, {}}), (std::vector<std::int64_t>{ids[3], ids[1]}));
+  EXPECT_TRUE(list({20, {}, "bob", {}, {}}).empty());  // the name exactly
+  // [from, to): the 11th included, the 14th excluded.
+  EXPECT_EQ(list({20, {}, {}, "2026-12-11T08:00:00Z", "2026-12-14T08:00:00Z"}),
+            (std::vector<std::int64_t>{ids[3], ids[1]}));
+  EXPECT_EQ(list({20, {}, "Ann", "2026-12-05T00:00:00Z", {}}), (std::vector<std::int64_t>{ids[4], ids[0]}));
+}
+
 TEST(SessionStore, ASecondRunningSessionIsRefusedNamingTheRunningOne) {
   TempDir dir;
   Database d = Database::open(dir / "s.db");

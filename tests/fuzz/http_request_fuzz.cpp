@@ -82,6 +82,16 @@ class EchoBackend final : public api::Backend {
   api::SessionReply session(std::int64_t id) const override {
     return {api::SessionOutcome::not_found, "no session " + std::to_string(id) + echo, {}};
   }
+  // Every view the query names (its athlete echoed, as a name the JSON must carry safely).
+  api::SessionPage sessions(const api::SessionQuery& q) const override {
+    api::SessionPage page;
+    api::SessionView v;
+    v.id = q.before ? *q.before - 1 : 1;
+    v.athlete = q.athlete.value_or("") + echo;
+    page.sessions.assign(static_cast<std::size_t>(q.limit % 3), v);
+    page.next_before = q.before;
+    return page;
+  }
   std::string echo;
 };
 
