@@ -133,6 +133,9 @@ ordered_json model_to_json(const id::FirModel& m, const ModelChannels& channels,
   j["offset"] = offset_name(m.offset);
   j["prewindow"] = prewindow_name(m.prewindow);
   j["baseline"] = {{"input", m.baseline_input}, {"output", m.baseline_output}};
+  // The live input map's offset (model/identification/live.h, Input map), only where there
+  // is one: a linear model's JSON stays the DESIGN.md contract as it was.
+  if (m.input_offset != 0.0) j["baseline"]["input_offset"] = m.input_offset;
   j["baseline_samples"] = m.baseline_samples;
   j["impulse_response"] = vector_json(m.impulse_response);
   j["impulse_response_sd"] = vector_json(m.impulse_response_sd);
@@ -286,6 +289,7 @@ ModelJson read(const json& j) {
   const json& baseline = object(j, "", "baseline");
   m.baseline_input = number(member(baseline, "baseline", "input"), "baseline.input");
   m.baseline_output = number(member(baseline, "baseline", "output"), "baseline.output");
+  if (const json* v = optional_member(baseline, "input_offset")) m.input_offset = number(*v, "baseline.input_offset");
   if (const json* v = optional_member(j, "baseline_samples"))
     m.baseline_samples = static_cast<int>(integer(*v, "baseline_samples", 0));
   m.impulse_response = vector(member(j, "", "impulse_response"), "impulse_response", m.order);

@@ -5,15 +5,16 @@
 // run again through fresh SessionStages (daemon/session/session_stages.h: phase detector,
 // protocol controller, live cleaning, 1-s grid, two LiveFir, snapshots, and the
 // whole-session fits at the stop) into a sink that only counts, R times per configuration:
-//   live   the live identification's defaults (order 150, window 400, warm-up 250);
-//   n400   the stress case, order 400 (window 800, warm-up 450).
+//   live   the live identification's defaults (order 150, no forgetting, the input map
+//          baseline_offset, warm-up 250; daemon/session/live_identification.h);
+//   n400   the stress case, order 400 (warm-up 450; the factor is then 801 x 801).
 // Reports the median CPU time of the stages' thread per second of session, its ratio to
 // real time (the share of one core), the whole-session fits' share, and the peak RSS of
 // this process (which also holds the recorded inputs: their size is printed).
 //
 //   build/release/bench/physiod_session_cost [--seconds S] [--rate HZ] [--repeat R] [--only live|stress]
 //
-// Defaults: S = 780 (12 min + 1 of recovery), HZ = 1125 (the chip's highest rate), R = 3.
+// Defaults: S = 840 (12 min + 2 of recovery), HZ = 1125 (the chip's highest rate), R = 3.
 // For instructions per session-second: perf stat -e instructions:u, or
 // valgrind --tool=callgrind: both count the recording too, so take the difference of
 // --only live --repeat 2 and --repeat 1 (one pass of the stages).
@@ -155,7 +156,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  double seconds = 780.0, rate_hz = 1125.0;
+  double seconds = 840.0, rate_hz = 1125.0;
   int repeat = 3;
   std::string only;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -178,7 +179,6 @@ int main(int argc, char** argv) {
               static_cast<double>(rec.inputs.size() * sizeof(MergedInput)) / 1e6);
   LiveIdentificationOptions stress;
   stress.fir.order = 400;
-  stress.fir.window_samples = 800.0;
   stress.fir.warmup_samples = 450;
   for (const auto& [name, live] : {std::pair{"live n150", LiveIdentificationOptions{}}, std::pair{"stress n400", stress}}) {
     if (!only.empty() && std::string(name).find(only) != 0) continue;

@@ -20,31 +20,38 @@
 //   order n = 150 s: the FIR must cover TD + 4 tau of VO2 on-kinetics, up to about
 //     20 + 4 x 30 = 140 s for an untrained adult on stairs (METHOD.md section 2; phase II
 //     tau 20-40 s), and VCO2's slower response is still mostly inside it;
-//   window W = 400 samples, exponential (forgetting f = 1 - 1/400; live.h, Windows): the
-//     smallest the LiveFir accepts above 2n with margin, about 7 min of memory, so a
-//     12-min session's later periods outweigh its start. Not the sliding window, though
-//     it forgets the rest at the start for good (W + n samples after it): on the 400 s of
-//     descents and ascents it then holds, the constant and the FIR's gain are told apart
-//     by the transients alone, and the gain at 12 minutes scatters: -52 % to +35 % of the
-//     athlete's step over 6 seeds, against -37 % to -36 % with forgetting
-//     (tests/daemon/live_identification_test.cpp, the disabled test, has the figures);
+//   input map baseline_offset (live.h, Input map), offset baseline: the FIR anchored at
+//     the rest baseline (the first 60 grid points, inside the protocol's 150-s rest), and
+//     the rest's place on the line of the exercise levels estimated with it, so that the
+//     gain is the descent-to-ascent step. Why: the VO2 levels are not linear in the
+//     phase code (rest 1.3, descent 3.5, ascent 8.8 MET in the Compendium values the
+//     virtual athlete uses): a linear FIR anchored at rest keeps a compromise of the two
+//     slopes (-36 %), and one with its own constant in place of the anchor (the class
+//     used before) leaves the level to the transients of 50-70-s bouts (-41 % to -39 %
+//     at the session's end; tests/daemon/live_identification_test.cpp). The offset is
+//     searched every 10 grid points (+-0.2 around the last, the whole range [-1, 0.9]
+//     when the search ends on an edge): the range allows a rest-to-descent step from 0.1
+//     to 2 times the descent-to-ascent one;
+//   window: no forgetting (W = infinity, f = 1): the live model is the recursive fit of
+//     the session so far. The map's offset is set by the rests, at the start and in the
+//     recovery, and a window forgets the first: at the session's end (after the
+//     recovery) the gain's scatter over the virtual athlete's seeds 11 to 16 was
+//     -12 % to +14 % with W = 400, -10 % to +13 % with 600, -11 % to +12 % with 800 and
+//     -9 % to +9 % without forgetting (measured once each, searches every 30 samples). A
+//     14-minute session in the 60-80 % HRmax zone is taken as one time-invariant system:
+//     the VO2 slow component that would make it drift belongs to exercise above the lactate
+//     threshold, which the zone is meant to stay below;
 //   warm-up 250 samples: the first estimate comes 250 grid points after the first
 //     breath, i.e. before minute 5 of the session, as the issue asks (the warm-up must
 //     end after the rest: a tune on a constant input starts the steps from a degenerate
 //     optimum);
 //   kernel ss (stable spline), ML-tuned once at the end of the warm-up, then one step per
-//     sample (live.h);
-//   offset constant: an unregularised constant term on the forgotten data (live.h,
-//     Offsets), not the rest baseline. The VO2 levels are not linear in the phase code
-//     (rest 1.3, descent 3.5, ascent 8.8 MET): a model anchored at rest keeps a
-//     compromise slope for the whole session; one with its own constant moves to the
-//     descent-to-ascent step as the rest is forgotten. Slowly: several W after the rest
-//     (at 12 minutes the two are within a few % of each other). The whole-session batch
-//     model keeps the baseline offset (final_options()), reproduced by physio fit with
-//     the recorded options. baseline_samples is then used by the whole-session model only.
+//     sample (live.h). The whole-session batch model is the linear FIR of physio fit
+//     (final_options()), reproduced by physio fit with the recorded options.
 // Pure of I/O and clock; the pipeline's thread only.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,10 +79,13 @@ struct LiveIdentificationOptions {
   static identification::LiveFirOptions kLiveFirDefaults() {
     identification::LiveFirOptions o;
     o.order = 150;
-    o.window_samples = 400.0;
+    o.window_samples = HUGE_VAL;
     o.window = identification::LiveWindow::exponential;
     o.warmup_samples = 250;
-    o.offset = identification::OffsetMode::constant;
+    o.offset = identification::OffsetMode::baseline;
+    o.input_map = identification::InputMap::baseline_offset;
+    o.input_offset_period = 10;
+    o.input_offset_step = 0.2;
     return o;
   }
 };

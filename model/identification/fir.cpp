@@ -173,6 +173,7 @@ FirModel fit_fir(const Eigen::VectorXd& u_raw, const Eigen::VectorXd& y_raw, con
 
 Eigen::VectorXd predict(const FirModel& m, const Eigen::VectorXd& u) {
   Eigen::VectorXd v = u.array() - m.baseline_input;
+  for (double& x : v) x = fir_input(x, m.input_offset);
   const Eigen::MatrixXd Phi = fir_regressor(v, m.order, m.prewindow);
   return (Phi * m.impulse_response).array() + m.baseline_output;
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,6 +65,9 @@ struct FirModel {
   int baseline_samples = 0;
   double baseline_input = 0.0;       // subtracted from u before the regressor
   double baseline_output = 0.0;      // added to the FIR output (the constant term in constant mode)
+  // The input map (live.h, Input map): an input away from the baseline's level enters the
+  // FIR as u - baseline_input - input_offset (fir_input()); 0: linear, as fit_fir makes.
+  double input_offset = 0.0;
 
   Eigen::VectorXd impulse_response;     // g(1..n), output units per input unit per sample
   Eigen::VectorXd impulse_response_sd;  // posterior standard deviation
@@ -83,7 +87,18 @@ struct FirModel {
 
 FirModel fit_fir(const Eigen::VectorXd& u, const Eigen::VectorXd& y, const FirOptions& options);
 
-// The model's output for input u (same units and baseline handling as the estimation).
+// Inputs within this of the baseline input are at the baseline's level (input units; the
+// phase codes are whole numbers, so any tolerance far below 1 tells them apart).
+inline constexpr double kBaselineLevelTolerance = 1e-9;
+
+// What the FIR sees for the input deviation v = u - baseline_input: v at the baseline's
+// level, v - input_offset away from it (a one-parameter static map before the FIR).
+inline double fir_input(double v, double input_offset) {
+  return std::abs(v) > kBaselineLevelTolerance ? v - input_offset : v;
+}
+
+// The model's output for input u (same units, baseline handling and input map as the
+// estimation).
 Eigen::VectorXd predict(const FirModel& m, const Eigen::VectorXd& u);
 
 // Seed eq. 4.12: 1 - |y_hat - y| / |y - mean(y)|.

@@ -28,6 +28,14 @@ std::string_view to_string(FeedStatus s) {
   return "?";
 }
 
+std::string_view to_string(InputMap m) {
+  switch (m) {
+    case InputMap::linear: return "linear";
+    case InputMap::baseline_offset: return "baseline_offset";
+  }
+  return "?";
+}
+
 std::string_view to_string(LiveWindow w) {
   switch (w) {
     case LiveWindow::exponential: return "exponential";
@@ -72,6 +80,18 @@ std::string validate(const LiveFirOptions& o) {
   if (o.offset != OffsetMode::baseline && o.offset != OffsetMode::constant) return "offset must be baseline or constant";
   if (o.offset == OffsetMode::baseline && o.baseline_samples < 1)
     return "baseline_samples must be at least 1 (got " + std::to_string(o.baseline_samples) + ")";
+  if (o.input_map != InputMap::linear && o.input_map != InputMap::baseline_offset)
+    return "input_map must be linear or baseline_offset";
+  if (o.input_map == InputMap::baseline_offset) {
+    if (o.offset != OffsetMode::baseline || o.window != LiveWindow::exponential)
+      return "input_map baseline_offset needs offset baseline and the exponential window (live.h, Input map)";
+    if (!(std::isfinite(o.input_offset_min) && std::isfinite(o.input_offset_max) &&
+          o.input_offset_min < o.input_offset_max))
+      return "input_offset_min must be below input_offset_max, both finite";
+    if (o.input_offset_period < 1) return "input_offset_period must be at least 1";
+    if (!(o.input_offset_step > 0) || !std::isfinite(o.input_offset_step))
+      return "input_offset_step must be positive and finite";
+  }
   if (o.warmup_samples < 0 || (o.warmup_samples != 0 && o.warmup_samples <= o.order))
     return "warmup_samples must exceed the order n = " + std::to_string(o.order) + " (got " +
            std::to_string(o.warmup_samples) + "; 0 means 2n)";
@@ -101,8 +121,10 @@ LiveFir::LiveFir(const LiveFirOptions& o)
     : options_(o),
       n_(o.order),
       p0_(o.offset == OffsetMode::constant ? 1 : 0),
+      nm_(o.input_map == InputMap::baseline_offset ? o.order : 0),
+      m_(p0_ + n_ + nm_ + 1),
       warmup_(o.warmup_samples > 0 ? o.warmup_samples : 2 * o.order) {
-  const int m = p0_ + n_ + 1;
+  const int m = m_;
   if (o.window == LiveWindow::sliding) {
     f_ = 1.0;  // inside the window every row weighs 1; older rows are removed
     window_slots_ = std::lround(o.window_samples);
@@ -114,7 +136,7 @@ LiveFir::LiveFir(const LiveFirOptions& o)
   sqrt_f_ = std::sqrt(f_);
   next_tune_at_ = warmup_;
   R_.setZero(m, m);
-  reg_.setZero(n_);
+  reg_.setZero(n_ + nm_);
   row_.setZero(m);
   work_.setZero(m);
   if (p0_ > 0) {
@@ -151,7 +173,9 @@ FeedStatus LiveFir::feed(double u, double y) {
     for (std::size_t i = 0; i < buffer_u_.size(); ++i) su += buffer_u_[i], sy += buffer_y_[i];
     baseline_u_ = su / K;
     baseline_y_ = sy / K;
-    reg_.setConstant(options_.prewindow == Prewindow::hold ? buffer_u_.front() - baseline_u_ : 0.0);
+    const double before = options_.prewindow == Prewindow::hold ? buffer_u_.front() - baseline_u_ : 0.0;
+    reg_.head(n_).setConstant(before);
+    reg_.tail(nm_).setConstant(std::abs(before) > kBaselineLevelTolerance ? 1.0 : 0.0);
     state_ = LiveState::warming_up;
     for (std::size_t i = 0; i < buffer_u_.size(); ++i) absorb(buffer_u_[i] - baseline_u_, buffer_y_[i] - baseline_y_);
     buffer_u_ = {};
@@ -179,8 +203,10 @@ FeedStatus LiveFir::feed(double u, double y) {
     absorb(u - baseline_u_, y_ok ? y - baseline_y_ : kNaN);
     if (state_ == LiveState::tracking) {
       cached_.reset();
+      if (nm_ > 0 && counters_.samples_used >= next_offset_search_at_)
+        search_offset(delta_ - options_.input_offset_step, delta_ + options_.input_offset_step, 0);
       if (options_.tune.tuning == Tuning::fixed || !options_.retune) {
-        hyper_.sigma2 = sigma2_now();
+        hyper_.sigma2 = sigma2_now(qr_data());
       } else {
         step();
       }
@@ -196,11 +222,11 @@ FeedStatus LiveFir::feed(double u, double y) {
 }
 
 void LiveFir::absorb(double u, double y) {
-  const int m = p0_ + n_ + 1;
+  const int m = m_;
   const bool has_row = std::isfinite(y);
   if (has_row) {
     if (p0_ > 0) row_(0) = 1.0;
-    row_.segment(p0_, n_) = reg_;
+    row_.segment(p0_, n_ + nm_) = reg_;
     row_(m - 1) = y;
   }
   // Sliding window: the slot of this sample time takes the new row; the row it held (the
@@ -243,13 +269,17 @@ void LiveFir::absorb(double u, double y) {
     }
     if (++since_rebuild_ >= window_slots_) rebuild();
   }
-  // Shift register: phi_{t+1} = [u(t), u(t-1), ..., u(t-n+1)].
+  // Shift register: phi_{t+1} = [u(t), u(t-1), ..., u(t-n+1)] (and the indicators' the same).
   std::copy_backward(reg_.data(), reg_.data() + n_ - 1, reg_.data() + n_);
   reg_(0) = u;
+  if (nm_ > 0) {
+    std::copy_backward(reg_.data() + n_, reg_.data() + n_ + nm_ - 1, reg_.data() + n_ + nm_);
+    reg_(n_) = std::abs(u) > kBaselineLevelTolerance ? 1.0 : 0.0;
+  }
 }
 
 void LiveFir::rotate_in(double* x) {
-  const int m = p0_ + n_ + 1;
+  const int m = m_;
   double* R = R_.data();  // row-major: row i starts at R + i * m
   // Forget (scale by sqrt f) and rotate [1, phi_t, y_t] into the factor, row by row:
   // the rotation in the (i, new) plane zeroes x_i against R_ii (kept >= 0).
@@ -271,7 +301,7 @@ void LiveFir::rotate_in(double* x) {
 }
 
 bool LiveFir::downdate(const double* x) {
-  const int m = p0_ + n_ + 1;
+  const int m = m_;
   double* R = R_.data();
   const auto at = [&](int i, int j) -> double& { return R[static_cast<std::ptrdiff_t>(i) * m + j]; };
   // R^T a = x by forward substitution (R^T is lower triangular).
@@ -312,7 +342,7 @@ bool LiveFir::downdate(const double* x) {
 }
 
 void LiveFir::rebuild() {
-  const int m = p0_ + n_ + 1;
+  const int m = m_;
   R_.setZero();
   n_eff_ = sum_y_ = sum_yy_ = 0.0;
   const long first = ring_filled_ == window_slots_ ? ring_head_ : 0;
@@ -332,11 +362,27 @@ void LiveFir::rebuild() {
   ++counters_.factor_rebuilds;
 }
 
-QrData LiveFir::qr_data() const {
+QrData LiveFir::qr_data() const { return problem(delta_); }
+
+QrData LiveFir::problem(double delta) const {
+  const int m = m_;
+  QrData d;
+  if (nm_ > 0) {
+    // [Phi_u - delta Phi_m, Y] = Q' [R_u - delta R_m, r_y]: one Householder QR of that
+    // m x (n + 1) block gives the problem of the map delta (header, Input map).
+    Eigen::MatrixXd B(m, n_ + 1);
+    B.leftCols(n_) = R_.leftCols(n_) - delta * R_.middleCols(n_, nm_);
+    B.col(n_) = R_.col(m - 1);
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(B);
+    const Eigen::MatrixXd T = qr.matrixQR().topRows(n_ + 1).triangularView<Eigen::Upper>();
+    d.R1 = T.topLeftCorner(n_, n_);
+    d.r2 = T.col(n_).head(n_);
+    d.r3 = std::abs(T(n_, n_));
+    d.n_samples = n_eff_;
+    return d;
+  }
   // Constant mode: the trailing block, i.e. the factor with the constant projected out
   // (header, Offsets), one effective sample fewer, as fit_fir's constant mode.
-  const int m = p0_ + n_ + 1;
-  QrData d;
   d.R1 = R_.block(p0_, p0_, n_, n_);
   d.r2 = R_.col(m - 1).segment(p0_, n_);
   d.r3 = std::abs(R_(m - 1, m - 1));
@@ -344,12 +390,12 @@ QrData LiveFir::qr_data() const {
   return d;
 }
 
-double LiveFir::sigma2_now() const {
+double LiveFir::sigma2_now(const QrData& d) const {
   if (options_.sigma2) return *options_.sigma2;
   if (options_.tune.tuning == Tuning::ml && options_.tune.noise == NoiseMode::joint) return hyper_.sigma2;
-  const int m = p0_ + n_ + 1;
+  const int m = m_;
   const double dof = n_eff_ - p0_ - static_cast<double>(n_);
-  const double r3 = R_(m - 1, m - 1);
+  const double r3 = d.r3;
   double s2 = dof > 0 ? r3 * r3 / dof : kNaN;
   if (!(s2 > 0) || !std::isfinite(s2)) {
     // An exact least-squares fit (noise-free data): as fit_fir, a tiny fraction of the
@@ -361,9 +407,63 @@ double LiveFir::sigma2_now() const {
   return s2;
 }
 
+// The profile of the marginal likelihood in delta at the current kernel hyperparameters
+// (the noise variance as the mode gives it at each delta): grid > 0 points over [lo, hi]
+// first (the whole range, once), then a golden-section search of the best bracket to
+// 1e-3 input units (a 0.1 % change of the step's unit; the gain moves by about its
+// fraction of the rest-to-exercise step). Ends with the factor of the best delta in use.
+void LiveFir::search_offset(double lo, double hi, int grid) {
+  constexpr double kTolerance = 1e-3;
+  lo = std::max(lo, options_.input_offset_min);
+  hi = std::min(hi, options_.input_offset_max);
+  const auto cost = [&](double delta) {
+    const QrData d = problem(delta);
+    ++counters_.evaluations;
+    return evaluate(d, options_.kernel, hyper_.kernel, sigma2_now(d)).neg2_log_marglik;
+  };
+  if (grid > 1) {
+    const double h = (hi - lo) / (grid - 1);
+    double best = HUGE_VAL, at = delta_;
+    for (int i = 0; i < grid; ++i) {
+      const double x = lo + h * i, c = cost(x);
+      if (c < best) best = c, at = x;
+    }
+    lo = std::max(lo, at - h);
+    hi = std::min(hi, at + h);
+  }
+  constexpr double kGolden = 0.6180339887498949;
+  double a = lo, b = hi, x1 = b - kGolden * (b - a), x2 = a + kGolden * (b - a);
+  double c1 = cost(x1), c2 = cost(x2);
+  while (b - a > kTolerance) {
+    if (!(c2 < c1)) {  // a NaN cost (a failed factor) counts as the worse side
+      b = x2, x2 = x1, c2 = c1;
+      x1 = b - kGolden * (b - a);
+      c1 = cost(x1);
+    } else {
+      a = x1, x1 = x2, c1 = c2;
+      x2 = a + kGolden * (b - a);
+      c2 = cost(x2);
+    }
+  }
+  const double best = c1 < c2 ? x1 : x2;
+  if (std::isfinite(std::min(c1, c2))) delta_ = best;
+  cached_.reset();
+  ++counters_.offset_searches;
+  next_offset_search_at_ = counters_.samples_used + options_.input_offset_period;
+  // A local search that ends on an edge of its bracket inside the range has not found the
+  // minimum (the data moved it further, or the start was on a flat profile, e.g. the rest
+  // alone): the whole range again, with the grid.
+  const bool on_edge = (best - lo < 2.0 * kTolerance && lo > options_.input_offset_min) ||
+                       (hi - best < 2.0 * kTolerance && hi < options_.input_offset_max);
+  if (grid == 0 && on_edge) search_offset(options_.input_offset_min, options_.input_offset_max, kWholeRange);
+}
+
 void LiveFir::start_tracking() {
+  // The map first, at the starting hyperparameters, over its whole range (header, Input
+  // map); again around it once the batch tune has moved them.
+  if (nm_ > 0) search_offset(options_.input_offset_min, options_.input_offset_max, kWholeRange);
   const QrData d = qr_data();
-  const double s2 = sigma2_now();
+  const double s2 = sigma2_now(d);
   const KernelKind kind = options_.kernel;
   if (options_.tune.tuning == Tuning::fixed) {
     hyper_ = Hyper{options_.kernel_params, s2};
@@ -371,7 +471,6 @@ void LiveFir::start_tracking() {
     state_ = LiveState::tracking;
     return;
   }
-  const NoiseMode noise = options_.tune.noise;
   const TuneResult t = tune(d, kind, Hyper{options_.kernel_params, s2}, options_.tune);
   counters_.evaluations += t.evaluations;
   if (!std::isfinite(t.criterion)) {
@@ -383,6 +482,15 @@ void LiveFir::start_tracking() {
   }
   message_ = "batch tune at " + std::to_string(counters_.samples_used) + " samples: " + t.message;
   hyper_ = t.hyper;
+  if (nm_ == 0) return start_tracking_steps(d);
+  search_offset(delta_ - options_.input_offset_step, delta_ + options_.input_offset_step, 0);
+  start_tracking_steps(qr_data());
+}
+
+void LiveFir::start_tracking_steps(const QrData& d) {
+  const KernelKind kind = options_.kernel;
+  const NoiseMode noise = options_.tune.noise;
+  const double s2 = sigma2_now(d);
   z_ = to_z(kind, noise, hyper_);
   state_ = LiveState::tracking;
   if (!options_.retune) return;
@@ -446,7 +554,7 @@ void LiveFir::step() {
   const QrData d = qr_data();
   const KernelKind kind = options_.kernel;
   const NoiseMode noise = options_.tune.noise;
-  const double s2 = sigma2_now();
+  const double s2 = sigma2_now(d);
   last_step_accepted_ = false;
   const bool pending = s_.size() > 0;
   const Eigen::VectorXd at = pending ? Eigen::VectorXd(z_ + s_) : z_;
@@ -528,7 +636,7 @@ LiveEstimate LiveFir::snapshot(bool with_sd) const {
   double acc = 0.0;
   for (int k = 0; k < n_; ++k) out.step_response(k) = acc += e.theta(k);
   out.gain = acc;
-  const int m = p0_ + n_ + 1;
+  const int m = m_;
   double spread = 0.0;
   if (p0_ > 0) {
     // The first row of the factor: rho0 c0 + rho1^T theta = rhoy (|W^1/2 (Y - 1 c0 - Phi theta)|^2
@@ -573,6 +681,7 @@ FirModel LiveFir::fir_model(bool with_sd) const {
   // on the raw input (predict() then adds it to Phi(u) theta).
   m.baseline_samples = p0_ > 0 ? 0 : options_.baseline_samples;
   m.baseline_input = baseline_u_;
+  m.input_offset = delta_;
   m.baseline_output = p0_ > 0 ? e.intercept : baseline_y_;
   m.impulse_response = e.theta;
   m.impulse_response_sd = e.theta_sd;

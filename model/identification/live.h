@@ -70,6 +70,34 @@
 //             and y (the ones column absorbs any level, and the hold prewindow is the first
 //             input, as fit_fir's on the raw record).
 //
+// Input map (LiveFirOptions::input_map):
+//   linear           the FIR sees u - u_b, as fit_fir.
+//   baseline_offset  a Hammerstein model with one parameter: an input away from the
+//                    baseline's level enters as u - u_b - delta (fir_input(), fir.h), i.e.
+//                    the baseline level sits delta input units above where the line
+//                    through the other levels puts it, with the same dynamics from every
+//                    level. Why: the virtual athlete's rest (1.3 MET) is not on the line of
+//                    descent (3.5) and ascent (8.8) through codes 1 and 2; a linear FIR
+//                    anchored at the rest fits a compromise of the two slopes (a gain 36 %
+//                    below the descent-to-ascent step, tests/daemon/live_identification_test.cpp),
+//                    and a constant in place of the anchor leaves the level to the
+//                    transients. With delta the rest anchors the level and the gain is the
+//                    step between the exercise levels. phi(delta) = phi_u - delta phi_m is
+//                    linear in delta (phi_m: the lagged indicators of "away from the
+//                    baseline level"), so the factor kept is that of [phi_u, phi_m, y]
+//                    ((2n+1) x (2n+1), the same rotations and forgetting), and the problem
+//                    of any delta is the triangular factor of R [I; -delta I] (+ the y
+//                    column) by one Householder QR, O(n^3) (Golub and Van Loan, 4th ed.,
+//                    5.2). delta maximises the marginal likelihood at the current
+//                    hyperparameters (a profile in delta, golden-section search: a grid
+//                    of the whole range [input_offset_min, input_offset_max] the first
+//                    time, then +-input_offset_step around the last value every
+//                    input_offset_period samples; between them the per-sample
+//                    hyperparameter steps run on the problem of the current delta: a
+//                    coordinate ascent). Baseline offset and the exponential window only
+//                    (validate()): a free constant would take the place of the anchor,
+//                    and the sliding window's ring would hold rows twice as long.
+//
 // States (LiveState):
 //   collecting_baseline  (baseline mode only) the first K samples (option, default 60) are buffered; their mean
 //                        input and output are the rest baseline (METHOD.md, offsets).
@@ -134,6 +162,13 @@ enum class LiveWindow {
 };
 std::string_view to_string(LiveWindow w);
 
+// How the input enters the FIR (header, Input map).
+enum class InputMap {
+  linear,           // u - u_b
+  baseline_offset,  // u - u_b - delta away from the baseline's level; delta by marginal likelihood
+};
+std::string_view to_string(InputMap m);
+
 struct LiveFirOptions {
   KernelKind kernel = KernelKind::ss;
   int order = 100;                       // n, samples
@@ -142,6 +177,11 @@ struct LiveFirOptions {
   // whole samples). Must be >= 2n (METHOD.md: the window must stay well above n).
   double window_samples = 600.0;
   LiveWindow window = LiveWindow::exponential;
+  InputMap input_map = InputMap::linear;  // see the header comment (Input map)
+  // baseline_offset: the range of delta (input units) and its re-estimation.
+  double input_offset_min = -1.0, input_offset_max = 0.9;
+  int input_offset_period = 30;           // samples between two searches of delta
+  double input_offset_step = 0.2;         // half-width of the search around the last delta
   OffsetMode offset = OffsetMode::baseline;  // see the header comment (Offsets)
   int baseline_samples = 60;             // K: rest samples whose mean is the offset (baseline mode)
   // Samples used (baseline included) before the first batch tune; 0: 2n. Must exceed n.
@@ -184,6 +224,7 @@ struct LiveCounters {
   long evaluations = 0;        // O(n^3) evaluations spent by feed() (batch tune included)
   long rows_removed = 0;       // sliding window: rows downdated out of the factor
   long factor_rebuilds = 0;    // sliding window: factors made again from the window's rows
+  long offset_searches = 0;    // baseline_offset: searches of delta (their evaluations counted above)
 };
 
 // The current estimate (the forgotten data's figures).
@@ -225,6 +266,7 @@ class LiveFir {
   double forgetting() const { return f_; }
   double baseline_input() const { return baseline_u_; }   // 0 in constant mode
   double baseline_output() const { return baseline_y_; }  // 0 in constant mode (see intercept)
+  double input_offset() const { return delta_; }          // delta; 0 with the linear map
 
   // The compressed forgotten problem (copied out of the factor, O(n^2)); constant mode:
   // the block with the constant projected out, n_samples the effective N - 1.
@@ -246,14 +288,23 @@ class LiveFir {
   void slide();                     // sliding window: the row that left is removed; periodic exact rebuild
   void rebuild();                   // the factor made again from the window's rows, in time order
   void start_tracking();
+  void start_tracking_steps(const QrData& d);  // the starting inverse Hessian and first step, on d
   void step();
   void propose(const Eigen::VectorXd& g);
   void bfgs_update(const Eigen::VectorXd& s, const Eigen::VectorXd& y);
-  double sigma2_now() const;               // user value, joint z value, or least squares (floored)
+  double sigma2_now(const QrData& d) const;  // user value, joint z value, or least squares of d (floored)
+  QrData problem(double delta) const;        // the compressed problem of the map delta (qr_data of the current)
+  void search_offset(double lo, double hi, int grid);  // delta by the profile marginal likelihood
+  // search_offset's grid over the whole range: 20 points, 0.1 input units apart on the default range.
+  static constexpr int kWholeRange = 20;
 
   LiveFirOptions options_;
   int n_ = 0;
   int p0_ = 0;                               // offset columns before Phi: 1 in constant mode, else 0
+  int nm_ = 0;                               // indicator columns after Phi: n with baseline_offset, else 0
+  int m_ = 0;                                // columns of the factor: p0 + n + nm + 1
+  double delta_ = 0.0;                       // the input map's offset (Input map)
+  long next_offset_search_at_ = 0;           // samples used at which delta is searched again
   int warmup_ = 0;
   long next_tune_at_ = 0;                    // samples used at which the batch tune is (re)tried
   double f_ = 1.0, sqrt_f_ = 1.0;
@@ -268,7 +319,8 @@ class LiveFir {
 
   // Row-major so that each Givens rotation runs along contiguous rows.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> R_;
-  Eigen::VectorXd reg_;                      // phi_t = [u(t-1), ..., u(t-n)], baseline-subtracted
+  Eigen::VectorXd reg_;                      // phi_t = [u(t-1), ..., u(t-n)], baseline-subtracted;
+                                             // baseline_offset: then [m(t-1), ..., m(t-n)], m = away from the baseline level
   Eigen::VectorXd row_;                      // work row [1 (constant mode), phi_t, y_t]
   double n_eff_ = 0.0;
   double sum_y_ = 0.0, sum_yy_ = 0.0;        // forgotten sums of y (for the fit figure)

@@ -79,6 +79,7 @@ void expect_same(const id::FirModel& a, const id::FirModel& b) {
   EXPECT_EQ(a.baseline_samples, b.baseline_samples);
   EXPECT_EQ(a.baseline_input, b.baseline_input);
   EXPECT_EQ(a.baseline_output, b.baseline_output);
+  EXPECT_EQ(a.input_offset, b.input_offset);
   EXPECT_EQ(a.impulse_response, b.impulse_response);  // bit for bit
   EXPECT_EQ(a.impulse_response_sd, b.impulse_response_sd);
   EXPECT_EQ(a.step_response, b.step_response);
@@ -181,6 +182,34 @@ TEST(ModelJson, AFittedModelPredictsTheSameAfterTheRoundTrip) {
   expect_same(m, back.model);
   EXPECT_EQ(id::predict(m, u), id::predict(back.model, u));
   EXPECT_EQ(id::fit_ratio(id::predict(back.model, u), y), m.fit);
+}
+
+// The live input map (model/identification/live.h): its offset is written in "baseline"
+// only when there is one, read back exactly, and predict() applies it after the round trip.
+TEST(ModelJson, TheInputMapsOffsetRoundTripsAndPredicts) {
+  id::FirModel m = hand_made();
+  m.offset = id::OffsetMode::baseline;
+  m.baseline_input = 0.0;
+  EXPECT_FALSE(model_to_json(m, {"phase", "vo2_ml_min"}, "x")["baseline"].contains("input_offset"))
+      << "a linear model's JSON is the contract's as it was";
+  m.input_offset = 0.5846153846153846;
+  const ModelJson back = parse_model_json(model_to_json(m, {"phase", "vo2_ml_min"}, "x").dump());
+  ASSERT_EQ(back.status, ModelJsonStatus::ok) << back.message;
+  EXPECT_EQ(back.model.input_offset, m.input_offset);
+  // Rest, descent, ascent, rest: the rest stays 0 on the FIR's axis, the others move by -offset.
+  Eigen::VectorXd u(4);
+  u << 0.0, 1.0, 2.0, 0.0;
+  EXPECT_EQ(id::predict(back.model, u), id::predict(m, u));
+  id::FirModel linear = m;
+  linear.input_offset = 0.0;
+  EXPECT_NE(id::predict(linear, u), id::predict(m, u));
+  EXPECT_EQ(id::fir_input(0.0, m.input_offset), 0.0);
+  EXPECT_EQ(id::fir_input(2.0, m.input_offset), 2.0 - m.input_offset);
+  json bad = model_to_json(m, {"phase", "vo2_ml_min"}, "x");
+  bad["baseline"]["input_offset"] = "half";
+  const ModelJson refused = model_from_json(bad);
+  EXPECT_NE(refused.status, ModelJsonStatus::ok);
+  EXPECT_NE(refused.message.find("baseline.input_offset"), std::string::npos) << refused.message;
 }
 
 // Mutations of a valid document, each with the member the message must name.

@@ -11,9 +11,11 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "model/common/units.h"
 #include "model/kinetics/virtual_athlete.h"
+#include "tests/support/sanitizers.h"
 
 namespace physiod::daemon::session {
 namespace {
@@ -21,13 +23,14 @@ namespace {
 // The virtual athlete's constants (virtual_athlete.h): 1 MET = 3.5 ml/kg/min; ascent 8.8
 // MET, descent 3.5 MET; VO2 TD 15 s, tau 30 s.
 constexpr double kMlPerKgMinPerMet = 3.5, kAscentMet = 8.8, kDescentMet = 3.5, kTd_s = 15.0, kTau_s = 30.0;
+constexpr double kProtocolEnd_s = 720.0, kSessionEnd_s = 840.0;
 
 // Rest 90 s, then ascents of 70 s (a 10-s landing in the middle, level) and descents of
 // 50 s until 720 s: bouts of about the length the protocol's zone makes them (the closed-
-// loop session of session_run_test.cpp: 9 cues in the 570 s after the rest). The
-// detector's phase:
+// loop session of session_run_test.cpp: 9 cues in the 570 s after the rest), then the
+// recovery at rest to 840 s (ProtocolOptions::recovery_s, 2 min). The detector's phase:
 ExercisePhase scripted(double t_s) {
-  if (t_s < 90.0) return ExercisePhase::rest;
+  if (t_s < 90.0 || t_s >= kProtocolEnd_s) return ExercisePhase::rest;
   const double in_period = std::fmod(t_s - 90.0, 120.0);
   if (in_period < 70.0) return in_period >= 30.0 && in_period < 40.0 ? ExercisePhase::level : ExercisePhase::ascending;
   return ExercisePhase::descending;
@@ -55,7 +58,7 @@ SessionRun run_session(const LiveIdentificationOptions& options, std::uint32_t s
   if (!c.identification) return r;
   LiveIdentification& live = *c.identification;
   ExercisePhase phase = ExercisePhase::rest;
-  for (double t = 0.5; t <= 720.0; t += 0.5) {
+  for (double t = 0.5; t <= kSessionEnd_s; t += 0.5) {
     if (scripted(t) != phase) {
       phase = scripted(t);
       live.phase(t, phase);
@@ -76,48 +79,47 @@ const LiveSnapshot* last_of(const SessionRun& r, LiveOutput o) {
   return nullptr;
 }
 
-// The criterion: the live VO2 model's gain within 10 % and its time index within
-// 15 % of the athlete's descent-to-ascent step (in ml/min per input unit: 1298.5; 56.6 s).
-// NOT MET, so disabled (run it with --gtest_also_run_disabled_tests: it prints, for seeds
-// 11 to 16, the live default and the two other live model classes). Measured:
-//   exponential forgetting, constant (the live default):  -38 % to -36 %, 44-48 s;
-//   exponential forgetting, rest baseline:                 -37 % to -36 %, 44-48 s;
-//   sliding window, constant:                              -52 % to +35 %, 41-69 s.
-// Why (live.h, Offsets and Windows): the athlete is not linear in the phase code (rest to
-// descent 2.2 MET per unit, descent to ascent 5.3). With forgetting, the rest rows still
-// weigh f^630 = 0.21 at the end and pin the line near the compromise of the two slopes.
-// The sliding window drops them (at 720 s it holds the rows from 320 s, whose regressors
-// reach back to 170 s, after the rest), and its mean over seeds is near the athlete's
-// step, but on a window of codes 1 and 2 alone the constant and the FIR's sum are told
-// apart by the transients only: bouts of 50 to 70 s reach 70 to 80 % of their steady
-// state, so the FIR's tail beyond a bout, and with it the gain, is set by the noise and
-// the kernel's prior. A closed-loop session (session_run_test.cpp) scatters as much. What
-// would meet it is a model class that ties the rest to the exercise with the same
-// dynamics (e.g. a static map of the three codes before the FIR, one parameter more),
-// so that the rest anchors the level; not built.
-TEST(LiveIdentification, DISABLED_TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
+// The criterion: the live VO2 model at the session's end (after the recovery) has
+// its gain within 10 % and its time index within 15 % of the athlete's descent-to-ascent
+// step (in ml/min per input unit: 1298.5; 56.6 s). Seeds 11 to 16 (11 alone under the
+// sanitizers, for time). The live default is the input map baseline_offset without
+// forgetting (live_identification.h says why); printed beside it for the first seed, the
+// linear class the session used before (constant offset, W = 400): -41 % to -39 % on
+// seeds 11 to 16, the compromise of the rest-to-descent and descent-to-ascent slopes
+// (live.h, Input map).
+TEST(LiveIdentification, TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
   // The descent-to-ascent step of one input unit (code 1 -> 2): (8.8 - 3.5) MET.
   const double gain = (kAscentMet - kDescentMet) * kMlPerKgMinPerMet * 70.0;
   // The mono-exponential with delay reaches 75 % at TD + tau ln 4.
   const double time_index = kTd_s + kTau_s * std::log(4.0);
-  LiveIdentificationOptions anchored, sliding;
-  anchored.fir.offset = identification::OffsetMode::baseline;
-  sliding.fir.window = identification::LiveWindow::sliding;
-  for (std::uint32_t seed : {11u, 12u, 13u, 14u, 15u, 16u}) {
-    const LiveIdentificationOptions* const classes[] = {&anchored, &sliding, &kDefaults};
+  // The athlete's rest on the code axis of descent (1) and ascent (2): 1 - (3.5 - 1.3) / (8.8 - 3.5).
+  const double rest_on_the_line = 1.0 - (kDescentMet - 1.3) / (kAscentMet - kDescentMet);
+  LiveIdentificationOptions linear;
+  linear.fir.offset = identification::OffsetMode::constant;
+  linear.fir.input_map = identification::InputMap::linear;
+  linear.fir.window_samples = 400.0;
+  const std::vector<std::uint32_t> seeds =
+      test::kSanitized ? std::vector<std::uint32_t>{11u} : std::vector<std::uint32_t>{11u, 12u, 13u, 14u, 15u, 16u};
+  for (std::uint32_t seed : seeds) {
+    const LiveIdentificationOptions* const classes[] = {&kDefaults, &linear};
     for (const LiveIdentificationOptions* o : classes) {
+      if (o == &linear && seed != seeds.front()) continue;  // the comparison, once
       const SessionRun r = run_session(*o, seed);
       const LiveSnapshot* vo2 = last_of(r, LiveOutput::vo2);
       ASSERT_NE(vo2, nullptr) << "seed " << seed;
-      std::printf("[ measured ] seed %u, %s window, offset %s: live VO2 gain %.1f ml/min per unit (athlete %.1f, "
-                  "%+.0f %%), time index %.1f s (%.1f), level %.1f ml/min\n",
-                  seed, std::string(identification::to_string(o->fir.window)).c_str(),
-                  std::string(identification::to_string(vo2->model.offset)).c_str(), vo2->model.gain, gain,
-                  100.0 * (vo2->model.gain / gain - 1.0), vo2->model.time_index_s, time_index,
-                  vo2->model.baseline_output);
+      std::printf("[ measured ] seed %u, input map %s, offset %s, W %.0f: live VO2 at %.0f s: gain %.1f ml/min per unit "
+                  "(athlete %.1f, %+.1f %%), time index %.1f s (%.1f, %+.1f %%), input offset %.3f (athlete %.3f)\n",
+                  seed, std::string(identification::to_string(o->fir.input_map)).c_str(),
+                  std::string(identification::to_string(vo2->model.offset)).c_str(), o->fir.window_samples, vo2->t_s,
+                  vo2->model.gain, gain, 100.0 * (vo2->model.gain / gain - 1.0), vo2->model.time_index_s, time_index,
+                  100.0 * (vo2->model.time_index_s / time_index - 1.0), vo2->model.input_offset, rest_on_the_line);
       if (o != &kDefaults) continue;
+      EXPECT_GT(vo2->t_s, kSessionEnd_s - 10.0) << "the last snapshot comes at the session's end";
       EXPECT_NEAR(vo2->model.gain, gain, 0.10 * gain) << "seed " << seed;
       EXPECT_NEAR(vo2->model.time_index_s, time_index, 0.15 * time_index) << "seed " << seed;
+      // The map's offset is the athlete's rest on the exercise levels' line (0.585), within
+      // what a 0.1 error in it does to the gain (about 7 %).
+      EXPECT_NEAR(vo2->model.input_offset, rest_on_the_line, 0.12) << "seed " << seed;
     }
   }
 }

@@ -5,7 +5,7 @@
 // rest 70 bpm, age 30); the stages' cues go back to the athlete at their session time.
 // Checked against the simulators' truth: the phase, the cues alternating and followed,
 // the periods, every breath through, the live models tracking by minute 5, the live VO2
-// model at the protocol's end on the athlete's own descent-to-ascent step, and the
+// model at the session's end on the athlete's own descent-to-ascent step, and the
 // whole-session models equal to `physio fit` on the session's grid CSV.
 // Seeds: the athlete's reactions 5, its ankle 20240611 (SimulatedAthleteOptions), the
 // virtual athlete 1 (AthleteOptions).
@@ -30,9 +30,10 @@
 namespace physiod::daemon::session {
 namespace {
 
-// The protocol's 12 minutes and one of recovery; 4 minutes under the sanitizers.
+// The protocol's 12 minutes and its 2 minutes of recovery (the session stops by itself at
+// 840 s; the test's stop then finds no session); 4 minutes under the sanitizers.
 constexpr bool kFullSession = !test::kSanitized;
-constexpr double kSession_s = kFullSession ? 780.0 : 240.0;
+constexpr double kSession_s = kFullSession ? 839.0 : 240.0;
 constexpr std::int64_t kStep_ns = 10'000'000;  // the loop's step: 10 ms
 constexpr double kSettle_s = 4.0;              // left out after each true change (issue 14)
 constexpr double kAgeYears = 30.0;
@@ -155,24 +156,30 @@ TEST(SessionRun, AClosedLoopSessionOnTheSimulators) {
     // The live models track before minute 5.
     ASSERT_FALSE(sink.snapshots.empty());
     EXPECT_LT(sink.snapshots.front().t_s, 300.0);
-    // The live VO2 model at the protocol's end (the last snapshot before the recovery),
-    // printed against the virtual athlete's own descent-to-ascent step (virtual_athlete.h):
-    // one input unit (code 1 -> 2) is (8.8 - 3.5) MET x 3.5 ml/kg/min x 70 kg (the session
-    // has no mass, so the model is in ml/min); the mono-exponential with delay reaches 75 %
-    // at TD + tau ln 4 (15 s, 30 s). Issue 14 asks 10 % and 15 %; not met by the live model
-    // class (live_identification_test.cpp, the disabled test, has the figures and why).
+    // The live VO2 model at the session's end (the last snapshot, after the recovery)
+    // against the virtual athlete's own descent-to-ascent step (virtual_athlete.h): one
+    // input unit (code 1 -> 2) is (8.8 - 3.5) MET x 3.5 ml/kg/min x 70 kg (the session has
+    // no mass, so the model is in ml/min); the mono-exponential with delay reaches 75 % at
+    // TD + tau ln 4 (15 s, 30 s). Issue 14: within 10 % and 15 %. Measured with the
+    // virtual athlete's seeds 1 to 8 (seed 1 here): gain -13.4 % to +1.4 %, time index
+    // -18.7 % to +7.8 %; seed 4 alone is outside (-13.4 %, -18.7 %: the gain and the
+    // tail trade off on 14 minutes of noisy breaths; the README has the figures).
     const auto ended = sink.of(protocol::EventKind::session_ended);
     ASSERT_EQ(ended.size(), 1u);
     const LiveSnapshot* vo2 = nullptr;
     for (const LiveSnapshot& snap : sink.snapshots)
-      if (snap.output == LiveOutput::vo2 && snap.t_s <= ended.front().t_s) vo2 = &snap;
+      if (snap.output == LiveOutput::vo2) vo2 = &snap;
     ASSERT_NE(vo2, nullptr);
     EXPECT_EQ(vo2->column, "vo2_ml_min");
+    EXPECT_GT(vo2->t_s, ended.front().t_s + 100.0) << "the last snapshot comes after the recovery";
     const double step_gain = (8.8 - 3.5) * 3.5 * 70.0, time_index = 15.0 + 30.0 * std::log(4.0);
     std::printf("[ measured ] live VO2 model at %.0f s: gain %.1f ml/min per unit (athlete %.1f, %+.1f %%), time index "
-                "%.1f s (%.1f, %+.1f %%)\n",
+                "%.1f s (%.1f, %+.1f %%), input offset %.3f\n",
                 vo2->t_s, vo2->model.gain, step_gain, 100.0 * (vo2->model.gain / step_gain - 1.0),
-                vo2->model.time_index_s, time_index, 100.0 * (vo2->model.time_index_s / time_index - 1.0));
+                vo2->model.time_index_s, time_index, 100.0 * (vo2->model.time_index_s / time_index - 1.0),
+                vo2->model.input_offset);
+    EXPECT_NEAR(vo2->model.gain, step_gain, 0.10 * step_gain);
+    EXPECT_NEAR(vo2->model.time_index_s, time_index, 0.15 * time_index);
     EXPECT_GT(vo2->model.gain, 0.0) << "VO2 rises with the input code";
   }
 

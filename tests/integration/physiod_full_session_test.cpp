@@ -257,15 +257,19 @@ void EveryBreathTheAnalyserSentIsStored() {
               stored.size(), sum_sent, sum_kept);
 }
 
-// The issue asks the live VO2 gain within 10 % and its time index within 15 % of the
-// athlete's own descent-to-ascent step. Not met (about 12 against 18.55 ml/kg/min per
-// unit, 40-45 s against 56.6 s): a model linear in the phase code cannot hold the rest
-// (1.3 MET), the descent (3.5) and the ascent (8.8) on one line, and a 12-minute session
-// forgets the rest too slowly for the constant to move (live.h, Offsets;
-// tests/daemon/live_identification_test.cpp has the figures). Checked here: the live
-// estimator ends where the batch fit of the whole session does (the same record, the
-// same model class), so it tracks what the data hold; the athlete's figures are printed.
-void TheLiveVo2ModelEndsWhereTheWholeSessionFitDoes() {
+// The live VO2 model at the session's end (its last snapshot, 95 s into the recovery)
+// against the virtual athlete's own descent-to-ascent step (18.55 ml/kg/min per unit,
+// 56.6 s). The live model class is the input map of model/identification/live.h (the
+// rest's place on the exercise levels' line estimated), unbiased where the linear class
+// was 36 to 41 % low; the whole-session model is the linear FIR of physio fit, printed
+// beside it. The issue's 10 % and 15 % are asserted on the deterministic sessions
+// (live_identification_test.cpp, session_run_test.cpp); this run is on wall time at 20
+// times, so its breaths and phases differ run to run, and its live gain with them:
+// measured +18.4 % and +6.0 % in two runs, the spread of the estimator (the
+// README has it over seeds). Asserted here what holds whatever the run: the live gain
+// nearer the athlete's step than the linear whole-session fit, and the time index
+// within 25 %.
+void TheLiveVo2ModelEndsAtTheAthletesOwnStep() {
   if (kSanitized) return;  // a 3-minute session ends before the live model tracks
   const auto last = query(r().db, "SELECT json FROM model_snapshots WHERE session_id = 1 AND output = 'vo2' "
                                   "ORDER BY seq DESC LIMIT 1");
@@ -278,18 +282,18 @@ void TheLiveVo2ModelEndsWhereTheWholeSessionFitDoes() {
   const json batch = json::parse(whole[0]);
   EXPECT_EQ(m["output"], "vo2_ml_min_kg");
   EXPECT_EQ(snap["state"], "tracking");
+  EXPECT_GT(snap["t_s"].get<double>(), 790.0) << "the last snapshot comes in the recovery";
   const double gain = (kAscentMet - kDescentMet) * kMlPerKgMinPerMet;  // ml/kg/min per unit
   const double time_index = kTd_s + kTau_s * std::log(4.0);
-  std::printf("[ measured ] live VO2 at %.0f s: gain %.2f ml/kg/min per unit (whole session %.2f, athlete's step %.2f), "
-              "time index %.1f s (%.1f, %.1f)\n",
-              snap["t_s"].get<double>(), m["gain"].get<double>(), batch["gain"].get<double>(), gain,
-              m["time_index_s"].get<double>(), batch["time_index_s"].get<double>(), time_index);
-  EXPECT_GT(m["gain"].get<double>(), 0.0) << "VO2 rises with the input code";
-  EXPECT_NEAR(m["gain"].get<double>(), batch["gain"].get<double>(), 0.10 * batch["gain"].get<double>());
-  // The live model weighs the last W = 400 s, the whole-session fit all of it: their time
-  // indices differ more than their gains (measured 40-44 s against 47 s).
-  EXPECT_NEAR(m["time_index_s"].get<double>(), batch["time_index_s"].get<double>(),
-              0.25 * batch["time_index_s"].get<double>());
+  std::printf("[ measured ] live VO2 at %.0f s: gain %.2f ml/kg/min per unit (athlete's step %.2f, %+.1f %%; whole "
+              "session, linear, %.2f), time index %.1f s (%.1f, %+.1f %%; whole session %.1f), input offset %.3f\n",
+              snap["t_s"].get<double>(), m["gain"].get<double>(), gain, 100.0 * (m["gain"].get<double>() / gain - 1.0),
+              batch["gain"].get<double>(), m["time_index_s"].get<double>(), time_index,
+              100.0 * (m["time_index_s"].get<double>() / time_index - 1.0), batch["time_index_s"].get<double>(),
+              m["baseline"].value("input_offset", 0.0));
+  EXPECT_LT(std::abs(m["gain"].get<double>() - gain), std::abs(batch["gain"].get<double>() - gain));
+  EXPECT_NEAR(m["time_index_s"].get<double>(), time_index, 0.25 * time_index);
+  EXPECT_TRUE(m["baseline"].contains("input_offset")) << "the live model carries its input map";
 }
 
 void TheWholeSessionModelsArePhysioFitOnTheExportedCsv() {
@@ -374,8 +378,8 @@ TEST(PhysiodFullSession, TwelveMinutesAtSpeedAgainstTheSimulatorsTruth) {
     EveryBreathTheAnalyserSentIsStored();
   }
   {
-    SCOPED_TRACE("TheLiveVo2ModelEndsWhereTheWholeSessionFitDoes");
-    TheLiveVo2ModelEndsWhereTheWholeSessionFitDoes();
+    SCOPED_TRACE("TheLiveVo2ModelEndsAtTheAthletesOwnStep");
+    TheLiveVo2ModelEndsAtTheAthletesOwnStep();
   }
   {
     SCOPED_TRACE("TheWholeSessionModelsArePhysioFitOnTheExportedCsv");

@@ -121,6 +121,29 @@ QrData forgotten_batch_constant(const Eigen::VectorXd& u_all, const Eigen::Vecto
   return compress(Phi, y, sw - 1.0);
 }
 
+// A response not linear in the phase code: output levels 300, 800 and 2000 for codes 0,
+// 1, 2 (steps of 500 and 1200 per unit), a first-order response (tau) to the level at
+// unit gain, output noise at SNR 20 (variance ratio). rest_before samples of code 0,
+// then codes 2 and 1 alternating, each held 30 to 90 s, then rest_after of code 0.
+constexpr double kNonlinearLevels[3] = {300.0, 800.0, 2000.0};
+struct NonlinearRecord {
+  Eigen::VectorXd code;
+  Simulated sim;
+};
+NonlinearRecord nonlinear_record(int N, int rest_before, int rest_after, double tau_s, Rng& rng) {
+  Eigen::VectorXd code = Eigen::VectorXd::Zero(N);
+  for (int t = rest_before, c = 2; t < N - rest_after; c = 3 - c) {
+    const int len = rng.integer(30, 90);
+    for (int k = t; k < std::min(N - rest_after, t + len); ++k) code(k) = c;
+    t += len;
+  }
+  Eigen::VectorXd level(N);
+  for (int t = 0; t < N; ++t) level(t) = kNonlinearLevels[static_cast<int>(code(t))];
+  // Its output offset is 0 (the levels carry it).
+  Simulated sim = first_order(level, std::vector<double>(N, 1.0), tau_s, 0.0, 20.0, rng);
+  return {std::move(code), std::move(sim)};
+}
+
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); }
 
 // Relative differences of R1^T R1, R1^T r2 and r3^2 (the factor is unique up to row signs
@@ -627,17 +650,10 @@ TEST(LiveFir, ConstantOffsetRecoversTheRecentStepOfANonlinearResponse) {
   const int n = 60, N = 3600, rest = 150;
   const double W = 300.0, step_gain = 1200.0, tau = 12.0;
   Rng rng(81);
-  Eigen::VectorXd code = Eigen::VectorXd::Zero(N);
-  for (int t = rest, c = 2; t < N; c = 3 - c) {
-    const int len = rng.integer(30, 90);
-    for (int k = t; k < std::min(N, t + len); ++k) code(k) = c;
-    t += len;
-  }
-  const double level_of[3] = {300.0, 800.0, 2000.0};
-  Eigen::VectorXd level(N);
-  for (int t = 0; t < N; ++t) level(t) = level_of[static_cast<int>(code(t))];
-  // The response to the level at unit gain; its output offset is 0 (the levels carry it).
-  const Simulated s = first_order(level, std::vector<double>(N, 1.0), tau, 0.0, 20.0, rng);
+  const NonlinearRecord rec = nonlinear_record(N, rest, 0, tau, rng);
+  const Eigen::VectorXd& code = rec.code;
+  const Simulated& s = rec.sim;
+  const double* level_of = kNonlinearLevels;
   // The true FIR of one code unit on the 1 -> 2 step, truncated to n lags.
   const double truth = step_gain * (1.0 - std::exp(-n / tau));
 
@@ -687,6 +703,118 @@ TEST(LiveFir, ConstantOffsetRecoversTheRecentStepOfANonlinearResponse) {
   EXPECT_NEAR(est.intercept, level_of[2] - 2.0 * step_gain, 0.1 * step_gain);
   EXPECT_LT(base.gain, 0.9 * truth);  // the anchored model's compromise
   EXPECT_LT(slid_worst, 0.10);  // the sliding window has forgotten the rest for good
+}
+
+// The input map (live.h, Input map): the problem of the map's offset delta is, to
+// rounding, the batch factor of the forgotten data with the input mapped by fir_input()
+// (fir.h), and delta is where the profile marginal likelihood is lowest. Seed 91: phase
+// codes after 60 s of rest (K = 30), a random decaying FIR of the codes plus noise;
+// n = 20, W = 80, fixed hyperparameters, so that the factor alone is compared.
+TEST(LiveFir, InputMapProblemIsTheBatchFactorOfTheMappedInput) {
+  const int n = 20, K = 30, N = 500;
+  Rng rng(91);
+  const Eigen::VectorXd u = phase_input(N, 60, rng);
+  Eigen::VectorXd g(n);
+  for (int k = 0; k < n; ++k) g(k) = 40.0 * std::pow(0.85, k) * (1.0 + 0.2 * rng.normal());
+  // The truth is off the line: rest at 0.6 on the axis of codes 1 and 2.
+  Eigen::VectorXd mapped = u;
+  for (double& v : mapped) v = fir_input(v, 0.6);
+  Eigen::VectorXd y = (fir_regressor(mapped, n, Prewindow::hold) * g).array() + 300.0;
+  for (int t = 0; t < N; ++t) y(t) += 5.0 * rng.normal();
+
+  LiveFirOptions o;
+  o.order = n;
+  o.window_samples = 80.0;
+  o.baseline_samples = K;
+  o.input_map = InputMap::baseline_offset;
+  o.input_offset_period = 25;
+  o.tune.tuning = Tuning::fixed;
+  o.kernel_params = {400.0, 0.85, 0.0};
+  LiveFir live = make(o);
+  double worst = 0.0;
+  long searches = 0;
+  int profiles = 0;
+  const auto problem_of = [&](double delta, int T) {
+    Eigen::VectorXd v = u;
+    for (double& x : v) x = fir_input(x, delta);
+    return forgotten_batch(v, y, n, live.forgetting(), K, Prewindow::hold, T);
+  };
+  const auto cost = [&](double delta, int T) {
+    const QrData q = problem_of(delta, T);
+    return evaluate(q, KernelKind::ss, o.kernel_params, least_squares_noise_variance(q)).neg2_log_marglik;
+  };
+  for (int t = 0; t < N; ++t) {
+    live.feed(u(t), y(t));
+    const int T = t + 1;
+    // From 100 samples: 40 after the rest, so that the factor holds exercise rows.
+    if (live.state() != LiveState::tracking || T < 100) continue;
+    const double delta = live.input_offset();
+    const bool searched = live.counters().offset_searches > searches;
+    searches = live.counters().offset_searches;
+    if (T % 50 == 0 || T == N) {
+      const FactorDiff diff = factor_diff(live.qr_data(), problem_of(delta, T));
+      worst = std::max({worst, diff.gram, diff.cross, diff.resid});
+      EXPECT_NEAR(live.qr_data().n_samples, problem_of(delta, T).n_samples, 1e-12 * live.qr_data().n_samples);
+    }
+    // Just after a search, delta is the profile's minimum (to the search's 1e-3): both
+    // neighbours 0.01 away cost more. Unless it is on a bound of the range: 40 s into the
+    // exercise the profile still falls beyond -1 (only one exercise level seen).
+    if (searched && delta > o.input_offset_min + 0.01 && delta < o.input_offset_max - 0.01) {
+      ++profiles;
+      const double c0 = cost(delta, T);
+      EXPECT_LE(c0, cost(delta + 0.01, T)) << "T = " << T << ", delta " << delta;
+      EXPECT_LE(c0, cost(delta - 0.01, T)) << "T = " << T << ", delta " << delta;
+    }
+  }
+  std::printf("[ measured ] input map: worst factor difference %.2e, delta %.4f (truth 0.6), %ld searches\n", worst,
+              live.input_offset(), live.counters().offset_searches);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(profiles, 10);
+  EXPECT_NEAR(live.input_offset(), 0.6, 0.05);
+  EXPECT_EQ(live.fir_model().input_offset, live.input_offset());
+}
+
+// Seed 81 as ConstantOffsetRecoversTheRecentStepOfANonlinearResponse (levels 300, 800,
+// 2000 for codes 0, 1, 2; rest 0.583 on the line of codes 1 and 2), 150 s of rest, the
+// alternation, and 150 s of rest again at the end; no forgetting, ML tuning: the map's
+// gain is the 1 -> 2 step and its offset the rest's place, where the linear model
+// anchored at the rest keeps the compromise; its prediction on the data is the better one.
+TEST(LiveFir, InputMapRecoversTheStepOfALevelOffTheLine) {
+  const int n = 60, N = 1500, rest = 150;
+  const double step_gain = 1200.0, tau = 12.0;
+  Rng rng(81);
+  const NonlinearRecord rec = nonlinear_record(N, rest, rest, tau, rng);
+  const Eigen::VectorXd& code = rec.code;
+  const Simulated& s = rec.sim;
+  const double* level_of = kNonlinearLevels;
+  const double truth = step_gain * (1.0 - std::exp(-n / tau));
+  const double rest_on_the_line = (level_of[0] - (level_of[2] - 2.0 * step_gain)) / step_gain;
+
+  LiveFirOptions o;
+  o.order = n;
+  o.window_samples = HUGE_VAL;
+  o.baseline_samples = rest;
+  o.warmup_samples = 400;
+  o.input_map = InputMap::baseline_offset;
+  LiveFir mapped = make(o);
+  LiveFirOptions ol = o;
+  ol.input_map = InputMap::linear;
+  LiveFir linear = make(ol);
+  for (int t = 0; t < N; ++t) {
+    mapped.feed(code(t), s.y(t));
+    linear.feed(code(t), s.y(t));
+  }
+  const FirModel m = mapped.fir_model(), l = linear.fir_model();
+  ASSERT_NE(m.status, FitStatus::failed) << m.message;
+  ASSERT_NE(l.status, FitStatus::failed) << l.message;
+  const double fit_m = fit_ratio(predict(m, code), s.y), fit_l = fit_ratio(predict(l, code), s.y);
+  std::printf("[ measured ] input map: gain %.1f (truth %.1f; linear %.1f), offset %.3f (truth %.3f), fit %.3f "
+              "(linear %.3f)\n",
+              m.gain, truth, l.gain, m.input_offset, rest_on_the_line, fit_m, fit_l);
+  EXPECT_NEAR(m.gain, truth, 0.05 * truth);
+  EXPECT_NEAR(m.input_offset, rest_on_the_line, 0.05);
+  EXPECT_LT(l.gain, 0.9 * truth);
+  EXPECT_GT(fit_m, fit_l);
 }
 
 TEST(LiveFir, StatesCountersAndSnapshots) {
@@ -794,6 +922,26 @@ TEST(LiveFir, RefusesBadOptionsWithAClearMessage) {
   other.tune.noise = NoiseMode::joint;
   EXPECT_NE(refused(other).find("joint"), std::string::npos);
   EXPECT_TRUE(validate(LiveFirOptions{}).empty());
+
+  // The input map: the rest baseline and the exponential window only (live.h, Input map).
+  LiveFirOptions map;
+  map.input_map = InputMap::baseline_offset;
+  EXPECT_TRUE(validate(map).empty());
+  map.offset = OffsetMode::constant;
+  EXPECT_NE(refused(map).find("needs offset baseline"), std::string::npos) << refused(map);
+  map.offset = OffsetMode::baseline;
+  map.window = LiveWindow::sliding;
+  EXPECT_NE(refused(map).find("exponential window"), std::string::npos);
+  map.window = LiveWindow::exponential;
+  map.input_offset_min = 1.0;
+  map.input_offset_max = 0.5;
+  EXPECT_NE(refused(map).find("input_offset_min must be below input_offset_max"), std::string::npos);
+  map.input_offset_min = -1.0;
+  map.input_offset_period = 0;
+  EXPECT_NE(refused(map).find("input_offset_period"), std::string::npos);
+  map.input_offset_period = 10;
+  map.input_offset_step = 0.0;
+  EXPECT_NE(refused(map).find("input_offset_step"), std::string::npos);
 }
 
 }  // namespace
