@@ -132,6 +132,11 @@
 //   tracking with ML re-tuning: O(n^2) for the factor, plus one ml_cost_gradient (about
 //     7 n^3 / 3 flops, marginal_likelihood.h), which also gives theta at the trial point.
 //     With fixed hyperparameters: O(n^2).
+//   input map baseline_offset: the rotations on (2n+1)^2 (4 times the linear map's), one
+//     Householder QR per sample for the current delta's problem (about 2 (n+1)^2 (2n+1)
+//     flops, as much again as the step), and per search of delta some 15 evaluations (a
+//     QR and an evaluate() each; 33 for a whole-range search). Measured on a session:
+//     5.6 times the linear map's CPU (bench/session_cost_study.cpp, README).
 //   snapshot(): free after an accepted step when no sd is asked for; otherwise one
 //     evaluate(), O(n^3) (with sd and dof: the posterior covariance diagonal, O(n^3) more).
 //
