@@ -48,7 +48,9 @@ struct SessionRun {
   int breaths = 0, outliers = 0;
 };
 
-SessionRun run_session(const LiveIdentificationOptions& options, std::uint32_t seed) {
+// Run to end_s (the whole session by default; shorter under the sanitizers where a test's
+// point does not need the recovery).
+SessionRun run_session(const LiveIdentificationOptions& options, std::uint32_t seed, double end_s = kSessionEnd_s) {
   kinetics::AthleteOptions ao;
   ao.seed = seed;
   kinetics::VirtualAthlete athlete(ao);
@@ -58,7 +60,7 @@ SessionRun run_session(const LiveIdentificationOptions& options, std::uint32_t s
   if (!c.identification) return r;
   LiveIdentification& live = *c.identification;
   ExercisePhase phase = ExercisePhase::rest;
-  for (double t = 0.5; t <= kSessionEnd_s; t += 0.5) {
+  for (double t = 0.5; t <= end_s; t += 0.5) {
     if (scripted(t) != phase) {
       phase = scripted(t);
       live.phase(t, phase);
@@ -103,7 +105,8 @@ TEST(LiveIdentification, TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
   for (std::uint32_t seed : seeds) {
     const LiveIdentificationOptions* const classes[] = {&kDefaults, &linear};
     for (const LiveIdentificationOptions* o : classes) {
-      if (o == &linear && seed != seeds.front()) continue;  // the comparison, once
+      // The comparison, once (not under the sanitizers, for time).
+      if (o == &linear && (seed != seeds.front() || test::kSanitized)) continue;
       const SessionRun r = run_session(*o, seed);
       const LiveSnapshot* vo2 = last_of(r, LiveOutput::vo2);
       ASSERT_NE(vo2, nullptr) << "seed " << seed;
@@ -125,7 +128,8 @@ TEST(LiveIdentification, TheLiveVo2ModelEndsAtTheAthletesOwnStep) {
 }
 
 TEST(LiveIdentification, TracksBeforeMinuteFiveAndKeepsOutliersOut) {
-  for (std::uint32_t seed : {11u, 12u}) {
+  const std::vector<std::uint32_t> seeds = test::kSanitized ? std::vector<std::uint32_t>{11u} : std::vector<std::uint32_t>{11u, 12u};
+  for (std::uint32_t seed : seeds) {
     const SessionRun r = run_session(LiveIdentificationOptions{}, seed);
     const LiveSnapshot* vo2 = last_of(r, LiveOutput::vo2);
     ASSERT_NE(vo2, nullptr) << "seed " << seed;
@@ -151,8 +155,10 @@ TEST(LiveIdentification, TracksBeforeMinuteFiveAndKeepsOutliersOut) {
 TEST(LiveIdentification, PerKgIsTheAbsoluteModelOverTheMass) {
   LiveIdentificationOptions o;
   o.mass_kg = 70.0;
-  const SessionRun per_kg = run_session(o, 11);
-  const SessionRun absolute = run_session(LiveIdentificationOptions{}, 11);
+  // 400 s under the sanitizers: 150 s of tracking, 30 snapshots per output, for time.
+  const double end_s = test::kSanitized ? 400.0 : kSessionEnd_s;
+  const SessionRun per_kg = run_session(o, 11, end_s);
+  const SessionRun absolute = run_session(LiveIdentificationOptions{}, 11, end_s);
   ASSERT_EQ(per_kg.snapshots.size(), absolute.snapshots.size());
   for (LiveOutput out : {LiveOutput::vo2, LiveOutput::vco2}) {
     const LiveSnapshot* k = last_of(per_kg, out);
