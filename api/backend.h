@@ -50,12 +50,31 @@ struct HealthReport {
   StoreHealth store;
 };
 
-// POST /api/v1/sessions: who climbs (the protocol's parameters are METHOD.md's defaults).
+// An athlete as the coach enters them (POST /api/v1/athletes, PUT .../{id}, or inline in
+// a session's start). Every number optional; a session needs HRmax or an age (birth year).
+struct AthleteFields {
+  std::string name;                  // 1..200 bytes of UTF-8
+  std::optional<int> birth_year;     // 1900..2100 (an age goes stale, a birth year does not)
+  std::optional<double> age_years;   // 10..100, when the birth year is not given
+  std::optional<double> mass_kg;     // 20..300; models per kg when given
+  std::optional<double> hr_max_bpm;  // measured HRmax, 100..240
+  std::string notes;                 // the coach's, up to 4000 bytes
+};
+
+struct AthleteView {
+  std::int64_t id = 0;
+  AthleteFields fields;
+  std::string hr_max_source;          // "measured", "age" (a session's start took it from age) or ""
+  std::string created_utc;
+  std::vector<std::int64_t> sessions;  // their sessions' ids, oldest first
+};
+
+// POST /api/v1/sessions: who climbs, a stored athlete (athlete_id) or one entered with the
+// start (athlete, stored as a new athlete); exactly one of the two. The protocol's
+// parameters are METHOD.md's defaults.
 struct SessionStart {
-  std::string athlete;                  // name, 1..200 bytes of UTF-8
-  std::optional<double> age_years;      // 10..100; gives HRmax by seed eq. 5.1 when none is measured
-  std::optional<double> mass_kg;        // 20..300; models per kg when given
-  std::optional<double> hr_max_bpm;     // measured HRmax, 100..240
+  std::optional<std::int64_t> athlete_id;
+  std::optional<AthleteFields> athlete;
   // The starting client's clock ("client_utc", RFC 3339): the session's UTC when the
   // gateway's own clock is not synchronised (a board without a real-time clock).
   std::optional<std::chrono::system_clock::time_point> client_utc;
@@ -67,6 +86,7 @@ struct SessionView {
   std::string started_utc;
   std::optional<std::string> ended_utc;
   std::string athlete;
+  std::optional<std::int64_t> athlete_id;  // none for a session stored before athletes were
   std::optional<double> age_years, mass_kg, hr_max_bpm;
   std::string hr_max_source;            // "measured", "age" or "" (neither given)
   std::string software_version;
@@ -79,10 +99,11 @@ struct SessionView {
   std::string started_utc_source;          // "gateway", "client" (its client_utc) or "" (unknown)
 };
 
-// How a session request ended: ok, or the HTTP status and a message that says why.
-enum class SessionOutcome { ok, created, bad_request, not_found, conflict };
+// How a request ended: ok (200), created (201), deleted (204 No Content), or the HTTP
+// status of the refusal, with a message that says why.
+enum class Outcome { ok, created, deleted, bad_request, not_found, conflict, unprocessable };
 struct SessionReply {
-  SessionOutcome outcome = SessionOutcome::ok;
+  Outcome outcome = Outcome::ok;
   std::string message;
   std::optional<SessionView> session;
 };
@@ -101,6 +122,46 @@ struct SessionPage {
   std::optional<std::int64_t> next_before;  // the cursor of the next page; none: this is the last
 };
 
+struct AthleteReply {
+  Outcome outcome = Outcome::ok;
+  std::string message;
+  std::optional<AthleteView> athlete;
+};
+
+// POST /api/v1/sessions/{id}/markers: the coach's note at a time of the session ("felt
+// dizzy", "changed staircase"); t_s (session time, s) defaults to now for a running session
+// and is required for a finished one.
+struct MarkerRequest {
+  std::string text;  // 1..500 bytes of UTF-8
+  std::optional<double> t_s;
+};
+struct MarkerView {
+  std::int64_t session_id = 0;
+  double t_s = 0.0;
+  std::string text;
+};
+struct MarkerReply {
+  Outcome outcome = Outcome::ok;
+  std::string message;
+  std::optional<MarkerView> marker;
+};
+
+// A download (an athlete's export, a session's CSV or events): the body whole, its media
+// type and the file name offered (Content-Disposition); session_state is the session's
+// when the export is of one (sent as a header: a running session's export is what is
+// stored so far).
+struct ExportReply {
+  Outcome outcome = Outcome::ok;
+  std::string message;
+  std::string content_type;
+  std::string filename;
+  std::string body;
+  std::optional<std::string> session_state;
+};
+
+// The session exports of GET /api/v1/sessions/{id}/{breaths.csv, session.csv, events}.
+enum class SessionExport { breaths_csv, session_csv, events };
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -111,6 +172,19 @@ class Backend {
   virtual SessionReply stop_session(std::int64_t id) = 0;
   virtual SessionReply session(std::int64_t id) const = 0;
   virtual SessionPage sessions(const SessionQuery& query) const = 0;
+  // Deletes a finished session with every row of it (deleted), or not_found / conflict (live).
+  virtual SessionReply delete_session(std::int64_t id) = 0;
+  virtual MarkerReply add_marker(std::int64_t session_id, const MarkerRequest& request) = 0;
+  virtual ExportReply export_session(std::int64_t id, SessionExport what) const = 0;
+
+  virtual std::vector<AthleteView> athletes() const = 0;
+  virtual AthleteReply create_athlete(const AthleteFields& fields) = 0;
+  virtual AthleteReply athlete(std::int64_t id) const = 0;
+  virtual AthleteReply update_athlete(std::int64_t id, const AthleteFields& fields) = 0;
+  // deleted, not_found, or conflict (sessions without cascade; a live session either way).
+  virtual AthleteReply delete_athlete(std::int64_t id, bool cascade) = 0;
+  // Everything stored about the athlete, as one JSON document.
+  virtual ExportReply export_athlete(std::int64_t id) const = 0;
 };
 
 }  // namespace physiod::api

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "api/athlete_json.h"
 #include "api/json_mapping.h"
 #include "api/openapi_document.h"
 #include "api/routes.h"
@@ -46,20 +47,76 @@ Response serve_file(const Request& req, const StaticFiles& files, const std::str
   return res;
 }
 
-http::status status_of(SessionOutcome o) {
+http::status status_of(Outcome o) {
   switch (o) {
-    case SessionOutcome::ok: return http::status::ok;
-    case SessionOutcome::created: return http::status::created;
-    case SessionOutcome::bad_request: return http::status::bad_request;
-    case SessionOutcome::not_found: return http::status::not_found;
-    case SessionOutcome::conflict: return http::status::conflict;
+    case Outcome::ok: return http::status::ok;
+    case Outcome::created: return http::status::created;
+    case Outcome::deleted: return http::status::no_content;
+    case Outcome::unprocessable: return http::status::unprocessable_entity;
+    case Outcome::bad_request: return http::status::bad_request;
+    case Outcome::not_found: return http::status::not_found;
+    case Outcome::conflict: return http::status::conflict;
   }
   return http::status::internal_server_error;
 }
 
+Response no_content(const Request& req) {
+  Response res{http::status::no_content, req.version()};
+  res.keep_alive(req.keep_alive());
+  return res;
+}
+
+// A reply of the backend: its value as JSON, 204 for a deletion, else the error it gives.
+template <class Value>
+Response reply_response(const Request& req, Outcome outcome, const std::string& message, const std::optional<Value>& v) {
+  if (outcome == Outcome::deleted) return no_content(req);
+  if (!v) return error_response(status_of(outcome), message, req.version(), req.keep_alive());
+  return json_response(status_of(outcome), to_json(*v), req.version(), req.keep_alive());
+}
+
 Response session_response(const Request& req, const SessionReply& r) {
-  if (!r.session) return error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
-  return json_response(status_of(r.outcome), to_json(*r.session), req.version(), req.keep_alive());
+  return reply_response(req, r.outcome, r.message, r.session);
+}
+Response athlete_response(const Request& req, const AthleteReply& r) {
+  return reply_response(req, r.outcome, r.message, r.athlete);
+}
+
+// The session's state beside a session's export: a running session's is what is stored so far.
+constexpr std::string_view kSessionStateHeader = "Physiod-Session-State";
+
+Response export_response(const Request& req, const ExportReply& r) {
+  if (r.outcome != Outcome::ok) return error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
+  Response res{http::status::ok, req.version()};
+  res.set(http::field::content_type, r.content_type);
+  // RFC 6266: a download with its file name (ASCII: the backend names it from ids).
+  res.set(http::field::content_disposition, "attachment; filename=\"" + r.filename + "\"");
+  if (r.session_state) res.set(kSessionStateHeader, *r.session_state);
+  res.set(http::field::cache_control, "no-store");  // health data: not kept by caches
+  res.keep_alive(req.keep_alive());
+  res.body() = r.body;
+  res.prepare_payload();
+  return res;
+}
+
+// 415 unless the request says (or its body is) JSON.
+std::optional<Response> refuse_non_json(const Request& req) {
+  if (is_json_content_type(req[http::field::content_type])) return std::nullopt;
+  return error_response(http::status::unsupported_media_type,
+                        "the body must be application/json (got Content-Type " +
+                            std::string(req[http::field::content_type]) + ")",
+                        req.version(), req.keep_alive());
+}
+
+Response body_error(const Request& req, const BodyError& e) {
+  return error_response(e.status, e.message, req.version(), req.keep_alive());
+}
+
+// DELETE /api/v1/athletes/{id}: ?cascade=true erases their sessions too; false or absent does not.
+std::variant<bool, BodyError> parse_cascade(std::string_view query) {
+  const std::optional<std::string_view> v = raw_query_parameter(query, "cascade");
+  if (!v || *v == "false") return false;
+  if (*v == "true") return true;
+  return BodyError{http::status::bad_request, "query parameter cascade must be true or false"};
 }
 
 Response openapi_response(const Request& req) {
@@ -95,18 +152,47 @@ Response dispatch(const Request& req, const RouteMatch& m, std::string_view targ
         return json_response(http::status::ok, to_json(ctx.backend.sessions(std::get<SessionQuery>(query))),
                              req.version(), req.keep_alive());
       }
-      if (!is_json_content_type(req[http::field::content_type]))
-        return error_response(http::status::unsupported_media_type,
-                              "the body must be application/json (got Content-Type " +
-                                  std::string(req[http::field::content_type]) + ")",
-                              req.version(), req.keep_alive());
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
       const auto parsed = parse_session_start(req.body());
-      if (const BodyError* error = std::get_if<BodyError>(&parsed))
-        return error_response(error->status, error->message, req.version(), req.keep_alive());
+      if (const BodyError* error = std::get_if<BodyError>(&parsed)) return body_error(req, *error);
       return session_response(req, ctx.backend.start_session(std::get<SessionStart>(parsed)));
     }
-    case RouteId::session: return session_response(req, ctx.backend.session(*m.id));
+    case RouteId::session:
+      if (req.method() == http::verb::delete_) return session_response(req, ctx.backend.delete_session(*m.id));
+      return session_response(req, ctx.backend.session(*m.id));
     case RouteId::session_stop: return session_response(req, ctx.backend.stop_session(*m.id));
+    case RouteId::session_markers: {
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
+      const auto parsed = parse_marker(req.body());
+      if (const BodyError* error = std::get_if<BodyError>(&parsed)) return body_error(req, *error);
+      const MarkerReply r = ctx.backend.add_marker(*m.id, std::get<MarkerRequest>(parsed));
+      return reply_response(req, r.outcome, r.message, r.marker);
+    }
+    case RouteId::session_breaths_csv:
+      return export_response(req, ctx.backend.export_session(*m.id, SessionExport::breaths_csv));
+    case RouteId::session_grid_csv:
+      return export_response(req, ctx.backend.export_session(*m.id, SessionExport::session_csv));
+    case RouteId::session_events: return export_response(req, ctx.backend.export_session(*m.id, SessionExport::events));
+    case RouteId::athletes: {
+      if (is_read(req)) return json_response(http::status::ok, to_json(ctx.backend.athletes()), req.version(), req.keep_alive());
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
+      const auto parsed = parse_athlete_body(req.body());
+      if (const BodyError* error = std::get_if<BodyError>(&parsed)) return body_error(req, *error);
+      return athlete_response(req, ctx.backend.create_athlete(std::get<AthleteFields>(parsed)));
+    }
+    case RouteId::athlete: {
+      if (is_read(req)) return athlete_response(req, ctx.backend.athlete(*m.id));
+      if (req.method() == http::verb::delete_) {
+        const auto cascade = parse_cascade(target_query);
+        if (const BodyError* error = std::get_if<BodyError>(&cascade)) return body_error(req, *error);
+        return athlete_response(req, ctx.backend.delete_athlete(*m.id, std::get<bool>(cascade)));
+      }
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
+      const auto parsed = parse_athlete_body(req.body());
+      if (const BodyError* error = std::get_if<BodyError>(&parsed)) return body_error(req, *error);
+      return athlete_response(req, ctx.backend.update_athlete(*m.id, std::get<AthleteFields>(parsed)));
+    }
+    case RouteId::athlete_export: return export_response(req, ctx.backend.export_athlete(*m.id));
   }
   return error_response(http::status::internal_server_error, "unrouted", req.version(), req.keep_alive());
 }

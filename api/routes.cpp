@@ -12,7 +12,14 @@ namespace {
 using http_status = boost::beast::http::status;
 using verb = boost::beast::http::verb;
 
+std::vector<Operation> read_only(const std::vector<http_status>& statuses) {
+  return {{verb::get, statuses}, {verb::head, statuses}};
+}
+
 const std::vector<RouteSpec>& table() {
+  // A download: the file, or no such session / athlete.
+  static const std::vector<http_status> kExportStatuses = {http_status::ok, http_status::unauthorized,
+                                                           http_status::not_found};
   static const std::vector<RouteSpec> kTable = {
       {RouteId::health,
        kHealthPath,
@@ -33,10 +40,39 @@ const std::vector<RouteSpec>& table() {
       {RouteId::session,
        "/api/v1/sessions/{id}",
        {{verb::get, {http_status::ok, http_status::unauthorized, http_status::not_found}},
-        {verb::head, {http_status::ok, http_status::unauthorized, http_status::not_found}}}},
+        {verb::head, {http_status::ok, http_status::unauthorized, http_status::not_found}},
+        {verb::delete_, {http_status::no_content, http_status::unauthorized, http_status::not_found, http_status::conflict}}}},
       {RouteId::session_stop,
        "/api/v1/sessions/{id}/stop",
        {{verb::post, {http_status::ok, http_status::unauthorized, http_status::not_found, http_status::conflict}}}},
+      {RouteId::session_markers,
+       "/api/v1/sessions/{id}/markers",
+       {{verb::post,
+         {http_status::created, http_status::bad_request, http_status::unauthorized, http_status::not_found,
+          http_status::conflict, http_status::unsupported_media_type, http_status::unprocessable_entity}}}},
+      {RouteId::session_breaths_csv, "/api/v1/sessions/{id}/breaths.csv", read_only(kExportStatuses)},
+      {RouteId::session_grid_csv,
+       "/api/v1/sessions/{id}/session.csv",
+       read_only({http_status::ok, http_status::unauthorized, http_status::not_found, http_status::conflict})},
+      {RouteId::session_events, "/api/v1/sessions/{id}/events", read_only(kExportStatuses)},
+      {RouteId::athletes,
+       "/api/v1/athletes",
+       {{verb::get, {http_status::ok, http_status::unauthorized}},
+        {verb::head, {http_status::ok, http_status::unauthorized}},
+        {verb::post,
+         {http_status::created, http_status::bad_request, http_status::unauthorized,
+          http_status::unsupported_media_type, http_status::unprocessable_entity}}}},
+      {RouteId::athlete,
+       "/api/v1/athletes/{id}",
+       {{verb::get, {http_status::ok, http_status::unauthorized, http_status::not_found}},
+        {verb::head, {http_status::ok, http_status::unauthorized, http_status::not_found}},
+        {verb::put,
+         {http_status::ok, http_status::bad_request, http_status::unauthorized, http_status::not_found,
+          http_status::unsupported_media_type, http_status::unprocessable_entity}},
+        {verb::delete_,
+         {http_status::no_content, http_status::bad_request, http_status::unauthorized, http_status::not_found,
+          http_status::conflict}}}},
+      {RouteId::athlete_export, "/api/v1/athletes/{id}/export", read_only(kExportStatuses)},
   };
   return kTable;
 }

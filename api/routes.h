@@ -26,7 +26,21 @@
 
 namespace physiod::api {
 
-enum class RouteId { health, watch, openapi, sessions, session, session_stop };
+enum class RouteId {
+  health,
+  watch,
+  openapi,
+  sessions,
+  session,
+  session_stop,
+  session_markers,
+  session_breaths_csv,
+  session_grid_csv,
+  session_events,
+  athletes,
+  athlete,
+  athlete_export,
+};
 
 struct Operation {
   boost::beast::http::verb method;

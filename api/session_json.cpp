@@ -6,43 +6,23 @@
 #include <cmath>
 #include <limits>
 
+#include "api/athlete_json.h"
+#include "api/body_fields.h"
 #include "api/target.h"
-#include "model/text/number_format.h"
 #include "model/text/utc_time.h"
 #include "model/text/utf8.h"
 
 namespace physiod::api {
 namespace {
 
-// The plausible ranges of the athlete's numbers (the protocol controller's own checks,
-// model/protocol/controller.h, refuse the same ones later; refusing here names the member).
-struct Range {
-  const char* member;
-  double lo, hi;
-};
-constexpr Range kAge{"age_years", 10.0, 100.0};
-constexpr Range kMass{"mass_kg", 20.0, 300.0};
-constexpr Range kHrMax{"hr_max_bpm", 100.0, 240.0};
-constexpr std::size_t kMaxNameBytes = 200;
+constexpr std::size_t kMaxNameBytes = 200;  // the athlete's name (athlete_json.cpp), as a list's filter
 // A client_utc outside these years is a phone whose clock is not set either (1970, 2000)
 // or mistyped: physiod was written in 2026, and a session's UTC before 2025 cannot be.
 constexpr int kFirstPlausibleYear = 2025;
 constexpr int kLastPlausibleYear = 2099;
 
-BodyError shape(std::string message) { return {http::status::bad_request, std::move(message)}; }
-BodyError impossible(std::string message) { return {http::status::unprocessable_entity, std::move(message)}; }
-
-std::optional<BodyError> read_number(const nlohmann::json& athlete, const Range& r, std::optional<double>& out) {
-  const auto it = athlete.find(r.member);
-  if (it == athlete.end() || it->is_null()) return std::nullopt;
-  if (!it->is_number()) return shape(std::string("athlete.") + r.member + " must be a number");
-  const double v = it->get<double>();
-  if (!std::isfinite(v) || v < r.lo || v > r.hi)
-    return impossible(std::string("athlete.") + r.member + " must lie in [" + text::shortest(r.lo) + ", " +
-                      text::shortest(r.hi) + "] (got " + text::shortest(v) + ")");
-  out = v;
-  return std::nullopt;
-}
+BodyError shape(std::string message) { return shape_error(std::move(message)); }
+BodyError impossible(std::string message) { return impossible_error(std::move(message)); }
 
 }  // namespace
 
@@ -50,19 +30,25 @@ std::variant<SessionStart, BodyError> parse_session_start(std::string_view body)
   const nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
   if (j.is_discarded()) return BodyError{http::status::unsupported_media_type, "the body is not JSON"};
   if (!j.is_object()) return shape("the body must be a JSON object");
-  const auto a = j.find("athlete");
-  if (a == j.end() || !a->is_object()) return shape("athlete must be an object");
+  if (std::optional<BodyError> e = refuse_unknown_members(j, {"athlete", "athlete_id", "client_utc"}, "")) return *e;
   SessionStart s;
-  const auto name = a->find("name");
-  if (name == a->end() || !name->is_string()) return shape("athlete.name must be a string");
-  s.athlete = name->get<std::string>();
-  if (s.athlete.empty() || s.athlete.size() > kMaxNameBytes || !text::is_valid_utf8(s.athlete))
-    return impossible("athlete.name must be 1 to " + std::to_string(kMaxNameBytes) + " bytes of UTF-8");
-  for (const auto& [range, out] : {std::pair{&kAge, &s.age_years}, std::pair{&kMass, &s.mass_kg},
-                                   std::pair{&kHrMax, &s.hr_max_bpm}})
-    if (std::optional<BodyError> e = read_number(*a, *range, *out)) return *e;
-  if (!s.age_years && !s.hr_max_bpm)
-    return shape("athlete.age_years or athlete.hr_max_bpm is needed: the zone is a fraction of HRmax");
+  const auto a = j.find("athlete");
+  const auto id = j.find("athlete_id");
+  const bool inline_athlete = a != j.end() && !a->is_null(), stored = id != j.end() && !id->is_null();
+  if (inline_athlete == stored)
+    return shape("either athlete_id (a stored athlete) or athlete (a new one: an object) is needed, not both");
+  if (stored) {
+    if (!id->is_number_integer() || id->get<std::int64_t>() <= 0)
+      return shape("athlete_id must be an athlete's id (a positive whole number)");
+    s.athlete_id = id->get<std::int64_t>();
+  } else {
+    if (!a->is_object()) return shape("athlete must be an object");
+    auto fields = parse_athlete_fields(*a, "athlete.");
+    if (BodyError* e = std::get_if<BodyError>(&fields)) return *e;
+    s.athlete = std::get<AthleteFields>(std::move(fields));
+    if (!s.athlete->age_years && !s.athlete->birth_year && !s.athlete->hr_max_bpm)
+      return shape("athlete.age_years, athlete.birth_year or athlete.hr_max_bpm is needed: the zone is a fraction of HRmax");
+  }
   if (const auto c = j.find("client_utc"); c != j.end() && !c->is_null()) {
     const std::optional<std::chrono::system_clock::time_point> t =
         c->is_string() ? text::parse_utc_text(c->get<std::string>()) : std::nullopt;
@@ -95,7 +81,8 @@ nlohmann::json to_json(const SessionView& s) {
           {"clock_synchronized", s.clock_synchronized ? nlohmann::json(*s.clock_synchronized) : nlohmann::json(nullptr)},
           {"started_utc_source", s.started_utc_source.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.started_utc_source)},
           {"athlete",
-           {{"name", s.athlete},
+           {{"id", s.athlete_id ? nlohmann::json(*s.athlete_id) : nlohmann::json(nullptr)},
+            {"name", s.athlete},
             {"age_years", opt(s.age_years)},
             {"mass_kg", opt(s.mass_kg)},
             {"hr_max_bpm", opt(s.hr_max_bpm)},

@@ -12,9 +12,9 @@
 
 namespace physiod::api {
 
-// {"athlete": {"name": TEXT, "age_years": N, "mass_kg": N, "hr_max_bpm": N},
-//  "client_utc": RFC 3339 TEXT}: name required; age or a measured HRmax required (the
-// protocol's zone is a fraction of HRmax); client_utc optional (the client's clock, taken
+// {"athlete_id": ID} or {"athlete": {athlete fields of athlete_json.h}}, and
+// "client_utc": RFC 3339 TEXT: a stored athlete or a new one; a new one needs an age, a
+// birth year or a measured HRmax (the protocol's zone is a fraction of HRmax); client_utc optional (the client's clock, taken
 // as the session's UTC when the gateway's is not synchronised; years 2025 to 2099). The
 // error says which member is wrong and why, with its status (BodyError, http_types.h): 415
 // not JSON, 400 not the shape, 422 out of range.

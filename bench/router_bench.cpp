@@ -12,10 +12,19 @@ using namespace physiod::api;
 class StubBackend final : public Backend {
  public:
   HealthReport health() const override { return {"0", 1.0, {"db", "open", 1, "wal", true, "ok"}, {}}; }
-  SessionReply start_session(const SessionStart&) override { return {SessionOutcome::conflict, "none here", {}}; }
-  SessionReply stop_session(std::int64_t) override { return {SessionOutcome::not_found, "none here", {}}; }
-  SessionReply session(std::int64_t) const override { return {SessionOutcome::not_found, "none here", {}}; }
+  SessionReply start_session(const SessionStart&) override { return {Outcome::conflict, "none here", {}}; }
+  SessionReply stop_session(std::int64_t) override { return {Outcome::not_found, "none here", {}}; }
+  SessionReply session(std::int64_t) const override { return {Outcome::not_found, "none here", {}}; }
   SessionPage sessions(const SessionQuery&) const override { return {}; }
+  SessionReply delete_session(std::int64_t) override { return {Outcome::not_found, "none here", {}}; }
+  MarkerReply add_marker(std::int64_t, const MarkerRequest&) override { return {Outcome::not_found, "none here", {}}; }
+  ExportReply export_session(std::int64_t, SessionExport) const override { return {Outcome::not_found, "none here"}; }
+  std::vector<AthleteView> athletes() const override { return {}; }
+  AthleteReply create_athlete(const AthleteFields&) override { return {Outcome::conflict, "none here", {}}; }
+  AthleteReply athlete(std::int64_t) const override { return {Outcome::not_found, "none here", {}}; }
+  AthleteReply update_athlete(std::int64_t, const AthleteFields&) override { return {Outcome::not_found, "none here", {}}; }
+  AthleteReply delete_athlete(std::int64_t, bool) override { return {Outcome::not_found, "none here", {}}; }
+  ExportReply export_athlete(std::int64_t) const override { return {Outcome::not_found, "none here"}; }
 };
 
 void BM_RouteHealth(benchmark::State& state) {

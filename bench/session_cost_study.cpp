@@ -69,6 +69,7 @@ class CountingSink final : public PipelineSink {
     final_models = r.models.size();
   }
   void session_resumed(const ResumedSession&) override {}
+  void marker(double, const std::string&) override {}
 
   long results = 0, snapshots = 0;
   std::size_t final_models = 0;

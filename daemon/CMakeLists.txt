@@ -2,7 +2,7 @@
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/physiod_version.h @ONLY)
 
 file(GLOB physiod_daemon_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/import/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/session/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/records/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/session/*.cpp)
 list(REMOVE_ITEM physiod_daemon_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(physiod_daemon STATIC ${physiod_daemon_sources})
 target_include_directories(physiod_daemon PUBLIC ${PHYSIOD_ROOT} ${CMAKE_CURRENT_BINARY_DIR}/generated)

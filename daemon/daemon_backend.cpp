@@ -5,14 +5,16 @@
 
 namespace physiod::daemon {
 
-DaemonBackend::DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
+DaemonBackend::DaemonBackend(db::Database& database, IntegrityResult integrity, DeviceStates devices,
                              const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store)
     : database_(database),
       integrity_(std::move(integrity)),
       devices_(std::move(devices)),
       faults_(faults),
       sessions_(sessions),
-      store_(std::move(store)) {}
+      store_(std::move(store)),
+      athletes_(database, [&sessions](std::int64_t id) { return sessions.view(id).session; }) {}
+
 
 api::HealthReport DaemonBackend::health() const {
   api::HealthReport h;

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "api/backend.h"
+#include "daemon/records/athlete_records.h"
+#include "daemon/records/session_exports.h"
 #include "daemon/session/session_manager.h"
 #include "db/database.h"
 #include "drivers/device_state.h"
@@ -22,21 +24,36 @@ class DaemonBackend final : public api::Backend {
   using IntegrityResult = std::function<std::string()>;
   // The store's state, asked the same way.
   using StoreState = std::function<api::StoreHealth()>;
-  DaemonBackend(const db::Database& database, IntegrityResult integrity, DeviceStates devices,
+  DaemonBackend(db::Database& database, IntegrityResult integrity, DeviceStates devices,
                 const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store);
   api::HealthReport health() const override;
   api::SessionReply start_session(const api::SessionStart& request) override { return sessions_.start(request); }
   api::SessionReply stop_session(std::int64_t id) override { return sessions_.stop(id); }
   api::SessionReply session(std::int64_t id) const override { return sessions_.view(id); }
   api::SessionPage sessions(const api::SessionQuery& query) const override { return sessions_.list(query); }
+  api::SessionReply delete_session(std::int64_t id) override { return sessions_.remove(id); }
+  api::MarkerReply add_marker(std::int64_t id, const api::MarkerRequest& r) override { return sessions_.mark(id, r); }
+  api::ExportReply export_session(std::int64_t id, api::SessionExport what) const override {
+    return records::export_session(database_, id, what);
+  }
+
+  std::vector<api::AthleteView> athletes() const override { return athletes_.list(); }
+  api::AthleteReply create_athlete(const api::AthleteFields& f) override { return athletes_.create(f); }
+  api::AthleteReply athlete(std::int64_t id) const override { return athletes_.get(id); }
+  api::AthleteReply update_athlete(std::int64_t id, const api::AthleteFields& f) override {
+    return athletes_.update(id, f);
+  }
+  api::AthleteReply delete_athlete(std::int64_t id, bool cascade) override { return athletes_.remove(id, cascade); }
+  api::ExportReply export_athlete(std::int64_t id) const override { return athletes_.export_all(id); }
 
  private:
-  const db::Database& database_;
+  db::Database& database_;
   IntegrityResult integrity_;
   DeviceStates devices_;
   const api::FaultCounters& faults_;
   session::SessionManager& sessions_;
   StoreState store_;
+  records::AthleteRecords athletes_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 

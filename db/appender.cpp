@@ -40,6 +40,7 @@ Appender::Appender(const Database& db)
       snapshot_(db.prepare("INSERT INTO model_snapshots (session_id, seq, t_s, output, json) VALUES (?, ?, ?, ?, ?)")),
       model_(db.prepare("INSERT INTO models (session_id, seq, output, kind, json, options_json) "
                         "VALUES (?, ?, ?, ?, ?, ?)")),
+      grid_(db.prepare("INSERT INTO session_grids (session_id, seq, csv) VALUES (?, ?, ?)")),
       // A finished session (stopped, interrupted) keeps its state: a resumed session is one
       // that never left running.
       state_(db.prepare("UPDATE sessions SET state = ?1, ended_utc = coalesce(?2, ended_utc) "
@@ -123,6 +124,12 @@ void Appender::append(const StoredModel& m) {
       .bind(6, m.options_json)
       .run();
   raise_last_seq(m.session_id, m.seq, std::nullopt);
+}
+
+void Appender::append(const StoredGrid& g) {
+  grid_.reset();
+  grid_.bind(1, g.session_id).bind(2, g.seq).bind(3, g.csv).run();
+  raise_last_seq(g.session_id, g.seq, std::nullopt);
 }
 
 void Appender::set_state(std::int64_t session_id, SessionState state, const std::optional<std::string>& ended_utc) {

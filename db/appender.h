@@ -25,6 +25,7 @@ class Appender {
   void append(const StoredImuChunk& c);
   void append(const StoredSnapshot& s);
   void append(const StoredModel& m);
+  void append(const StoredGrid& g);
   // Sets a session's state (ended_utc when given) in the same batch as its rows; a
   // finished session (stopped, interrupted) cannot change state (DbError, SQLITE_CONSTRAINT).
   void set_state(std::int64_t session_id, SessionState state, const std::optional<std::string>& ended_utc);
@@ -40,6 +41,7 @@ class Appender {
   Statement imu_;
   Statement snapshot_;
   Statement model_;
+  Statement grid_;
   Statement state_;
   Statement last_seq_;
   const std::string boot_id_;  // read once: it changes only with a boot

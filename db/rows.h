@@ -28,6 +28,8 @@ struct NewAthlete {
   std::optional<double> mass_kg;
   std::optional<double> hr_max_bpm;
   std::optional<HrMaxSource> hr_max_source;  // present when hr_max_bpm is
+  std::optional<int> birth_year;
+  std::string notes;
 };
 
 struct StoredAthlete {
@@ -123,6 +125,17 @@ struct StoredModel {
   std::string options_json = "{}";  // the `physio fit` options that reproduce it
 
   friend bool operator==(const StoredModel&, const StoredModel&) = default;
+};
+
+// The session's identification grid at its end: the session CSV (DESIGN.md contract) of
+// the phase input and the outputs on the 1-s grid, which the whole-session models were
+// fitted on (daemon/session/live_identification.h). One per session.
+struct StoredGrid {
+  std::int64_t session_id = 0;
+  std::int64_t seq = 0;
+  std::string csv;
+
+  friend bool operator==(const StoredGrid&, const StoredGrid&) = default;
 };
 
 struct StoredCalibration {

@@ -171,6 +171,21 @@ ALTER TABLE sessions ADD COLUMN clock_synchronized INTEGER CHECK (clock_synchron
               R"sql(
 ALTER TABLE sessions ADD COLUMN started_utc_source TEXT CHECK (started_utc_source IN ('gateway', 'client'));
 )sql"},
+    // Migration 6: the athlete as the REST API keeps it (issue 15): a birth year (an age
+    // goes stale, a birth year does not) and the coach's notes, NULL / '' for older rows;
+    // and the session's identification grid (the session CSV its whole-session models were
+    // fitted on), stored at the session's end beside the models.
+    Migration{6, "the athlete's birth_year and notes; the session's identification grid",
+              R"sql(
+ALTER TABLE athletes ADD COLUMN birth_year INTEGER CHECK (birth_year BETWEEN 1900 AND 2100);
+ALTER TABLE athletes ADD COLUMN notes TEXT NOT NULL DEFAULT '';
+CREATE TABLE session_grids (
+  session_id       INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+  seq              INTEGER NOT NULL,
+  csv              TEXT NOT NULL
+);
+CREATE UNIQUE INDEX session_grids_by_session ON session_grids(session_id);
+)sql"},
 };
 
 }  // namespace

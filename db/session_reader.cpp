@@ -170,4 +170,11 @@ void for_each_model(const Database& db, std::int64_t session_id, const std::func
       db, rows_per_read, [&](std::int64_t after) { return read_models(db, session_id, after, rows_per_read); }, fn);
 }
 
+std::optional<StoredGrid> read_grid(const Database& db, std::int64_t session_id) {
+  auto s = db.prepare("SELECT session_id, seq, csv FROM session_grids WHERE session_id = ?");
+  s.bind(1, session_id);
+  if (!s.step()) return std::nullopt;
+  return StoredGrid{s.column_int(0), s.column_int(1), s.column_text(2)};
+}
+
 }  // namespace physiod::db

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "db/database.h"
@@ -31,6 +32,9 @@ std::vector<StoredSnapshot> read_snapshots(const Database& db, std::int64_t sess
                                            std::size_t max_rows);
 std::vector<StoredModel> read_models(const Database& db, std::int64_t session_id, std::int64_t after_seq,
                                      std::size_t max_rows);
+
+// The session's identification grid (stored at its end), if any.
+std::optional<StoredGrid> read_grid(const Database& db, std::int64_t session_id);
 
 // Every row of the session, page by page (rows_per_read rows per transaction, at least 1);
 // fn runs between transactions, so it may write or checkpoint on another connection.

@@ -64,7 +64,54 @@ StoredAthlete read_athlete(const Statement& s, const Database& db) {
       throw DbError("database " + db.path().string() + ": unknown hr_max_source '" + src + "'");
   }
   a.created_utc = s.column_text(6);
+  if (!s.column_is_null(7)) a.athlete.birth_year = static_cast<int>(s.column_int(7));
+  a.athlete.notes = s.column_text(8);
   return a;
+}
+
+constexpr std::string_view kAthleteColumns =
+    "id, name, age_years, mass_kg, hr_max_bpm, hr_max_source, created_utc, birth_year, notes";
+
+void check_athlete(const Database& db, const NewAthlete& athlete) {
+  if (athlete.name.empty()) throw DbError("database " + db.path().string() + ": an athlete needs a name");
+  if (athlete.hr_max_bpm.has_value() != athlete.hr_max_source.has_value())
+    throw DbError("database " + db.path().string() + ": athlete '" + athlete.name +
+                  "': hr_max_bpm and hr_max_source go together (measured or from age)");
+}
+
+// Binds the athlete's fields to ?1 .. ?7 (name, age, mass, HRmax, its source, birth year, notes).
+void bind_athlete(Statement& s, const NewAthlete& athlete) {
+  s.bind(1, athlete.name).bind(2, athlete.age_years).bind(3, athlete.mass_kg).bind(4, athlete.hr_max_bpm);
+  if (athlete.hr_max_source)
+    s.bind(5, std::string_view(to_text(*athlete.hr_max_source)));
+  else
+    s.bind_null(5);
+  if (athlete.birth_year)
+    s.bind(6, std::int64_t{*athlete.birth_year});
+  else
+    s.bind_null(6);
+  s.bind(7, athlete.notes);
+}
+
+bool is_live(SessionState s) { return s == SessionState::running || s == SessionState::recovering; }
+
+// An erasure of health data leaves no copy in the file's free pages: secure_delete
+// overwrites the deleted content with zeros (https://sqlite.org/pragma.html#pragma_secure_delete),
+// for this connection and for as long as the erasure lasts. The WAL's older frames still
+// hold the rows until the WAL restarts; a TRUNCATE checkpoint ends them at once when no
+// reader pins them (else the next restart of the WAL overwrites them).
+template <class Fn>
+auto erasing(Database& db, Fn&& fn) {
+  db.exec("PRAGMA secure_delete = ON");
+  try {
+    auto result = fn();
+    db.exec("PRAGMA secure_delete = OFF");
+    sqlite3_wal_checkpoint_v2(db.handle(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+    return result;
+  } catch (...) {
+    sqlite3_exec(db.handle(), "PRAGMA secure_delete = OFF", nullptr, nullptr, nullptr);
+    throw;
+  }
 }
 
 // Runs fn inside BEGIN IMMEDIATE ... COMMIT, rolling back on any exception.
@@ -84,37 +131,100 @@ auto in_transaction(Database& db, Fn&& fn) {
 }  // namespace
 
 std::int64_t create_athlete(Database& db, const NewAthlete& athlete) {
-  if (athlete.name.empty()) throw DbError("database " + db.path().string() + ": an athlete needs a name");
-  if (athlete.hr_max_bpm.has_value() != athlete.hr_max_source.has_value())
-    throw DbError("database " + db.path().string() + ": athlete '" + athlete.name +
-                  "': hr_max_bpm and hr_max_source go together (measured or from age)");
-  auto s =
-      db.prepare("INSERT INTO athletes (name, age_years, mass_kg, hr_max_bpm, hr_max_source) VALUES (?, ?, ?, ?, ?)");
-  s.bind(1, athlete.name).bind(2, athlete.age_years).bind(3, athlete.mass_kg).bind(4, athlete.hr_max_bpm);
-  if (athlete.hr_max_source)
-    s.bind(5, std::string_view(to_text(*athlete.hr_max_source)));
-  else
-    s.bind_null(5);
+  check_athlete(db, athlete);
+  auto s = db.prepare(
+      "INSERT INTO athletes (name, age_years, mass_kg, hr_max_bpm, hr_max_source, birth_year, notes) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+  bind_athlete(s, athlete);
   s.run();
   return sqlite3_last_insert_rowid(db.handle());
 }
 
-std::optional<StoredAthlete> find_athlete(const Database& db, std::int64_t id) {
+bool update_athlete(Database& db, std::int64_t id, const NewAthlete& athlete) {
+  check_athlete(db, athlete);
   auto s = db.prepare(
-      "SELECT id, name, age_years, mass_kg, hr_max_bpm, hr_max_source, created_utc FROM athletes WHERE id = ?");
+      "UPDATE athletes SET name = ?1, age_years = ?2, mass_kg = ?3, hr_max_bpm = ?4, hr_max_source = ?5, "
+      "birth_year = ?6, notes = ?7 WHERE id = ?8");
+  bind_athlete(s, athlete);
+  s.bind(8, id).run();
+  return sqlite3_changes(db.handle()) == 1;
+}
+
+std::optional<StoredAthlete> find_athlete(const Database& db, std::int64_t id) {
+  auto s = db.prepare("SELECT " + std::string(kAthleteColumns) + " FROM athletes WHERE id = ?");
   s.bind(1, id);
   if (!s.step()) return std::nullopt;
   return read_athlete(s, db);
 }
 
 std::vector<StoredAthlete> find_athletes_by_name(const Database& db, std::string_view name) {
-  auto s = db.prepare(
-      "SELECT id, name, age_years, mass_kg, hr_max_bpm, hr_max_source, created_utc FROM athletes WHERE name = ? "
-      "ORDER BY id");
+  auto s = db.prepare("SELECT " + std::string(kAthleteColumns) + " FROM athletes WHERE name = ? ORDER BY id");
   s.bind(1, name);
   std::vector<StoredAthlete> out;
   while (s.step()) out.push_back(read_athlete(s, db));
   return out;
+}
+
+std::vector<StoredAthlete> list_athletes(const Database& db) {
+  auto s = db.prepare("SELECT " + std::string(kAthleteColumns) + " FROM athletes ORDER BY id");
+  std::vector<StoredAthlete> out;
+  while (s.step()) out.push_back(read_athlete(s, db));
+  return out;
+}
+
+std::vector<std::int64_t> sessions_of_athlete(const Database& db, std::int64_t athlete_id) {
+  auto s = db.prepare("SELECT id FROM sessions WHERE athlete_id = ? ORDER BY id");
+  s.bind(1, athlete_id);
+  std::vector<std::int64_t> ids;
+  while (s.step()) ids.push_back(s.column_int(0));
+  return ids;
+}
+
+DeleteOutcome delete_athlete(Database& db, std::int64_t id, bool cascade) {
+  return erasing(db, [&] {
+    return in_transaction(db, [&] {
+      if (!find_athlete(db, id)) return DeleteOutcome::not_found;
+      const std::vector<std::int64_t> sessions = sessions_of_athlete(db, id);
+      if (!sessions.empty() && !cascade) return DeleteOutcome::has_sessions;
+      for (std::int64_t s : sessions)
+        if (const auto found = find_session(db, s); found && is_live(found->state)) return DeleteOutcome::live;
+      // The sessions' rows go with them (ON DELETE CASCADE: breaths, events, raw IMU,
+      // snapshots, models), then the athlete.
+      db.prepare("DELETE FROM sessions WHERE athlete_id = ?").bind(1, id).run();
+      db.prepare("DELETE FROM athletes WHERE id = ?").bind(1, id).run();
+      return DeleteOutcome::deleted;
+    });
+  });
+}
+
+DeleteOutcome delete_session(Database& db, std::int64_t id) {
+  return erasing(db, [&] {
+    return in_transaction(db, [&] {
+      const std::optional<StoredSession> s = find_session(db, id);
+      if (!s) return DeleteOutcome::not_found;
+      if (is_live(s->state)) return DeleteOutcome::live;
+      db.prepare("DELETE FROM sessions WHERE id = ?").bind(1, id).run();
+      return DeleteOutcome::deleted;
+    });
+  });
+}
+
+std::optional<std::int64_t> append_finished_session_event(Database& db, std::int64_t session_id, double t_s,
+                                                         std::string_view event_class, std::string_view payload_json) {
+  return in_transaction(db, [&]() -> std::optional<std::int64_t> {
+    const std::optional<StoredSession> s = find_session(db, session_id);
+    if (!s || is_live(s->state)) return std::nullopt;
+    const std::int64_t seq = s->last_seq + 1;
+    db.prepare("INSERT INTO events (session_id, seq, t_s, class, payload_json) VALUES (?, ?, ?, ?, ?)")
+        .bind(1, session_id)
+        .bind(2, seq)
+        .bind(3, t_s)
+        .bind(4, event_class)
+        .bind(5, payload_json)
+        .run();
+    db.prepare("UPDATE sessions SET last_seq = ? WHERE id = ?").bind(1, seq).bind(2, session_id).run();
+    return seq;
+  });
 }
 
 std::int64_t create_session(Database& db, const NewSession& session) {

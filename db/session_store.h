@@ -27,9 +27,30 @@ class SessionConflict : public DbError {
   std::int64_t running_id_;
 };
 
+// Athletes. A create or update throws DbError on an athlete without a name or with an
+// HRmax without its source; update_athlete returns false when there is no such athlete.
 std::int64_t create_athlete(Database& db, const NewAthlete& athlete);
+bool update_athlete(Database& db, std::int64_t id, const NewAthlete& athlete);
 std::optional<StoredAthlete> find_athlete(const Database& db, std::int64_t id);
 std::vector<StoredAthlete> find_athletes_by_name(const Database& db, std::string_view name);
+std::vector<StoredAthlete> list_athletes(const Database& db);  // by id
+std::vector<std::int64_t> sessions_of_athlete(const Database& db, std::int64_t athlete_id);  // by id
+
+// Erasures (health data): in one transaction, with the deleted content overwritten in the
+// file (PRAGMA secure_delete) and the WAL truncated after it when no reader pins it.
+// A session goes with every row of it (breaths, events, raw IMU, snapshots, models); a
+// live one (running, recovering) is never deleted. An athlete with sessions is deleted
+// only with cascade, which deletes the sessions first.
+enum class DeleteOutcome { deleted, not_found, has_sessions, live };
+DeleteOutcome delete_athlete(Database& db, std::int64_t id, bool cascade);
+DeleteOutcome delete_session(Database& db, std::int64_t id);
+
+// An event added to a finished session (stopped or interrupted: the pipeline writes no
+// more of it), e.g. a coach's marker afterwards: the session's next sequence number, in
+// one transaction with sessions.last_seq. None when there is no such session or it is live
+// (its events go through the pipeline, which owns its sequence numbers).
+std::optional<std::int64_t> append_finished_session_event(Database& db, std::int64_t session_id, double t_s,
+                                                         std::string_view event_class, std::string_view payload_json);
 
 // Creates a session in state running, stamped as committed at session time 0 (its boot
 // and monotonic clock, db/boot_clock.h). Throws SessionConflict if one is running or

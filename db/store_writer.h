@@ -54,7 +54,8 @@ struct SessionStateChange {
   std::optional<std::string> ended_utc;
 };
 
-using StoreRecord = std::variant<StoredBreath, StoredEvent, StoredSnapshot, StoredModel, SessionStateChange>;
+using StoreRecord =
+    std::variant<StoredBreath, StoredEvent, StoredSnapshot, StoredModel, StoredGrid, SessionStateChange>;
 
 struct StoreWriterOptions {
   // At most this much data per commit: a crash loses at most one interval.

@@ -31,6 +31,7 @@ class CueSink final : public PipelineSink {
   void session_stopped(std::int64_t, double, const std::string&, const SessionResults&) override {}
   // After a restart the athlete is told again the last cue the coach gave.
   void session_resumed(const ResumedSession& r) override { listener_.cue(r.standing_cue); }
+  void marker(double, const std::string&) override {}
 
  private:
   CueListener& listener_;

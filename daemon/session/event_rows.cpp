@@ -18,4 +18,10 @@ EventRow event_row(const protocol::ProtocolEvent& e) { return {e.t_s, "cue", api
 
 EventRow event_row(const LiveSnapshot& s) { return {s.t_s, "model", api::json_text(live_model_json(s))}; }
 
+EventRow event_row_of_marker(double t_s, const std::string& text) {
+  nlohmann::ordered_json payload;
+  payload["text"] = text;
+  return {t_s, kMarkerClass, api::json_text(payload)};
+}
+
 }  // namespace physiod::daemon::session

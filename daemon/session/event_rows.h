@@ -27,5 +27,8 @@ EventRow event_row(const phase::PhaseChange& change);
 EventRow event_row(const protocol::ProtocolEvent& event);
 // A snapshot's row of the model_snapshots table (its payload: live_model_json.h).
 EventRow event_row(const LiveSnapshot& snapshot);
+// A coach's marker: class "marker", payload {"text": TEXT}.
+inline constexpr const char* kMarkerClass = "marker";
+EventRow event_row_of_marker(double t_s, const std::string& text);
 
 }  // namespace physiod::daemon::session

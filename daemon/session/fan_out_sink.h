@@ -29,6 +29,7 @@ class FanOutSink final : public PipelineSink {
     each(&PipelineSink::session_stopped, id, t_s, ended_utc, r);
   }
   void session_resumed(const ResumedSession& r) override { each(&PipelineSink::session_resumed, r); }
+  void marker(double t_s, const std::string& text) override { each(&PipelineSink::marker, t_s, text); }
 
  private:
   template <class F, class... A>

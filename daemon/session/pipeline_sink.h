@@ -60,6 +60,8 @@ class PipelineSink {
                                const SessionResults& results) = 0;
   // The stages stand again where the store stopped (nothing of the rebuild was published).
   virtual void session_resumed(const ResumedSession& resumed) = 0;
+  // The coach's note at t_s of the running session (POST /api/v1/sessions/{id}/markers).
+  virtual void marker(double t_s, const std::string& text) = 0;
 };
 
 }  // namespace physiod::daemon::session

@@ -33,6 +33,7 @@ class RowRecorder final : public PipelineSink {
     grid_csv = r.grid_csv;
   }
   void session_resumed(const ResumedSession&) override {}
+  void marker(double, const std::string&) override {}  // the coach's: stored, not recomputed
 
   std::uint64_t imu_samples = 0, breaths = 0;
   std::string grid_csv;

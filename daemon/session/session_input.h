@@ -52,10 +52,11 @@ struct SessionResume {
   std::function<std::string(SessionStages&)> rebuild;
 };
 
-// A session starts, stops or resumes (session_manager.h). It travels the same queue and
-// merge as the data, so every stage sees it at one defined point of the stream.
+// A session starts, stops or resumes, or the coach marks a moment of it (session_manager.h).
+// It travels the same queue and merge as the data, so every stage sees it at one defined
+// point of the stream, and a marker after its session's stop is not the session's.
 struct SessionControl {
-  enum class Kind { start, stop, resume };
+  enum class Kind { start, stop, resume, marker };
   Kind kind = Kind::start;
   std::int64_t session_id = 0;
   std::int64_t t_ns = 0;   // when it was asked (CLOCK_MONOTONIC); a start is the new session clock's 0
@@ -69,6 +70,8 @@ struct SessionControl {
   CalibrationInUse calibration;        // start: the IMU calibration, fixed for the session
   std::vector<std::string> calibration_warnings;  // start: a sensor left uncalibrated, and why
   std::optional<SessionResume> resume;  // resume
+  std::string marker_text;              // marker: the coach's note
+  double marker_t_s = 0.0;              // marker: the moment it marks (session time, s)
 };
 
 using SessionInput = std::variant<ImuBatch, BreathInput, DeviceStatusInput, SessionControl>;

@@ -6,17 +6,28 @@
 #include <filesystem>
 
 #include "api/json_text.h"
+#include "daemon/records/athlete_records.h"
+#include "daemon/session/event_rows.h"
 #include "daemon/session/session_stages.h"
 #include "daemon/session/stored_inputs.h"
 #include "db/boot_clock.h"
 #include "db/session_store.h"
 #include "model/protocol/controller.h"
+#include "model/text/number_format.h"
 #include "model/text/utc_time.h"
 
 namespace physiod::daemon::session {
 namespace {
 
 std::string now_utc() { return text::utc_text(std::chrono::system_clock::now()); }
+
+// The athlete's age now: as entered, or from the birth year (this year's minus it).
+std::optional<double> age_of(const db::NewAthlete& a, std::chrono::system_clock::time_point now) {
+  if (a.age_years) return a.age_years;
+  if (!a.birth_year) return std::nullopt;
+  const int year = static_cast<int>(std::chrono::year_month_day(std::chrono::floor<std::chrono::days>(now)).year());
+  return static_cast<double>(year - *a.birth_year);
+}
 
 // Whether the wall clock is synchronised (a gateway without a real-time clock boots at the
 // last saved time): systemd-timesyncd creates this file at its first synchronisation
@@ -101,25 +112,49 @@ bool SessionManager::resume(const db::StoredSession& s, std::chrono::seconds wit
 }
 
 api::SessionReply SessionManager::start(const api::SessionStart& r) {
+  // Who climbs: a stored athlete, or the one the request enters (stored as a new one).
   db::NewAthlete athlete;
-  athlete.name = r.athlete;
-  athlete.age_years = r.age_years;
-  athlete.mass_kg = r.mass_kg;
-  // HRmax: measured when given, else from age (seed eq. 5.1); the request parser made
-  // sure one of them is there.
-  athlete.hr_max_bpm = r.hr_max_bpm ? *r.hr_max_bpm : protocol::hr_max_bpm_for_age(*r.age_years);
-  athlete.hr_max_source = r.hr_max_bpm ? db::HrMaxSource::measured : db::HrMaxSource::age;
+  std::optional<std::int64_t> athlete_id = r.athlete_id;
+  if (athlete_id) {
+    const std::optional<db::StoredAthlete> a = db::find_athlete(database_, *athlete_id);
+    if (!a) return {api::Outcome::unprocessable, "no athlete " + std::to_string(*athlete_id), {}};
+    athlete = a->athlete;
+  } else {
+    athlete = records::new_athlete(*r.athlete);
+  }
+  // HRmax: measured when known, else from age (seed eq. 5.1); an age from the birth year
+  // is this year's minus it (a year high at most: HRmax by age 0.685 bpm low at most).
+  const std::optional<double> measured =
+      athlete.hr_max_source == db::HrMaxSource::measured ? athlete.hr_max_bpm : std::nullopt;
+  const std::optional<double> age = age_of(athlete, std::chrono::system_clock::now());
+  if (!measured && !age)
+    return {api::Outcome::unprocessable,
+            "athlete " + athlete.name + " has neither a measured HRmax nor an age or birth year: the zone is a "
+                                        "fraction of HRmax",
+            {}};
+  if (!measured && (*age < protocol::kMinAgeYears || *age > protocol::kMaxAgeYears))
+    return {api::Outcome::unprocessable,
+            "athlete " + athlete.name + " is " + std::to_string(static_cast<int>(*age)) +
+                " years old by the birth year: HRmax by age holds from " + std::to_string(int(protocol::kMinAgeYears)) +
+                " to " + std::to_string(int(protocol::kMaxAgeYears)),
+            {}};
+  const double hr_max = measured ? *measured : protocol::hr_max_bpm_for_age(*age);
+  const db::HrMaxSource hr_max_source = measured ? db::HrMaxSource::measured : db::HrMaxSource::age;
+  if (!athlete_id) {
+    athlete.hr_max_bpm = hr_max;
+    athlete.hr_max_source = hr_max_source;
+  }
   try {
     forget_finished();
     if (live_) {
       const std::optional<api::SessionView> v = load(*live_);
-      return {api::SessionOutcome::conflict,
+      return {api::Outcome::conflict,
               "session " + std::to_string(*live_) + " (started " + (v ? v->started_utc : std::string("?")) +
                   ") is running; stop it before starting another",
               {}};
     }
     if (const std::optional<db::StoredSession> live = db::find_live_session(database_))
-      return {api::SessionOutcome::conflict,
+      return {api::Outcome::conflict,
               "session " + std::to_string(live->id) + " (started " + live->session.started_utc +
                   ") is running; stop it before starting another",
               {}};
@@ -132,7 +167,7 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     const CalibrationChoice calibration = choose_calibration(offered("accel"), offered("mag"));
     db::NewSession s;
     s.calibration_json = api::json_text(calibration.record);
-    s.athlete_id = db::create_athlete(database_, athlete);
+    s.athlete_id = athlete_id ? *athlete_id : db::create_athlete(database_, athlete);
     // The session's UTC: the gateway's clock when it is synchronised, else the starting
     // client's when it sent one (a phone's clock is set from its network), else the
     // gateway's as it is (flagged by clock_synchronized = false).
@@ -141,13 +176,13 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     const std::chrono::system_clock::time_point started = from_client ? *r.client_utc : std::chrono::system_clock::now();
     s.started_utc = text::utc_text(started);
     s.started_utc_source = from_client ? "client" : "gateway";
-    s.protocol_json = protocol_json(*athlete.hr_max_bpm, db::to_text(*athlete.hr_max_source));
+    s.protocol_json = protocol_json(hr_max, db::to_text(hr_max_source));
     s.software_version = software_version_;
     const std::int64_t id = db::create_session(database_, s);
     SessionControl start{SessionControl::Kind::start, id, clock_.now_ns(), "", {}};
-    start.protocol.hr_max_bpm = r.hr_max_bpm;  // measured only; else the controller's own from age
-    start.protocol.age_years = r.age_years;
-    start.mass_kg = r.mass_kg;
+    start.protocol.hr_max_bpm = measured;  // measured only; else the controller's own from age
+    start.protocol.age_years = age;
+    start.mass_kg = athlete.mass_kg;
     start.software = "physiod " + software_version_;
     start.calibration = calibration.in_use;
     start.calibration_warnings = calibration.warnings;
@@ -156,9 +191,9 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
     live_started_utc_ = started;
     pipeline_.push(std::move(start));
     live_ = id;
-    return {api::SessionOutcome::created, "", load(id)};
+    return {api::Outcome::created, "", load(id)};
   } catch (const db::SessionConflict& e) {
-    return {api::SessionOutcome::conflict, e.what(), {}};
+    return {api::Outcome::conflict, e.what(), {}};
   }
 }
 
@@ -170,11 +205,11 @@ void SessionManager::forget_finished() {
 
 api::SessionReply SessionManager::stop(std::int64_t id) {
   std::optional<api::SessionView> v = load(id);
-  if (!v) return {api::SessionOutcome::not_found, "no session " + std::to_string(id), {}};
+  if (!v) return {api::Outcome::not_found, "no session " + std::to_string(id), {}};
   forget_finished();
   if (live_ != id) {
     const std::string state = v->state == "running" || v->state == "recovering" ? "stopping" : v->state;
-    return {api::SessionOutcome::conflict, "session " + std::to_string(id) + " is not running (" + state + ")", {}};
+    return {api::Outcome::conflict, "session " + std::to_string(id) + " is not running (" + state + ")", {}};
   }
   const std::int64_t now_ns = clock_.now_ns();
   const std::string ended = text::utc_text(
@@ -186,13 +221,57 @@ api::SessionReply SessionManager::stop(std::int64_t id) {
   // the reply says what it will hold.
   v->state = "stopped";
   v->ended_utc = ended;
-  return {api::SessionOutcome::ok, "", v};
+  return {api::Outcome::ok, "", v};
+}
+
+api::SessionReply SessionManager::remove(std::int64_t id) {
+  forget_finished();
+  if (live_ == id) return {api::Outcome::conflict, "session " + std::to_string(id) + " is running; stop it first", {}};
+  switch (db::delete_session(database_, id)) {
+    case db::DeleteOutcome::deleted: return {api::Outcome::deleted, "", {}};
+    case db::DeleteOutcome::not_found: return {api::Outcome::not_found, "no session " + std::to_string(id), {}};
+    case db::DeleteOutcome::has_sessions:
+    case db::DeleteOutcome::live: break;
+  }
+  return {api::Outcome::conflict,
+          "session " + std::to_string(id) + " is stopping (its stop is not stored yet); try again in a second", {}};
+}
+
+api::MarkerReply SessionManager::mark(std::int64_t id, const api::MarkerRequest& r) {
+  const std::optional<db::StoredSession> s = db::find_session(database_, id);
+  if (!s) return {api::Outcome::not_found, "no session " + std::to_string(id), {}};
+  forget_finished();
+  if (live_ == id) {
+    const std::int64_t now_ns = clock_.now_ns();
+    const double now_s = static_cast<double>(now_ns - live_zero_ns_) * 1e-9;
+    const double t_s = r.t_s.value_or(now_s);
+    if (t_s > now_s)
+      return {api::Outcome::unprocessable,
+              "t_s " + text::shortest(t_s) + " is after the session's now (" + text::shortest(now_s) + " s)", {}};
+    SessionControl c{SessionControl::Kind::marker, id, now_ns, "", {}};
+    c.marker_text = r.text;
+    c.marker_t_s = t_s;
+    pipeline_.push(std::move(c));
+    return {api::Outcome::created, "", api::MarkerView{id, t_s, r.text}};
+  }
+  if (s->state == db::SessionState::running || s->state == db::SessionState::recovering)
+    return {api::Outcome::conflict,
+            "session " + std::to_string(id) + " is stopping (its stop is not stored yet); try again in a second", {}};
+  if (!r.t_s) return {api::Outcome::unprocessable, "session " + std::to_string(id) + " is finished: the marker needs its t_s", {}};
+  const double end_s = s->last_t_s.value_or(0.0);
+  if (*r.t_s > end_s)
+    return {api::Outcome::unprocessable,
+            "t_s " + text::shortest(*r.t_s) + " is after the session's end (" + text::shortest(end_s) + " s)", {}};
+  const EventRow row = event_row_of_marker(*r.t_s, r.text);
+  if (!db::append_finished_session_event(database_, id, row.t_s, row.event_class, row.payload_json))
+    return {api::Outcome::conflict, "session " + std::to_string(id) + " is live", {}};
+  return {api::Outcome::created, "", api::MarkerView{id, *r.t_s, r.text}};
 }
 
 api::SessionReply SessionManager::view(std::int64_t id) const {
   std::optional<api::SessionView> v = load(id);
-  if (!v) return {api::SessionOutcome::not_found, "no session " + std::to_string(id), {}};
-  return {api::SessionOutcome::ok, "", v};
+  if (!v) return {api::Outcome::not_found, "no session " + std::to_string(id), {}};
+  return {api::Outcome::ok, "", v};
 }
 
 api::SessionPage SessionManager::list(const api::SessionQuery& q) const {
@@ -225,6 +304,7 @@ std::optional<api::SessionView> SessionManager::load(std::int64_t id) const {
   v.calibration_json = s->session.calibration_json;
   v.clock_synchronized = s->session.clock_synchronized;
   v.started_utc_source = s->session.started_utc_source;
+  v.athlete_id = s->session.athlete_id;
   if (s->session.athlete_id)
     if (const std::optional<db::StoredAthlete> a = db::find_athlete(database_, *s->session.athlete_id)) {
       v.athlete = a->athlete.name;
@@ -233,6 +313,13 @@ std::optional<api::SessionView> SessionManager::load(std::int64_t id) const {
       v.hr_max_bpm = a->athlete.hr_max_bpm;
       v.hr_max_source = a->athlete.hr_max_source ? db::to_text(*a->athlete.hr_max_source) : "";
     }
+  // The HRmax the session ran with, whatever was edited in the athlete since.
+  const nlohmann::json protocol = nlohmann::json::parse(s->session.protocol_json, nullptr, false);
+  if (protocol.is_object() && protocol.contains("hr_max_bpm") && protocol["hr_max_bpm"].is_number() &&
+      protocol.contains("hr_max_source") && protocol["hr_max_source"].is_string()) {
+    v.hr_max_bpm = protocol["hr_max_bpm"].get<double>();
+    v.hr_max_source = protocol["hr_max_source"].get<std::string>();
+  }
   db::Statement b = database_.prepare("SELECT COUNT(*), TOTAL(vo2_ml_min) FROM breaths WHERE session_id = ?");
   b.bind(1, id);
   if (b.step()) {

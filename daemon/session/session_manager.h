@@ -39,6 +39,13 @@ class SessionManager {
   api::SessionReply start(const api::SessionStart& request);
   api::SessionReply stop(std::int64_t id);
   api::SessionReply view(std::int64_t id) const;
+  // Deletes a finished session with every row of it (erased from the file:
+  // db/session_store.h); the live one, or one whose stop is not stored yet, is refused (409).
+  api::SessionReply remove(std::int64_t id);
+  // The coach's marker: for the running session through the pipeline (at t_s, default now,
+  // never later than now), after every row before it; for a finished one stored at once
+  // (its t_s required, within the session); 409 while a stop is being stored.
+  api::MarkerReply mark(std::int64_t id, const api::MarkerRequest& request);
   // The stored sessions a list asks for, newest first, with the next page's cursor.
   api::SessionPage list(const api::SessionQuery& query) const;
 

@@ -38,6 +38,7 @@ class MutedSink final : public PipelineSink {
   void session_started(std::int64_t, std::int64_t, double) override {}
   void session_stopped(std::int64_t, double, const std::string&, const SessionResults&) override {}
   void session_resumed(const ResumedSession&) override {}
+  void marker(double, const std::string&) override {}
 };
 
 }  // namespace
@@ -89,6 +90,12 @@ void SessionStages::process(const MergedInput& m) {
 }
 
 void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
+  if (c.kind == SessionControl::Kind::marker) {
+    // A marker that comes after its session stopped is not this session's (the manager
+    // stores it with the finished session instead, or refuses it while the stop is stored).
+    if (session_id_ == c.session_id) out_->marker(c.marker_t_s, c.marker_text);
+    return;
+  }
   if (c.kind == SessionControl::Kind::resume) {
     resume(c, t_ns);
   } else if (c.kind == SessionControl::Kind::start) {

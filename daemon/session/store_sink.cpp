@@ -96,11 +96,16 @@ void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::
     writer_.push(db::StoredModel{session_id, ++seq_, m.output == LiveOutput::vo2 ? db::ModelOutput::vo2 : db::ModelOutput::vco2,
                                  "whole_session", api::json_text(final_model_json(m)),
                                  api::json_text(final_options_json(m))});
+  // The grid the models were fitted on, so that its export (session.csv) fed to physio fit
+  // gives them again.
+  if (!results.grid_csv.empty()) writer_.push(db::StoredGrid{session_id, ++seq_, results.grid_csv});
   // A session that stopped by itself (its recovery ended) has no request's time: now.
   writer_.push(db::SessionStateChange{session_id, db::SessionState::stopped,
                                       ended_utc.empty() ? text::utc_text(std::chrono::system_clock::now()) : ended_utc});
   session_id_.reset();
 }
+
+void StoreSink::marker(double t_s, const std::string& text) { event(event_row_of_marker(t_s, text)); }
 
 void StoreSink::event(EventRow row) {
   if (!session_id_) return;

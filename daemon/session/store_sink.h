@@ -36,6 +36,7 @@ class StoreSink final : public PipelineSink {
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
                        const SessionResults& results) override;
   void session_resumed(const ResumedSession& resumed) override;
+  void marker(double t_s, const std::string& text) override;
 
  private:
   void event(EventRow row);

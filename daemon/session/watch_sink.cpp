@@ -4,6 +4,7 @@
 #include "api/breath_json.h"
 #include "api/json_text.h"
 #include "daemon/imu_json.h"
+#include "daemon/session/event_rows.h"
 #include "daemon/session/live_model_json.h"
 #include "daemon/session/protocol_json.h"
 #include "daemon/session/session_json.h"
@@ -56,6 +57,12 @@ void WatchSink::session_stopped(std::int64_t session_id, double t_s, const std::
     hub_.publish(api::json_text(nlohmann::ordered_json{
         {"class", "model"}, {"output", m.column}, {"t_s", t_s}, {"state", "final"}, {"model", final_model_json(m)}}));
   hub_.publish(api::json_text(session_json(session_id, "stopped", t_s)));
+}
+
+void WatchSink::marker(double t_s, const std::string& text) {
+  nlohmann::ordered_json frame{{"class", kMarkerClass}, {"t_s", t_s}};
+  frame["text"] = text;
+  hub_.publish(api::json_text(frame));
 }
 
 void WatchSink::device_status(double, const DeviceStatusInput& status) {

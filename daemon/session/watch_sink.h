@@ -30,6 +30,7 @@ class WatchSink final : public PipelineSink {
   void session_stopped(std::int64_t session_id, double t_s, const std::string& ended_utc,
                        const SessionResults& results) override;
   void session_resumed(const ResumedSession& resumed) override;
+  void marker(double t_s, const std::string& text) override;
 
   static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone
 

@@ -103,7 +103,7 @@ double median(std::vector<double> v) {
 std::string validate(const ProtocolOptions& o) {
   if (!o.age_years && !o.hr_max_bpm)
     return "age_years or a measured hr_max_bpm is required: the HR thresholds are fractions of HRmax";
-  if (o.age_years && !finite_in(*o.age_years, 10.0, 100.0))
+  if (o.age_years && !finite_in(*o.age_years, kMinAgeYears, kMaxAgeYears))
     return "age_years must lie in [10, 100] (got " + text::fixed(*o.age_years, 1) + ")";
   if (o.hr_max_bpm && !finite_in(*o.hr_max_bpm, 100.0, 240.0))
     return "hr_max_bpm must lie in [100, 240] bpm (got " + text::fixed(*o.hr_max_bpm, 1) + ")";

@@ -82,8 +82,11 @@ namespace physiod::protocol {
 // "No value" in event fields and accessors.
 inline constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
 
-// HRmax from age (seed eq. 5.1): 205.8 - 0.685 * age_years, bpm.
+// HRmax from age (seed eq. 5.1): 205.8 - 0.685 * age_years, bpm, for ages in
+// [kMinAgeYears, kMaxAgeYears] (the range the options accept).
 double hr_max_bpm_for_age(double age_years);
+inline constexpr double kMinAgeYears = 10.0;
+inline constexpr double kMaxAgeYears = 100.0;
 
 struct ProtocolOptions {
   std::optional<double> age_years;       // years, 10..100; for HRmax by seed eq. 5.1

@@ -15,6 +15,7 @@ namespace physiod::signal {
 namespace {
 
 constexpr std::string_view kTimeColumn = "t";
+constexpr std::size_t kNotText = static_cast<std::size_t>(-1);
 constexpr std::string_view kBom = "\xEF\xBB\xBF";
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -93,6 +94,10 @@ CsvStatus cell_status(NumberStatus s) {
 
 }  // namespace
 
+bool is_text_column(std::string_view name) {
+  return std::find(std::begin(kTextColumns), std::end(kTextColumns), name) != std::end(kTextColumns);
+}
+
 const Channel* SessionCsv::find(std::string_view name) const {
   for (const Channel& c : channels)
     if (c.name == name) return &c;
@@ -135,6 +140,7 @@ SessionCsv parse_session_csv(std::string_view text) {
 
   std::size_t t_index = header.fields.size();
   std::vector<std::size_t> channel_of(header.fields.size(), 0);  // header column -> channel index
+  std::vector<std::size_t> text_of(header.fields.size(), kNotText);  // header column -> text channel
   for (std::size_t k = 0; k < header.fields.size(); ++k) {
     const std::string& name = header.fields[k];
     if (name.empty())
@@ -152,6 +158,9 @@ SessionCsv parse_session_csv(std::string_view text) {
                         std::to_string(m + 1) + " and " + std::to_string(k + 1) + ")");
     if (name == kTimeColumn) {
       t_index = k;
+    } else if (is_text_column(name)) {
+      text_of[k] = out.texts.size();
+      out.texts.push_back(TextChannel{name, {}, {}});
     } else {
       channel_of[k] = out.channels.size();
       out.channels.push_back(Channel{name, {}});
@@ -191,6 +200,15 @@ SessionCsv parse_session_csv(std::string_view text) {
 
     for (std::size_t k = 0; k < row.fields.size(); ++k) {
       if (k == t_index || row.fields[k].empty()) continue;
+      if (text_of[k] != kNotText) {
+        TextChannel& tc = out.texts[text_of[k]];
+        if (!tc.t_s.empty() && tc.t_s.back() == t)
+          return fail(out, CsvStatus::duplicate_sample, ln, tc.name,
+                      where + ", column " + quote(tc.name) + ": a second value at t = " + text::shortest(t) + " s");
+        tc.t_s.push_back(t);
+        tc.value.push_back(row.fields[k]);
+        continue;
+      }
       const std::size_t c = channel_of[k];
       Channel& ch = out.channels[c];
       double v = 0.0;
@@ -283,9 +301,11 @@ CsvText text_fail(CsvStatus s, std::string message) {
   return r;
 }
 
-std::string header_cell(const std::string& name) {
-  const bool needs_quotes = name.find_first_of(",\"") != std::string::npos || is_blank(name.front()) ||
-                            is_blank(name.back());
+// A name or a text cell as RFC 4180 writes it: quoted when it holds a comma or a quote
+// (doubled inside), or begins or ends with a blank (the parser trims unquoted cells).
+std::string csv_cell(const std::string& name) {
+  const bool needs_quotes = !name.empty() && (name.find_first_of(",\"") != std::string::npos ||
+                                              is_blank(name.front()) || is_blank(name.back()));
   if (!needs_quotes) return name;
   std::string q = "\"";
   for (char c : name) {
@@ -297,7 +317,9 @@ std::string header_cell(const std::string& name) {
 
 }  // namespace
 
-CsvText format_session_csv(const std::vector<Channel>& channels) {
+CsvText format_session_csv(const std::vector<Channel>& channels) { return format_session_csv(channels, {}); }
+
+CsvText format_session_csv(const std::vector<Channel>& channels, const std::vector<TextChannel>& texts) {
   std::vector<double> times;
   for (std::size_t c = 0; c < channels.size(); ++c) {
     const Channel& ch = channels[c];
@@ -319,20 +341,40 @@ CsvText format_session_csv(const std::vector<Channel>& channels) {
     }
     times.insert(times.end(), s.t_s.begin(), s.t_s.end());
   }
+  for (const TextChannel& tc : texts) {
+    if (!is_text_column(tc.name)) return text_fail(CsvStatus::bad_header, "column " + quote(tc.name) + " is not a text column");
+    for (const Channel& ch : channels)
+      if (ch.name == tc.name) return text_fail(CsvStatus::duplicate_column, "channel " + quote(tc.name) + " appears twice");
+    if (tc.t_s.size() != tc.value.size())
+      return text_fail(CsvStatus::bad_row_length, "column " + quote(tc.name) + ": times and values differ in length");
+    for (std::size_t i = 0; i < tc.t_s.size(); ++i) {
+      if (!std::isfinite(tc.t_s[i]) || (i > 0 && !(tc.t_s[i] > tc.t_s[i - 1])))
+        return text_fail(CsvStatus::time_backwards, "column " + quote(tc.name) + ": time does not increase at sample " + std::to_string(i));
+      if (tc.value[i].find_first_of("\r\n") != std::string::npos)
+        return text_fail(CsvStatus::bad_row_length, "column " + quote(tc.name) + ": a line break in a cell");
+    }
+    times.insert(times.end(), tc.t_s.begin(), tc.t_s.end());
+  }
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
 
   CsvText r;
   r.text = std::string(kTimeColumn);
-  for (const Channel& ch : channels) r.text += ',' + header_cell(ch.name);
+  for (const Channel& ch : channels) r.text += ',' + csv_cell(ch.name);
+  for (const TextChannel& tc : texts) r.text += ',' + csv_cell(tc.name);
   r.text += '\n';
-  std::vector<std::size_t> next(channels.size(), 0);
+  std::vector<std::size_t> next(channels.size(), 0), next_text(texts.size(), 0);
   for (const double t : times) {
     r.text += text::shortest(t);
     for (std::size_t c = 0; c < channels.size(); ++c) {
       r.text += ',';
       const Series& s = channels[c].series;
       if (next[c] < s.t_s.size() && s.t_s[next[c]] == t) r.text += text::shortest(s.value[next[c]++]);
+    }
+    for (std::size_t c = 0; c < texts.size(); ++c) {
+      r.text += ',';
+      const TextChannel& tc = texts[c];
+      if (next_text[c] < tc.t_s.size() && tc.t_s[next_text[c]] == t) r.text += csv_cell(tc.value[next_text[c]++]);
     }
     r.text += '\n';
   }

@@ -11,6 +11,10 @@
 // column, empty or duplicate column names, a row with the wrong number of cells, an
 // empty `t` cell, a cell that is not a number, NaN or infinity, time going backwards.
 //
+// Text columns: the columns named in kTextColumns hold text (the phase's name beside its
+// code, a breath's verdict and flags): their cells are kept as text, never read as numbers,
+// so that an export with them reads as it is. Every other column holds numbers.
+//
 // Equal times: `t` must be non-decreasing, and consecutive rows may share a time (an
 // exporter may write an input change and a breath at the same second as two rows).
 // What is refused is two values of the SAME channel at the same time: it is ambiguous
@@ -48,13 +52,26 @@ struct Channel {
   Series series;  // t_s strictly increasing, seconds from session start
 };
 
+// The columns of text (DESIGN.md "Session CSV": phase_name beside phase; a breath's
+// verdict and its flags in an export).
+inline constexpr std::string_view kTextColumns[] = {"phase_name", "verdict", "flags"};
+bool is_text_column(std::string_view name);
+
+// A text column's non-empty cells.
+struct TextChannel {
+  std::string name;
+  std::vector<double> t_s;  // strictly increasing
+  std::vector<std::string> value;
+};
+
 struct SessionCsv {
   CsvStatus status = CsvStatus::ok;
   std::string message;       // names the line and column of the first error
   std::size_t line = 0;      // 1-based physical line of the error (0: none)
   std::string column;        // column of the error, when there is one
 
-  std::vector<Channel> channels;  // header order, `t` excluded
+  std::vector<Channel> channels;  // header order, `t` and the text columns excluded
+  std::vector<TextChannel> texts;  // the text columns, header order
   std::size_t rows = 0;           // data rows
   double t_first_s = 0.0;         // time of the first and last data row
   double t_last_s = 0.0;
@@ -105,5 +122,8 @@ struct CsvText {
 };
 
 CsvText format_session_csv(const std::vector<Channel>& channels);
+// With text columns after the numbers (each named in kTextColumns; a cell holding a
+// comma, a quote or a line break is quoted as RFC 4180 does, a line break refused).
+CsvText format_session_csv(const std::vector<Channel>& channels, const std::vector<TextChannel>& texts);
 
 }  // namespace physiod::signal

@@ -1,8 +1,14 @@
 // A Backend for the router's tests (router_test.cpp, openapi_test.cpp): fixed health, and
-// one session at a time as the daemon's, so that every session route's statuses can be
-// produced.
+// athletes and sessions kept in memory with the daemon's rules, so that every route's
+// statuses can be produced: one session running at a time; a stop is stored with a lag, as
+// the daemon's store records it within a commit interval (until the session is next read,
+// here), during which the session is "stopping" and refuses markers and deletion with 409;
+// a finished session's marker needs its time; an athlete with sessions is deleted only
+// with cascade, never while one of theirs is live.
 #pragma once
 
+#include <algorithm>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -20,38 +26,111 @@ class FixedBackend final : public Backend {
     h.devices = {{"imu", "simulated", "streaming", ""}, {"gas", "hardware", "reconnecting", "EIO"}};
     return h;
   }
-  // One session at a time, as the daemon: the routes' statuses are tested against it.
   SessionReply start_session(const SessionStart& r) override {
-    if (running_) return {SessionOutcome::conflict, "session " + std::to_string(running_->id) + " is running", {}};
-    running_ = SessionView{};
-    running_->id = ++last_id_;
-    running_->state = "running";
-    running_->athlete = r.athlete;
-    running_->age_years = r.age_years;
-    return {SessionOutcome::created, "", running_};
+    if (running_) return {Outcome::conflict, "session " + std::to_string(*running_) + " is running", {}};
+    std::int64_t athlete_id = 0;
+    if (r.athlete_id) {
+      if (!athletes_.count(*r.athlete_id)) return {Outcome::unprocessable, "no athlete " + std::to_string(*r.athlete_id), {}};
+      athlete_id = *r.athlete_id;
+    } else {
+      athlete_id = create_athlete(*r.athlete).athlete->id;
+    }
+    SessionView v;
+    v.id = ++last_session_;
+    v.state = "running";
+    v.athlete_id = athlete_id;
+    v.athlete = athletes_[athlete_id].fields.name;
+    v.age_years = athletes_[athlete_id].fields.age_years;
+    athletes_[athlete_id].sessions.push_back(v.id);
+    sessions_[v.id] = v;
+    running_ = v.id;
+    return {Outcome::created, "", v};
   }
   SessionReply stop_session(std::int64_t id) override {
-    if (id > last_id_) return {SessionOutcome::not_found, "no session " + std::to_string(id), {}};
-    if (!running_ || running_->id != id) return {SessionOutcome::conflict, "session " + std::to_string(id) + " is not running", {}};
-    SessionView v = *running_;
-    v.state = "stopped";
+    if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
+    if (running_ != id) return {Outcome::conflict, "session " + std::to_string(id) + " is not running", {}};
     running_.reset();
-    return {SessionOutcome::ok, "", v};
+    stopping_ = id;
+    sessions_[id].state = "stopped";
+    return {Outcome::ok, "", sessions_[id]};
   }
   SessionReply session(std::int64_t id) const override {
-    if (running_ && running_->id == id) return {SessionOutcome::ok, "", running_};
-    return {SessionOutcome::not_found, "no session " + std::to_string(id), {}};
+    if (stopping_ == id) stopping_.reset();  // the store has caught up
+    if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
+    return {Outcome::ok, "", sessions_.at(id)};
   }
-  // The running session, when the query does not leave it out by its cursor.
   SessionPage sessions(const SessionQuery& q) const override {
     SessionPage page;
-    if (running_ && (!q.before || running_->id < *q.before)) page.sessions.push_back(*running_);
+    for (auto it = sessions_.rbegin(); it != sessions_.rend(); ++it)
+      if (!q.before || it->first < *q.before) page.sessions.push_back(it->second);
     return page;
+  }
+  SessionReply delete_session(std::int64_t id) override {
+    if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
+    if (live(id)) return {Outcome::conflict, "session " + std::to_string(id) + " is live", {}};
+    auto& of = athletes_[*sessions_[id].athlete_id].sessions;
+    of.erase(std::remove(of.begin(), of.end(), id), of.end());
+    sessions_.erase(id);
+    return {Outcome::deleted, "", {}};
+  }
+  MarkerReply add_marker(std::int64_t id, const MarkerRequest& r) override {
+    if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
+    if (stopping_ == id) return {Outcome::conflict, "session " + std::to_string(id) + " is stopping", {}};
+    if (running_ != id && !r.t_s) return {Outcome::unprocessable, "a finished session's marker needs t_s", {}};
+    return {Outcome::created, "", MarkerView{id, r.t_s.value_or(0.0), r.text}};
+  }
+  ExportReply export_session(std::int64_t id, SessionExport what) const override {
+    if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), "", "", "", {}};
+    if (what == SessionExport::session_csv && live(id))
+      return {Outcome::conflict, "its grid is stored at its end", "", "", "", {}};
+    const bool csv = what != SessionExport::events;
+    return {Outcome::ok, "", csv ? "text/csv" : "application/json", csv ? "breaths.csv" : "events.json",
+            csv ? "t\n" : "{\"events\":[]}", sessions_.at(id).state};
+  }
+  std::vector<AthleteView> athletes() const override {
+    std::vector<AthleteView> out;
+    for (const auto& [id, a] : athletes_) out.push_back(a);
+    return out;
+  }
+  AthleteReply create_athlete(const AthleteFields& f) override {
+    AthleteView a;
+    a.id = ++last_athlete_;
+    a.fields = f;
+    athletes_[a.id] = a;
+    return {Outcome::created, "", a};
+  }
+  AthleteReply athlete(std::int64_t id) const override {
+    if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), {}};
+    return {Outcome::ok, "", athletes_.at(id)};
+  }
+  AthleteReply update_athlete(std::int64_t id, const AthleteFields& f) override {
+    if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), {}};
+    athletes_[id].fields = f;
+    return {Outcome::ok, "", athletes_[id]};
+  }
+  AthleteReply delete_athlete(std::int64_t id, bool cascade) override {
+    if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), {}};
+    const std::vector<std::int64_t> of = athletes_[id].sessions;
+    if (!of.empty() && !cascade) return {Outcome::conflict, "the athlete has sessions", {}};
+    for (std::int64_t s : of)
+      if (live(s)) return {Outcome::conflict, "session " + std::to_string(s) + " is live", {}};
+    for (std::int64_t s : of) sessions_.erase(s);
+    athletes_.erase(id);
+    return {Outcome::deleted, "", {}};
+  }
+  ExportReply export_athlete(std::int64_t id) const override {
+    if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), "", "", "", {}};
+    return {Outcome::ok, "", "application/json", "athlete-" + std::to_string(id) + ".json", "{}", {}};
   }
 
  private:
-  std::optional<SessionView> running_;
-  std::int64_t last_id_ = 0;
+  bool live(std::int64_t id) const { return running_ == id || stopping_ == id; }
+
+  std::map<std::int64_t, AthleteView> athletes_;
+  std::map<std::int64_t, SessionView> sessions_;
+  std::optional<std::int64_t> running_;
+  mutable std::optional<std::int64_t> stopping_;
+  std::int64_t last_session_ = 0, last_athlete_ = 0;
 };
 
 }  // namespace physiod::api

@@ -29,6 +29,15 @@ class ThrowingBackend final : public Backend {
   SessionReply stop_session(std::int64_t) override { throw std::runtime_error("backend bug"); }
   SessionReply session(std::int64_t) const override { throw std::runtime_error("backend bug"); }
   SessionPage sessions(const SessionQuery&) const override { throw std::runtime_error("backend bug"); }
+  SessionReply delete_session(std::int64_t) override { throw std::runtime_error("backend bug"); }
+  MarkerReply add_marker(std::int64_t, const MarkerRequest&) override { throw std::runtime_error("backend bug"); }
+  ExportReply export_session(std::int64_t, SessionExport) const override { throw std::runtime_error("backend bug"); }
+  std::vector<AthleteView> athletes() const override { throw std::runtime_error("backend bug"); }
+  AthleteReply create_athlete(const AthleteFields&) override { throw std::runtime_error("backend bug"); }
+  AthleteReply athlete(std::int64_t) const override { throw std::runtime_error("backend bug"); }
+  AthleteReply update_athlete(std::int64_t, const AthleteFields&) override { throw std::runtime_error("backend bug"); }
+  AthleteReply delete_athlete(std::int64_t, bool) override { throw std::runtime_error("backend bug"); }
+  ExportReply export_athlete(std::int64_t) const override { throw std::runtime_error("backend bug"); }
 };
 
 class Server {

@@ -167,6 +167,75 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
       {verb::post, "/api/v1/sessions/1/stop", ""},  // no longer running
       {verb::post, "/api/v1/sessions/7/stop", ""},
       {verb::post, "/api/v1/sessions/1/stop", "", false},
+      // Markers: session 2 runs (Cy's, athlete 2), session 1 is stopping until it is read.
+      {verb::post, "/api/v1/sessions", R"({"athlete":{"name":"Cy","hr_max_bpm":190}})"},
+      {verb::post, "/api/v1/sessions/2/markers", R"({"text":"changed staircase"})"},
+      {verb::post, "/api/v1/sessions/1/markers", R"({"text":"felt dizzy"})"},  // stopping: 409
+      {verb::get, "/api/v1/sessions/1/session.csv", ""},                       // stopping: 409
+      {verb::head, "/api/v1/sessions/1/session.csv", ""},
+      {verb::get, "/api/v1/sessions/1", ""},                                   // the stop is stored
+      {verb::post, "/api/v1/sessions/1/markers", R"({"text":"felt dizzy"})"},  // finished, no t_s: 422
+      {verb::post, "/api/v1/sessions/1/markers", R"({"text":"felt dizzy","t_s":30})"},
+      {verb::post, "/api/v1/sessions/1/markers", R"({"text":"felt dizzy","at":30})"},  // unknown: 400
+      {verb::post, "/api/v1/sessions/1/markers", "felt dizzy"},
+      {verb::post, "/api/v1/sessions/9/markers", R"({"text":"x"})"},
+      {verb::post, "/api/v1/sessions/1/markers", R"({"text":"x"})", false},
+      {verb::get, "/api/v1/sessions/1/breaths.csv", ""},
+      {verb::head, "/api/v1/sessions/1/breaths.csv", ""},
+      {verb::get, "/api/v1/sessions/9/breaths.csv", ""},
+      {verb::head, "/api/v1/sessions/9/breaths.csv", ""},
+      {verb::get, "/api/v1/sessions/1/breaths.csv", "", false},
+      {verb::head, "/api/v1/sessions/1/breaths.csv", "", false},
+      {verb::get, "/api/v1/sessions/1/session.csv", ""},
+      {verb::head, "/api/v1/sessions/1/session.csv", ""},
+      {verb::get, "/api/v1/sessions/9/session.csv", ""},
+      {verb::head, "/api/v1/sessions/9/session.csv", ""},
+      {verb::get, "/api/v1/sessions/1/session.csv", "", false},
+      {verb::head, "/api/v1/sessions/1/session.csv", "", false},
+      {verb::get, "/api/v1/sessions/1/events", ""},
+      {verb::head, "/api/v1/sessions/1/events", ""},
+      {verb::get, "/api/v1/sessions/9/events", ""},
+      {verb::head, "/api/v1/sessions/9/events", ""},
+      {verb::get, "/api/v1/sessions/1/events", "", false},
+      {verb::head, "/api/v1/sessions/1/events", "", false},
+      // Athletes: 1 is Ann (made by the first start), with a stopped session; 2 is Cy.
+      {verb::post, "/api/v1/athletes", R"({"name":"Bea","birth_year":1990,"notes":"left-handed"})"},  // 3
+      {verb::post, "/api/v1/athletes", R"({"name":"Bea","mass":60})"},
+      {verb::post, "/api/v1/athletes", R"({"name":"Bea","mass_kg":600})"},
+      {verb::post, "/api/v1/athletes", "Bea"},
+      {verb::post, "/api/v1/athletes", R"({"name":"Bea"})", false},
+      {verb::get, "/api/v1/athletes", ""},
+      {verb::head, "/api/v1/athletes", ""},
+      {verb::get, "/api/v1/athletes", "", false},
+      {verb::head, "/api/v1/athletes", "", false},
+      {verb::get, "/api/v1/athletes/3", ""},
+      {verb::head, "/api/v1/athletes/3", ""},
+      {verb::get, "/api/v1/athletes/9", ""},
+      {verb::head, "/api/v1/athletes/9", ""},
+      {verb::get, "/api/v1/athletes/3", "", false},
+      {verb::head, "/api/v1/athletes/3", "", false},
+      {verb::put, "/api/v1/athletes/3", R"({"name":"Bea","birth_year":1991})"},
+      {verb::put, "/api/v1/athletes/3", R"({"birth_year":1991})"},
+      {verb::put, "/api/v1/athletes/3", R"({"name":"Bea","birth_year":1800})"},
+      {verb::put, "/api/v1/athletes/3", "["},
+      {verb::put, "/api/v1/athletes/9", R"({"name":"Bea"})"},
+      {verb::put, "/api/v1/athletes/3", R"({"name":"Bea"})", false},
+      {verb::get, "/api/v1/athletes/1/export", ""},
+      {verb::head, "/api/v1/athletes/1/export", ""},
+      {verb::get, "/api/v1/athletes/9/export", ""},
+      {verb::head, "/api/v1/athletes/9/export", ""},
+      {verb::get, "/api/v1/athletes/1/export", "", false},
+      {verb::head, "/api/v1/athletes/1/export", "", false},
+      {verb::delete_, "/api/v1/athletes/1", ""},                // has a session: 409
+      {verb::delete_, "/api/v1/athletes/1?cascade=yes", ""},    // 400
+      {verb::delete_, "/api/v1/athletes/1", "", false},
+      {verb::delete_, "/api/v1/sessions/2", ""},                // running: 409
+      {verb::delete_, "/api/v1/sessions/1", "", false},
+      {verb::delete_, "/api/v1/sessions/1", ""},                // 204
+      {verb::delete_, "/api/v1/sessions/1", ""},                // 404
+      {verb::delete_, "/api/v1/athletes/1?cascade=true", ""},   // 204
+      {verb::delete_, "/api/v1/athletes/1", ""},                // 404
+      {verb::delete_, "/api/v1/athletes/2?cascade=true", ""},   // Cy's session runs: 409
   };
   std::set<Triple> answered;
   for (const Ask& a : asks) {

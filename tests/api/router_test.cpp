@@ -87,7 +87,17 @@ TEST_F(RouterTest, SessionRoutesStartStopAndRefuseWithReasons) {
            {"{\"athlete\":{\"name\":\"\xff\",\"age_years\":30}}", http::status::unsupported_media_type, "not JSON"},
            {"[1]", http::status::bad_request, "JSON object"},
            {R"({"athlete":{"age_years":30}})", http::status::bad_request, "athlete.name"},
-           {R"({"athlete":{"name":"Ann"}})", http::status::bad_request, "age_years or athlete.hr_max_bpm"},
+           {R"({"athlete":{"name":"Ann"}})", http::status::bad_request, "athlete.birth_year or athlete.hr_max_bpm"},
+           // Unknown members are refused by name, not ignored (a misspelt mass would be lost).
+           {R"({"athlete":{"name":"Ann","age_years":30,"mass":60}})", http::status::bad_request,
+            "unknown field athlete.mass (known: name, birth_year"},
+           {R"({"athlete":{"name":"Ann","age_years":30},"speed":2})", http::status::bad_request, "unknown field speed"},
+           {R"({"athlete":{"name":"Ann","age_years":30},"athlete_id":3})", http::status::bad_request, "not both"},
+           {R"({"athlete_id":"3"})", http::status::bad_request, "athlete_id must be"},
+           {R"({"athlete":{"name":"Ann","age_years":30,"birth_year":1990}})", http::status::unprocessable_entity,
+            "both given"},
+           {R"({"athlete":{"name":"Ann","birth_year":1990.5}})", http::status::bad_request, "whole number"},
+           {R"({"athlete_id":99})", http::status::unprocessable_entity, "no athlete 99"},
            {R"({"athlete":{"name":"Ann","age_years":30,"mass_kg":"heavy"}})", http::status::bad_request,
             "athlete.mass_kg must be a number"},
            {R"({"athlete":{"name":"Ann","age_years":300}})", http::status::unprocessable_entity,
@@ -114,14 +124,14 @@ TEST_F(RouterTest, SessionRoutesStartStopAndRefuseWithReasons) {
     req.prepare_payload();
     EXPECT_EQ(route(req, ctx(), kLocal).result(), status) << type;
   }
-  // The list: the running session (FixedBackend lists it), and no next page.
+  // The list: the running session and the stopped one, newest first, and no next page.
   r = get("/api/v1/sessions");
   ASSERT_EQ(r.result(), http::status::ok) << r.body();
   const nlohmann::json list = nlohmann::json::parse(r.body());
-  ASSERT_EQ(list["sessions"].size(), 1u);
+  ASSERT_EQ(list["sessions"].size(), 2u);
   EXPECT_EQ(list["sessions"][0]["id"], 2);
   EXPECT_TRUE(list["next_before"].is_null());
-  EXPECT_EQ(nlohmann::json::parse(get("/api/v1/sessions?before=2").body())["sessions"].size(), 0u);
+  EXPECT_EQ(nlohmann::json::parse(get("/api/v1/sessions?before=2").body())["sessions"].size(), 1u);
   EXPECT_EQ(get("/api/v1/sessions?limit=1000").result(), http::status::bad_request);
   EXPECT_EQ(get("/api/v1/sessions", http::verb::put).result(), http::status::method_not_allowed);
   EXPECT_EQ(get("/api/v1/sessions/0").result(), http::status::not_found);

@@ -55,6 +55,7 @@ class Recorder final : public PipelineSink {
   void session_started(std::int64_t, std::int64_t, double) override {}
   void session_stopped(std::int64_t, double, const std::string&, const SessionResults& r) override { results = r; }
   void session_resumed(const ResumedSession&) override {}
+  void marker(double, const std::string&) override {}
 
   std::vector<protocol::ProtocolEvent> of(protocol::EventKind k) const {
     std::vector<protocol::ProtocolEvent> out;

@@ -42,6 +42,7 @@ class Recorder final : public PipelineSink {
     resumed.push_back(r);
     sessions.push_back("resume " + std::to_string(r.session_id));
   }
+  void marker(double t_s, const std::string& text) override { markers.emplace_back(t_s, text); }
 
   std::vector<protocol::ProtocolEvent> of(protocol::EventKind k) const {
     std::vector<protocol::ProtocolEvent> out;
@@ -58,6 +59,7 @@ class Recorder final : public PipelineSink {
   SessionResults results;
   std::vector<std::string> sessions;
   std::vector<ResumedSession> resumed;
+  std::vector<std::pair<double, std::string>> markers;
   double stop_t_s = -1.0;
   std::vector<std::pair<double, DeviceStatusInput>> statuses;
 };

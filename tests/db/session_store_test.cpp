@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
 #include "db/appender.h"
 #include "db/boot_clock.h"
 #include "db/imu_chunk.h"
@@ -306,6 +310,116 @@ TEST(SessionStore, AnImuBlobThatDoesNotMatchItsRowIsRefused) {
     EXPECT_NE(std::string(e.what()).find("the row says format 1 with 4 samples"), std::string::npos) << e.what();
   }
   EXPECT_THROW(app.append(StoredImuChunk{id, 2, 0.0, kImuChunkFormatVersion, 0, {1, 2, 3}}), DbError);
+}
+
+TEST(SessionStore, AnAthleteIsUpdatedListedAndKeepsBirthYearAndNotes) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  NewAthlete ann{"Ann", {}, 58.5, {}, {}, 1994, "left knee: old ACL repair"};
+  const auto id = create_athlete(d, ann);
+  const auto bob = create_athlete(d, {"Bob", 40.0, {}, 185.0, HrMaxSource::measured});
+  ann.mass_kg = 60.0;
+  ann.notes = "";
+  ASSERT_TRUE(update_athlete(d, id, ann));
+  EXPECT_FALSE(update_athlete(d, bob + 1, ann));
+  const std::vector<StoredAthlete> all = list_athletes(d);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].id, id);
+  EXPECT_EQ(all[0].athlete.birth_year, 1994);
+  EXPECT_EQ(all[0].athlete.mass_kg, 60.0);
+  EXPECT_EQ(all[0].athlete.notes, "");
+  EXPECT_EQ(all[1].athlete.hr_max_bpm, 185.0);
+  EXPECT_FALSE(all[1].athlete.birth_year);
+  EXPECT_THROW(update_athlete(d, id, {"", {}, {}, {}, {}}), DbError);
+  EXPECT_THROW(d.exec("UPDATE athletes SET birth_year = 1850"), DbError);
+}
+
+// The erasure of one athlete's health data: every row of theirs, raw IMU included, goes,
+// and nothing of it stays readable in the database file or its WAL.
+TEST(SessionStore, AnAthleteIsErasedWithEverySessionRowOnlyWithCascadeAndNeverWhileLive) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  constexpr std::string_view kSecret = "felt-dizzy-7f3a9c";  // a marker's text, searched for in the file
+  const auto ann = create_athlete(d, {"Ann", 30.0, {}, {}, {}});
+  const auto bob = create_athlete(d, {"Bob", 40.0, {}, {}, {}});
+  const auto s1 = create_session(d, a_session(ann));
+  {
+    Appender app(d);
+    d.exec("BEGIN");
+    StoredBreath b;
+    b.session_id = s1;
+    b.seq = 1;
+    b.t_s = 3.0;
+    b.vo2_ml_min = 1234.0;
+    app.append(b);
+    app.append(StoredEvent{s1, 2, 4.0, "marker", "{\"text\":\"" + std::string(kSecret) + "\"}"});
+    ImuChunk c;
+    c.samples.resize(10);
+    app.append(StoredImuChunk{s1, 3, 0.0, kImuChunkFormatVersion, 10, encode_imu_chunk(c)});
+    app.append(StoredModel{s1, 4, ModelOutput::vo2, "whole_session", "{}", "{}"});
+    d.exec("COMMIT");
+  }
+  EXPECT_EQ(delete_athlete(d, ann, true), DeleteOutcome::live);  // running
+  set_session_state(d, s1, SessionState::stopped, "2026-12-17T08:14:00Z");
+  const auto s2 = create_session(d, a_session(bob));
+  set_session_state(d, s2, SessionState::stopped, "2026-12-17T09:14:00Z");
+  EXPECT_EQ(delete_athlete(d, ann, false), DeleteOutcome::has_sessions);
+  ASSERT_TRUE(find_session(d, s1));
+  EXPECT_EQ(delete_athlete(d, ann, true), DeleteOutcome::deleted);
+  EXPECT_EQ(delete_athlete(d, ann, true), DeleteOutcome::not_found);
+  EXPECT_FALSE(find_athlete(d, ann));
+  EXPECT_FALSE(find_session(d, s1));
+  for (const char* table : {"breaths", "events", "imu_chunks", "models", "model_snapshots"}) {
+    auto q = d.prepare(std::string("SELECT count(*) FROM ") + table + " WHERE session_id = ?");
+    q.bind(1, s1);
+    ASSERT_TRUE(q.step());
+    EXPECT_EQ(q.column_int(0), 0) << table;
+  }
+  EXPECT_TRUE(find_session(d, s2));  // Bob's untouched
+  EXPECT_EQ(delete_athlete(d, bob, false), DeleteOutcome::has_sessions);
+  // No copy in the file's free pages nor in the WAL.
+  for (const char* suffix : {"", "-wal"}) {
+    const std::filesystem::path f = (dir / "s.db").string() + suffix;
+    if (!std::filesystem::exists(f)) continue;
+    std::ifstream in(f, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(bytes.find(kSecret), std::string::npos) << f;
+  }
+}
+
+TEST(SessionStore, ASessionIsDeletedWithItsRowsButNotWhileLive) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto ann = create_athlete(d, {"Ann", 30.0, {}, {}, {}});
+  const auto s = create_session(d, a_session(ann));
+  EXPECT_EQ(delete_session(d, s), DeleteOutcome::live);
+  set_session_state(d, s, SessionState::recovering);
+  EXPECT_EQ(delete_session(d, s), DeleteOutcome::live);
+  set_session_state(d, s, SessionState::stopped, "2026-12-17T08:14:00Z");
+  ASSERT_TRUE(append_finished_session_event(d, s, 5.0, "marker", "{}"));
+  EXPECT_EQ(delete_session(d, s), DeleteOutcome::deleted);
+  EXPECT_EQ(delete_session(d, s), DeleteOutcome::not_found);
+  EXPECT_TRUE(find_athlete(d, ann));  // the athlete stays
+}
+
+TEST(SessionStore, AnEventAddedToAFinishedSessionTakesItsNextSeq) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto s = create_session(d, a_session());
+  EXPECT_FALSE(append_finished_session_event(d, s, 1.0, "marker", "{}"));  // live: the pipeline's
+  {
+    Appender app(d);
+    app.append(StoredEvent{s, 7, 2.0, "phase", "{}"});
+  }
+  set_session_state(d, s, SessionState::interrupted, "2026-12-17T08:14:00Z");
+  EXPECT_EQ(append_finished_session_event(d, s, 1.5, "marker", R"({"text":"a"})"), 8);
+  EXPECT_EQ(append_finished_session_event(d, s, 30.0, "marker", R"({"text":"b"})"), 9);
+  EXPECT_EQ(last_committed_seq(d, s), 9);
+  EXPECT_FALSE(append_finished_session_event(d, s + 1, 1.0, "marker", "{}"));
+  const std::vector<StoredEvent> events = read_events(d, s, 7, 10);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].payload_json, R"({"text":"a"})");
+  EXPECT_EQ(events[1].t_s, 30.0);
 }
 
 }  // namespace

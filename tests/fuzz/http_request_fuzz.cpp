@@ -73,14 +73,14 @@ class EchoBackend final : public api::Backend {
   // Echoes the athlete's name back, so a fuzzed name travels through the JSON writer.
   api::SessionReply start_session(const api::SessionStart& r) override {
     api::SessionView v;
-    v.athlete = r.athlete + echo;
-    return {api::SessionOutcome::created, "", v};
+    v.athlete = (r.athlete ? r.athlete->name : std::string()) + echo;
+    return {api::Outcome::created, "", v};
   }
   api::SessionReply stop_session(std::int64_t id) override {
-    return {api::SessionOutcome::not_found, "no session " + std::to_string(id), {}};
+    return {api::Outcome::not_found, "no session " + std::to_string(id), {}};
   }
   api::SessionReply session(std::int64_t id) const override {
-    return {api::SessionOutcome::not_found, "no session " + std::to_string(id) + echo, {}};
+    return {api::Outcome::not_found, "no session " + std::to_string(id) + echo, {}};
   }
   // Every view the query names (its athlete echoed, as a name the JSON must carry safely).
   api::SessionPage sessions(const api::SessionQuery& q) const override {
@@ -91,6 +91,36 @@ class EchoBackend final : public api::Backend {
     page.sessions.assign(static_cast<std::size_t>(q.limit % 3), v);
     page.next_before = q.before;
     return page;
+  }
+  api::SessionReply delete_session(std::int64_t id) override {
+    return {id % 2 ? api::Outcome::deleted : api::Outcome::conflict, "session" + echo, {}};
+  }
+  // The marker's text and the athletes' fields echoed, for the JSON writer to carry.
+  api::MarkerReply add_marker(std::int64_t id, const api::MarkerRequest& r) override {
+    return {api::Outcome::created, "", api::MarkerView{id, r.t_s.value_or(0.0), r.text + echo}};
+  }
+  api::ExportReply export_session(std::int64_t id, api::SessionExport) const override {
+    return {api::Outcome::ok, "", "text/csv", "s" + std::to_string(id) + ".csv", "t\n" + echo, "running"};
+  }
+  std::vector<api::AthleteView> athletes() const override { return {athlete_view(1, {echo})}; }
+  api::AthleteReply create_athlete(const api::AthleteFields& f) override {
+    return {api::Outcome::created, "", athlete_view(1, f)};
+  }
+  api::AthleteReply athlete(std::int64_t id) const override {
+    return {api::Outcome::not_found, "no athlete " + std::to_string(id) + echo, {}};
+  }
+  api::AthleteReply update_athlete(std::int64_t id, const api::AthleteFields& f) override {
+    return {api::Outcome::ok, "", athlete_view(id, f)};
+  }
+  api::AthleteReply delete_athlete(std::int64_t id, bool cascade) override {
+    return {cascade ? api::Outcome::deleted : api::Outcome::conflict, "athlete " + std::to_string(id) + echo, {}};
+  }
+  api::ExportReply export_athlete(std::int64_t id) const override {
+    return {api::Outcome::ok, "", "application/json", "a" + std::to_string(id) + ".json", "{}", {}};
+  }
+  api::AthleteView athlete_view(std::int64_t id, api::AthleteFields f) const {
+    f.notes += echo;
+    return {id, std::move(f), "", echo, {}};
   }
   std::string echo;
 };

@@ -40,11 +40,7 @@ std::string file_token(const fs::path& dir) {
 
 std::string request(const std::string& method, const std::string& target, const std::string& authorization,
                     const std::string& body = {}) {
-  std::string r = method + " " + target + " HTTP/1.1\r\nHost: gateway\r\nConnection: close\r\n";
-  if (!authorization.empty()) r += "Authorization: " + authorization + "\r\n";
-  if (!body.empty()) r += "Content-Type: application/json\r\n";
-  r += "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
-  return r;
+  return request_bytes(method, target, authorization, body);
 }
 
 std::string watch_upgrade(const std::string& target) {
@@ -88,10 +84,22 @@ TEST(PhysiodAuth, EveryWriteAndExportRouteIs401WithoutOrWithAWrongTokenAndServed
     std::string method, target, body;
     int served;  // the route's own status with the token (the three run in this order)
   };
+  // Athlete 1 is the session's (made with its start), athlete 2 is made here.
   for (const Route& r : std::vector<Route>{{"POST", "/api/v1/sessions", kAthlete, 201},
                                            {"GET", "/api/v1/sessions/1", "", 200},
+                                           {"POST", "/api/v1/sessions/1/markers", R"({"text":"felt dizzy"})", 201},
+                                           {"GET", "/api/v1/sessions/1/breaths.csv", "", 200},
+                                           {"GET", "/api/v1/sessions/1/events", "", 200},
+                                           {"GET", "/api/v1/sessions/1/session.csv", "", 409},  // running
                                            {"POST", "/api/v1/sessions/1/stop", "", 200},
-                                           {"GET", "/api/v1/sessions/99", "", 404}}) {
+                                           {"GET", "/api/v1/sessions/99", "", 404},
+                                           {"DELETE", "/api/v1/sessions/99", "", 404},
+                                           {"POST", "/api/v1/athletes", R"({"name":"Bea","birth_year":1990})", 201},
+                                           {"GET", "/api/v1/athletes", "", 200},
+                                           {"GET", "/api/v1/athletes/2", "", 200},
+                                           {"PUT", "/api/v1/athletes/2", R"({"name":"Bea","mass_kg":61})", 200},
+                                           {"GET", "/api/v1/athletes/1/export", "", 200},
+                                           {"DELETE", "/api/v1/athletes/2", "", 204}}) {
     SCOPED_TRACE(r.method + " " + r.target);
     RawReply a = raw_exchange(d.port, request(r.method, r.target, "", r.body));
     EXPECT_EQ(a.status, 401) << a.body;

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -24,9 +25,11 @@
 
 #include "tests/support/daemon.h"
 #include "tests/support/process.h"
+#include "tests/support/raw_http.h"
 #include "tests/support/sanitizers.h"
 #include "tests/support/sqlite_rows.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/watch_client.h"
 
 namespace physiod::test {
 namespace {
@@ -71,6 +74,7 @@ struct SessionRun {
   std::vector<PlanSegment> plan;
   std::vector<SentBreath> sent;
   std::string state_before_stop;  // the session's state just before the stop
+  RawReply grid_download;         // GET /api/v1/sessions/1/session.csv once it stopped
   std::string failure;            // set when the run itself failed
 };
 
@@ -109,6 +113,13 @@ void run_session() {
   // Stopped in the store once the whole-session models are in (they come before the state).
   const json s = wait_for_session(url, run_state.db, 1, 60s, [](const json& j) { return j["state"] == "stopped"; });
   if (s["state"] != "stopped") return fail("never stopped: " + s.dump());
+  {
+    std::ifstream token_file(run_state.dir->path() / "token");
+    std::string token;
+    std::getline(token_file, token);
+    run_state.grid_download =
+        raw_exchange(port_of(url), request_bytes("GET", "/api/v1/sessions/1/session.csv", "Bearer " + token), 10s);
+  }
   daemon.signal(SIGTERM);
   daemon.wait(10s);
   run_state.daemon_log = daemon.output();
@@ -296,10 +307,19 @@ void TheLiveVo2ModelEndsAtTheAthletesOwnStep() {
   EXPECT_TRUE(m["baseline"].contains("input_offset")) << "the live model carries its input map";
 }
 
+// The grid is also the REST download (GET .../session.csv), byte for byte what the replay
+// recomputes; physio fit runs on the download.
 void TheWholeSessionModelsArePhysioFitOnTheExportedCsv() {
-  const fs::path csv = r().dir->path() / "session.csv";
-  RunResult rr = run({PHYSIO_BIN, "replay", "--db", r().db.string(), "--session", "1", "--csv", csv.string()});
+  const fs::path replayed = r().dir->path() / "replayed.csv", csv = r().dir->path() / "session.csv";
+  RunResult rr = run({PHYSIO_BIN, "replay", "--db", r().db.string(), "--session", "1", "--csv", replayed.string()});
   ASSERT_EQ(rr.exit_code, 0) << rr.out << rr.err;
+  ASSERT_EQ(r().grid_download.status, 200) << r().grid_download.body;
+  {
+    std::ifstream in(replayed, std::ios::binary);
+    const std::string recomputed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(r().grid_download.body, recomputed) << "the stored grid is the one a replay computes";
+    std::ofstream(csv, std::ios::binary) << r().grid_download.body;
+  }
   const auto models = query_rows(r().db, "SELECT output, json, options_json FROM models WHERE session_id = 1 AND "
                                          "kind = 'whole_session' ORDER BY seq");
   ASSERT_EQ(models.size(), 2u);

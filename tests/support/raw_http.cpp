@@ -80,4 +80,13 @@ RawReply raw_get(int port, const std::string& target) {
   return raw_exchange(port, "GET " + target + " HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n");
 }
 
+std::string request_bytes(const std::string& method, const std::string& target, const std::string& authorization,
+                          const std::string& body) {
+  std::string r = method + " " + target + " HTTP/1.1\r\nHost: gateway\r\nConnection: close\r\n";
+  if (!authorization.empty()) r += "Authorization: " + authorization + "\r\n";
+  if (!body.empty()) r += "Content-Type: application/json\r\n";
+  r += "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
+  return r;
+}
+
 }  // namespace physiod::test

@@ -34,4 +34,9 @@ std::string non_loopback_ipv4();
 // GET path with Connection: close.
 RawReply raw_get(int port, const std::string& target);
 
+// The bytes of one request with Connection: close: its Authorization header when one is
+// given ("Bearer T"), a JSON body (Content-Type application/json) when one is given.
+std::string request_bytes(const std::string& method, const std::string& target, const std::string& authorization,
+                          const std::string& body = {});
+
 }  // namespace physiod::test

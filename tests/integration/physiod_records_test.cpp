@@ -1,0 +1,196 @@
+// Athletes, markers, session exports and erasure on the real physiod --simulate, over its
+// REST API (issue 15): an athlete stored and edited, a session started for them by id
+// (HRmax from the birth year), markers while it runs and after it stopped, the exports of
+// the running and of the stopped session (breaths.csv read by the session CSV parser,
+// session.csv refused until the end, events with the markers), the athlete's export, and
+// the erasure: refused while the session runs or without cascade, then every row gone and
+// the marker's text nowhere in the database file.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "model/signal/session_csv.h"
+#include "tests/support/daemon.h"
+#include "tests/support/process.h"
+#include "tests/support/raw_http.h"
+#include "tests/support/sqlite_rows.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/watch_client.h"
+
+namespace physiod::test {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+constexpr double kSpeed = 10.0;  // session seconds per wall second
+constexpr std::string_view kSecret = "felt dizzy at the third landing";
+
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Whether the text is in the database file or its WAL.
+bool in_database_files(const fs::path& db, std::string_view text) {
+  for (const char* suffix : {"", "-wal"})
+    if (file_text(db.string() + suffix).find(text) != std::string::npos) return true;
+  return false;
+}
+
+std::string header(const RawReply& r, const std::string& name) {
+  const auto at = r.headers.find(name + ": ");
+  if (at == std::string::npos) return "";
+  const auto from = at + name.size() + 2;
+  return r.headers.substr(from, r.headers.find("\r\n", from) - from);
+}
+
+class Api {
+ public:
+  Api(int port, std::string token) : port_(port), authorization_("Bearer " + std::move(token)) {}
+  RawReply operator()(const std::string& method, const std::string& target, const std::string& body = {}) const {
+    return raw_exchange(port_, request_bytes(method, target, authorization_, body), 10s);
+  }
+
+ private:
+  int port_;
+  std::string authorization_;
+};
+
+TEST(PhysiodRecords, AthletesMarkersExportsAndErasure) {
+  TempDir dir;
+  const fs::path db = dir.path() / "s.db";
+  Process daemon({PHYSIOD_BIN, "--simulate", "--speed", std::to_string(kSpeed), "--db", db.string(), "--listen",
+                  "127.0.0.1:0"});
+  std::string url = daemon_url(daemon);
+  ASSERT_FALSE(url.empty()) << daemon.output();
+  url.pop_back();
+  const std::string token = [&] {
+    const std::string t = file_text(dir.path() / "token");
+    return t.substr(0, t.find('\n'));
+  }();
+  const Api api(port_of(url), token);
+
+  // An athlete, stored and edited; the session runs with what is stored at its start.
+  RawReply r = api("POST", "/api/v1/athletes", R"({"name":"Bea","birth_year":1990,"mass_kg":60,"notes":"left knee"})");
+  ASSERT_EQ(r.status, 201) << r.body;
+  json a = json::parse(r.body);
+  EXPECT_EQ(a["id"], 1);
+  EXPECT_EQ(a["birth_year"], 1990);
+  EXPECT_TRUE(a["hr_max_bpm"].is_null());
+  r = api("PUT", "/api/v1/athletes/1", R"({"name":"Bea","birth_year":1990,"mass_kg":61,"notes":"left knee"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(json::parse(r.body)["mass_kg"], 61.0);
+  EXPECT_EQ(api("PUT", "/api/v1/athletes/1", R"({"name":"Bea","weight":61})").status, 400);
+
+  r = api("POST", "/api/v1/sessions", R"({"athlete_id":1})");
+  ASSERT_EQ(r.status, 201) << r.body;
+  json s = json::parse(r.body);
+  const int year = static_cast<int>(
+      std::chrono::year_month_day(std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now())).year());
+  EXPECT_EQ(s["athlete"]["id"], 1);
+  EXPECT_EQ(s["athlete"]["hr_max_source"], "age");
+  EXPECT_NEAR(s["athlete"]["hr_max_bpm"].get<double>(), 205.8 - 0.685 * (year - 1990), 1e-9);  // seed eq. 5.1
+  EXPECT_EQ(api("POST", "/api/v1/sessions", R"({"athlete_id":7})").status, 422);
+
+  // A marker while it runs, at now; one after now is refused.
+  s = wait_for_session(url, db, 1, 20s, [](const json& j) { return j["stored"]["breaths"] >= 3; });
+  ASSERT_GE(s["stored"]["breaths"], 3) << s.dump();
+  r = api("POST", "/api/v1/sessions/1/markers", json{{"text", kSecret}}.dump());
+  ASSERT_EQ(r.status, 201) << r.body;
+  const double marked_s = json::parse(r.body)["t_s"].get<double>();
+  EXPECT_GT(marked_s, 0.0);
+  r = api("POST", "/api/v1/sessions/1/markers", R"({"text":"later","t_s":50000})");
+  EXPECT_EQ(r.status, 422) << r.body;
+
+  // The running session's exports: what is stored so far, the state in a header.
+  r = api("GET", "/api/v1/sessions/1/breaths.csv");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(header(r, "Physiod-Session-State"), "running") << r.headers;
+  EXPECT_NE(header(r, "Content-Disposition").find("session-1-breaths.csv"), std::string::npos) << r.headers;
+  signal::SessionCsv csv = signal::parse_session_csv(r.body);
+  ASSERT_EQ(csv.status, signal::CsvStatus::ok) << csv.message;
+  ASSERT_NE(csv.find("vo2_ml_min"), nullptr);
+  ASSERT_NE(csv.find("phase"), nullptr);
+  EXPECT_GE(csv.find("vo2_ml_min")->series.t_s.size(), 3u);
+  EXPECT_EQ(csv.find("phase")->series.value.front(), 0.0) << "rest's code at the start";
+  EXPECT_EQ(api("GET", "/api/v1/sessions/1/session.csv").status, 409);
+  EXPECT_EQ(api("DELETE", "/api/v1/sessions/1").status, 409);
+  EXPECT_EQ(api("DELETE", "/api/v1/athletes/1?cascade=true").status, 409);
+
+  ASSERT_EQ(api("POST", "/api/v1/sessions/1/stop").status, 200);
+  s = wait_for_session(url, db, 1, 10s, [](const json& j) { return j["state"] == "stopped"; });
+  ASSERT_EQ(s["state"], "stopped") << s.dump();
+  // After the stop: a marker needs its time, within the session.
+  EXPECT_EQ(api("POST", "/api/v1/sessions/1/markers", R"({"text":"changed staircase"})").status, 422);
+  r = api("POST", "/api/v1/sessions/1/markers", R"({"text":"changed staircase","t_s":1.5})");
+  ASSERT_EQ(r.status, 201) << r.body;
+
+  // The stopped session's exports. Every stored breath is in breaths.csv, each with its verdict.
+  r = api("GET", "/api/v1/sessions/1/breaths.csv");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(header(r, "Physiod-Session-State"), "stopped");
+  csv = signal::parse_session_csv(r.body);
+  ASSERT_EQ(csv.status, signal::CsvStatus::ok) << csv.message;
+  const std::string breaths = query(db, "SELECT count(*) FROM breaths WHERE session_id = 1").at(0);
+  ASSERT_EQ(csv.texts.size(), 3u);
+  EXPECT_EQ(csv.texts[1].name, "verdict");
+  EXPECT_EQ(std::to_string(csv.texts[1].value.size()), breaths);
+  r = api("GET", "/api/v1/sessions/1/session.csv");
+  ASSERT_EQ(r.status, 200) << r.body;
+  csv = signal::parse_session_csv(r.body);
+  ASSERT_EQ(csv.status, signal::CsvStatus::ok) << csv.message;
+  EXPECT_NE(csv.find("vo2_ml_min_kg"), nullptr) << "per kg: the mass is known";
+  r = api("GET", "/api/v1/sessions/1/events");
+  ASSERT_EQ(r.status, 200);
+  const json events = json::parse(r.body)["events"];
+  std::vector<std::pair<double, std::string>> markers;
+  long long last_seq = 0;
+  for (const json& e : events) {
+    EXPECT_GT(e["seq"].get<long long>(), last_seq);
+    last_seq = e["seq"].get<long long>();
+    if (e["class"] == "marker") markers.emplace_back(e["t_s"].get<double>(), e["payload"]["text"].get<std::string>());
+  }
+  ASSERT_EQ(markers.size(), 2u) << r.body.substr(0, 2000);
+  EXPECT_EQ(markers[0], (std::pair<double, std::string>{marked_s, std::string(kSecret)}));
+  EXPECT_EQ(markers[1], (std::pair<double, std::string>{1.5, "changed staircase"}));
+
+  // Everything stored about the athlete.
+  r = api("GET", "/api/v1/athletes/1/export");
+  ASSERT_EQ(r.status, 200);
+  const json x = json::parse(r.body);
+  EXPECT_EQ(x["format"], "physiod-athlete-export");
+  EXPECT_EQ(x["athlete"]["notes"], "left knee");
+  ASSERT_EQ(x["sessions"].size(), 1u);
+  EXPECT_EQ(std::to_string(x["sessions"][0]["breaths"].size()), breaths);
+  EXPECT_EQ(x["sessions"][0]["events"].size(), events.size());
+  EXPECT_TRUE(x["sessions"][0]["grid_csv"].is_string());
+  EXPECT_EQ(std::to_string(x["sessions"][0]["imu"]["chunks"].get<long long>()),
+            query(db, "SELECT count(*) FROM imu_chunks WHERE session_id = 1").at(0));
+
+  // Erasure: only with cascade; then nothing of theirs is left, not even in free pages.
+  EXPECT_TRUE(in_database_files(db, kSecret)) << "the search can find the marker";
+  r = api("DELETE", "/api/v1/athletes/1");
+  EXPECT_EQ(r.status, 409) << r.body;
+  EXPECT_NE(r.body.find("cascade=true"), std::string::npos) << r.body;
+  r = api("DELETE", "/api/v1/athletes/1?cascade=true");
+  EXPECT_EQ(r.status, 204) << r.body;
+  EXPECT_EQ(api("GET", "/api/v1/sessions/1").status, 404);
+  EXPECT_EQ(api("GET", "/api/v1/athletes/1").status, 404);
+  EXPECT_EQ(api("DELETE", "/api/v1/sessions/1").status, 404);
+  daemon.signal(SIGTERM);
+  ASSERT_EQ(daemon.wait(10s), 0) << daemon.output();
+  for (const char* table : {"athletes", "sessions", "breaths", "events", "imu_chunks", "model_snapshots", "models",
+                            "session_grids"})
+    EXPECT_EQ(query(db, std::string("SELECT count(*) FROM ") + table).at(0), "0") << table;
+  EXPECT_FALSE(in_database_files(db, kSecret));
+}
+
+}  // namespace
+}  // namespace physiod::test
