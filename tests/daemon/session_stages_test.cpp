@@ -172,6 +172,27 @@ TEST_F(SessionStagesTest, AStopEndsTheProtocolAndANewSessionStartsAfresh) {
   EXPECT_EQ(sink.of(protocol::EventKind::cue).size(), 1u);  // session 2 has none yet
 }
 
+MergedInput marker(double t_s, std::int64_t id, double marks_t_s, std::string text) {
+  SessionControl c{SessionControl::Kind::marker, id, 0, "", {}};
+  c.marker_t_s = marks_t_s;
+  c.marker_text = std::move(text);
+  return at(t_s, c);
+}
+
+// A coach's marker reaches the sinks at the time it marks, in the stream's order, for the
+// running session only: one that comes after its session's stop (or for another) is not
+// that session's.
+TEST_F(SessionStagesTest, AMarkerReachesTheSinksForTheRunningSessionOnly) {
+  stages.process(marker(1.0, 1, 1.0, "before"));
+  stages.process(start(2.0, 1, 190.0));
+  stages.process(breath(5.0, 120.0));
+  stages.process(marker(6.0, 1, 4.5, "felt dizzy"));
+  stages.process(marker(6.5, 2, 6.5, "another session's"));
+  stages.process(stop(8.0, 1));
+  stages.process(marker(8.5, 1, 8.2, "too late"));
+  EXPECT_EQ(sink.markers, (std::vector<std::pair<double, std::string>>{{4.5, "felt dizzy"}}));
+}
+
 TEST_F(SessionStagesTest, AMissingOrFlaggedHeartRateIsAMissingBreath) {
   stages.process(start(0.0, 1, 190.0));
   stages.process(breath(3.0, std::nullopt));

@@ -422,5 +422,19 @@ TEST(SessionStore, AnEventAddedToAFinishedSessionTakesItsNextSeq) {
   EXPECT_EQ(events[1].t_s, 30.0);
 }
 
+// The identification grid, stored once per session at its end, read back whole.
+TEST(SessionStore, TheGridIsStoredOnceAndReadBack) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto s = create_session(d, a_session());
+  EXPECT_FALSE(read_grid(d, s));
+  Appender app(d);
+  const StoredGrid g{s, 3, "t,phase,vo2_ml_min\n1,0,300\n2,0,301.5\n"};
+  app.append(g);
+  EXPECT_EQ(read_grid(d, s), g);
+  EXPECT_EQ(last_committed_seq(d, s), 3);
+  EXPECT_THROW(app.append(StoredGrid{s, 4, "t\n"}), DbError);  // one per session
+}
+
 }  // namespace
 }  // namespace physiod::db

@@ -273,5 +273,37 @@ TEST(SessionCsvFormat, RefusesWhatCouldNotBeReadBack) {
   EXPECT_EQ(format_session_csv({}).text, "t\n");
 }
 
+// The text columns (phase_name beside the code; a breath's verdict and flags) hold text:
+// read as it is, never as numbers, written quoted where RFC 4180 needs it; any other
+// column holding text is still refused.
+TEST(SessionCsvFormat, TextColumnsRoundTripAndOthersStayNumeric) {
+  const std::vector<Channel> numbers{{"phase", {{0.0, 10.0}, {0.0, 2.0}}}, {"vo2_ml_min", {{4.5}, {812.25}}}};
+  const std::vector<TextChannel> texts{{"phase_name", {0.0, 10.0}, {"rest", "ascending"}},
+                                       {"verdict", {4.5}, {"outlier"}},
+                                       {"flags", {4.5}, {"hr_low;vo2 \"high\", twice"}}};
+  const CsvText t = format_session_csv(numbers, texts);
+  ASSERT_EQ(t.status, CsvStatus::ok) << t.message;
+  EXPECT_EQ(t.text,
+            "t,phase,vo2_ml_min,phase_name,verdict,flags\n"
+            "0,0,,rest,,\n"
+            "4.5,,812.25,,outlier,\"hr_low;vo2 \"\"high\"\", twice\"\n"
+            "10,2,,ascending,,\n");
+  const SessionCsv back = parse_session_csv(t.text);
+  ASSERT_EQ(back.status, CsvStatus::ok) << back.message;
+  ASSERT_EQ(back.channels.size(), 2u);
+  EXPECT_EQ(back.channels[0].series.value, numbers[0].series.value);
+  ASSERT_EQ(back.texts.size(), 3u);
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    EXPECT_EQ(back.texts[i].name, texts[i].name);
+    EXPECT_EQ(back.texts[i].t_s, texts[i].t_s);
+    EXPECT_EQ(back.texts[i].value, texts[i].value);
+  }
+  EXPECT_EQ(back.find("phase_name"), nullptr) << "a text column is not a numeric channel";
+  EXPECT_EQ(parse_session_csv("t,phase,note\n0,0,rest\n").status, CsvStatus::not_numeric);
+  EXPECT_EQ(format_session_csv(numbers, {{"note", {0.0}, {"x"}}}).status, CsvStatus::bad_header);
+  EXPECT_EQ(format_session_csv(numbers, {{"flags", {0.0}, {"a\nb"}}}).status, CsvStatus::bad_row_length);
+  EXPECT_EQ(parse_session_csv("t,verdict\n1,kept\n1,outlier\n").status, CsvStatus::duplicate_sample);
+}
+
 }  // namespace
 }  // namespace physiod::signal
