@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -161,6 +162,15 @@ struct ExportReply {
 
 // The session exports of GET /api/v1/sessions/{id}/{breaths.csv, session.csv, events}.
 enum class SessionExport { breaths_csv, session_csv, events };
+
+// Thrown by a backend call that cannot be answered now because the store cannot (its file
+// locked by another process for longer than the wait, an I/O error, the disk full, the file
+// unreadable): the router answers 503 with Retry-After, the message saying why. Anything
+// else a backend throws is a bug (500, counted in faults.http_internal_errors).
+class Unavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 class Backend {
  public:

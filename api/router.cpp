@@ -16,6 +16,7 @@ namespace physiod::api {
 namespace {
 
 constexpr std::string_view kRealm = "physiod";
+constexpr int kRetryAfterS = 5;  // 503's Retry-After, s
 
 bool is_read(const Request& req) { return req.method() == http::verb::get || req.method() == http::verb::head; }
 
@@ -231,7 +232,15 @@ Response route(const Request& req, const RouteContext& ctx, const Caller& caller
     const std::string& path = target->path;
     if (const std::optional<RouteMatch> m = match_route(path)) {
       if (!find_operation(*m->spec, req.method())) return method_not_allowed(req, allow_list(*m->spec));
-      return dispatch(req, *m, target->query, ctx);
+      try {
+        return dispatch(req, *m, target->query, ctx);
+      } catch (const Unavailable& e) {
+        Response res = error_response(http::status::service_unavailable, e.what(), req.version(), req.keep_alive());
+        // RFC 9110 section 10.2.3: when to ask again. A lock another process holds (a
+        // backup, an operator's sqlite3) lasts seconds; a full disk until it is cleared.
+        res.set(http::field::retry_after, std::to_string(kRetryAfterS));
+        return res;
+      }
     }
     if (path.starts_with(kApiPrefix))
       return error_response(http::status::not_found, "no such endpoint: " + path, req.version(), req.keep_alive());

@@ -16,11 +16,19 @@ std::vector<Operation> read_only(const std::vector<http_status>& statuses) {
   return {{verb::get, statuses}, {verb::head, statuses}};
 }
 
+std::vector<RouteSpec> with_store_statuses(std::vector<RouteSpec> routes) {
+  for (RouteSpec& r : routes) {
+    if (r.id == RouteId::health || r.id == RouteId::watch || r.id == RouteId::openapi) continue;
+    for (Operation& op : r.operations) op.statuses.push_back(http_status::service_unavailable);
+  }
+  return routes;
+}
+
 const std::vector<RouteSpec>& table() {
   // A download: the file, or no such session / athlete.
   static const std::vector<http_status> kExportStatuses = {http_status::ok, http_status::unauthorized,
                                                            http_status::not_found};
-  static const std::vector<RouteSpec> kTable = {
+  static const std::vector<RouteSpec> kTable = with_store_statuses({
       {RouteId::health,
        kHealthPath,
        {{verb::get, {http_status::ok, http_status::unauthorized}}, {verb::head, {http_status::ok, http_status::unauthorized}}}},
@@ -73,7 +81,7 @@ const std::vector<RouteSpec>& table() {
          {http_status::no_content, http_status::bad_request, http_status::unauthorized, http_status::not_found,
           http_status::conflict}}}},
       {RouteId::athlete_export, "/api/v1/athletes/{id}/export", read_only(kExportStatuses)},
-  };
+  });
   return kTable;
 }
 

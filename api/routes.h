@@ -8,7 +8,8 @@
 // A path template's segment "{id}" matches a positive decimal integer of 1 to 18 digits
 // (below 2^63, the range of SQLite's rowid), which the match returns.
 // Statuses: those the route's handler or the access rules (401, access.h) can answer for
-// a well-formed target; 101 is the watch's upgrade, which the HTTP session answers
+// a well-formed target, and 503 on every route that reads or writes the store (all but
+// health, the watch and the document: Unavailable, backend.h); 101 is the watch's upgrade, which the HTTP session answers
 // (http_session.h, is_watch_upgrade() of router.h: a GET asking for a WebSocket). Every route also answers 400 to
 // a malformed target (target.h) before it is matched, and 405 to a method it lacks, and
 // the server's parser (http_session.h) answers 400, 413 and 431 before any route; the

@@ -27,26 +27,50 @@ class DaemonBackend final : public api::Backend {
   DaemonBackend(db::Database& database, IntegrityResult integrity, DeviceStates devices,
                 const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store);
   api::HealthReport health() const override;
-  api::SessionReply start_session(const api::SessionStart& request) override { return sessions_.start(request); }
-  api::SessionReply stop_session(std::int64_t id) override { return sessions_.stop(id); }
-  api::SessionReply session(std::int64_t id) const override { return sessions_.view(id); }
-  api::SessionPage sessions(const api::SessionQuery& query) const override { return sessions_.list(query); }
-  api::SessionReply delete_session(std::int64_t id) override { return sessions_.remove(id); }
-  api::MarkerReply add_marker(std::int64_t id, const api::MarkerRequest& r) override { return sessions_.mark(id, r); }
+  api::SessionReply start_session(const api::SessionStart& r) override {
+    return guarded([&] { return sessions_.start(r); });
+  }
+  api::SessionReply stop_session(std::int64_t id) override { return guarded([&] { return sessions_.stop(id); }); }
+  api::SessionReply session(std::int64_t id) const override { return guarded([&] { return sessions_.view(id); }); }
+  api::SessionPage sessions(const api::SessionQuery& q) const override {
+    return guarded([&] { return sessions_.list(q); });
+  }
+  api::SessionReply delete_session(std::int64_t id) override { return guarded([&] { return sessions_.remove(id); }); }
+  api::MarkerReply add_marker(std::int64_t id, const api::MarkerRequest& r) override {
+    return guarded([&] { return sessions_.mark(id, r); });
+  }
   api::ExportReply export_session(std::int64_t id, api::SessionExport what) const override {
-    return records::export_session(database_, id, what);
+    return guarded([&] { return records::export_session(database_, id, what); });
   }
 
-  std::vector<api::AthleteView> athletes() const override { return athletes_.list(); }
-  api::AthleteReply create_athlete(const api::AthleteFields& f) override { return athletes_.create(f); }
-  api::AthleteReply athlete(std::int64_t id) const override { return athletes_.get(id); }
-  api::AthleteReply update_athlete(std::int64_t id, const api::AthleteFields& f) override {
-    return athletes_.update(id, f);
+  std::vector<api::AthleteView> athletes() const override { return guarded([&] { return athletes_.list(); }); }
+  api::AthleteReply create_athlete(const api::AthleteFields& f) override {
+    return guarded([&] { return athletes_.create(f); });
   }
-  api::AthleteReply delete_athlete(std::int64_t id, bool cascade) override { return athletes_.remove(id, cascade); }
-  api::ExportReply export_athlete(std::int64_t id) const override { return athletes_.export_all(id); }
+  api::AthleteReply athlete(std::int64_t id) const override { return guarded([&] { return athletes_.get(id); }); }
+  api::AthleteReply update_athlete(std::int64_t id, const api::AthleteFields& f) override {
+    return guarded([&] { return athletes_.update(id, f); });
+  }
+  api::AthleteReply delete_athlete(std::int64_t id, bool cascade) override {
+    return guarded([&] { return athletes_.remove(id, cascade); });
+  }
+  api::ExportReply export_athlete(std::int64_t id) const override {
+    return guarded([&] { return athletes_.export_all(id); });
+  }
 
  private:
+  // A store that cannot answer now (db::is_unavailable: locked, I/O, full) is the API's
+  // 503 (api::Unavailable); any other error goes on as it is (a bug: 500).
+  template <class F>
+  static auto guarded(F&& f) -> decltype(f()) {
+    try {
+      return f();
+    } catch (const db::DbError& e) {
+      if (db::is_unavailable(e)) throw api::Unavailable(std::string("the database cannot answer now: ") + e.what());
+      throw;
+    }
+  }
+
   db::Database& database_;
   IntegrityResult integrity_;
   DeviceStates devices_;

@@ -10,6 +10,23 @@ Statement::Statement(sqlite3* db, std::string_view sql) : db_(db), sql_(sql) {
 
 Statement::~Statement() { sqlite3_finalize(stmt_); }
 
+bool is_unavailable(const DbError& e) {
+  switch (e.sqlite_code() & 0xff) {  // the primary code of an extended one
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_IOERR:
+    case SQLITE_FULL:
+    case SQLITE_CANTOPEN:
+    case SQLITE_READONLY:
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+    case SQLITE_PROTOCOL:
+      return true;
+    default:
+      return false;
+  }
+}
+
 void Statement::fail(int rc, std::string_view what) const {
   throw DbError("sqlite " + std::string(what) + " failed (" + sqlite3_errstr(rc) + ": " +
                     sqlite3_errmsg(db_) + ") in: " + sql_,

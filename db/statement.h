@@ -23,6 +23,12 @@ class DbError : public std::runtime_error {
   int code_;
 };
 
+// Whether an error is the storage's state rather than the request's or the code's: the file
+// locked by another connection (SQLITE_BUSY, SQLITE_LOCKED), an I/O error, the disk full,
+// the file unopenable, read-only or not a database (https://sqlite.org/rescode.html).
+// A constraint, a mismatch or a misuse is not.
+bool is_unavailable(const DbError& e);
+
 class Statement {
  public:
   Statement(sqlite3* db, std::string_view sql);

@@ -4,7 +4,7 @@
 // the daemon's store records it within a commit interval (until the session is next read,
 // here), during which the session is "stopping" and refuses markers and deletion with 409;
 // a finished session's marker needs its time; an athlete with sessions is deleted only
-// with cascade, never while one of theirs is live.
+// with cascade, never while one of theirs is live; and the store can be made unavailable.
 #pragma once
 
 #include <algorithm>
@@ -27,6 +27,7 @@ class FixedBackend final : public Backend {
     return h;
   }
   SessionReply start_session(const SessionStart& r) override {
+    check();
     if (running_) return {Outcome::conflict, "session " + std::to_string(*running_) + " is running", {}};
     std::int64_t athlete_id = 0;
     if (r.athlete_id) {
@@ -47,6 +48,7 @@ class FixedBackend final : public Backend {
     return {Outcome::created, "", v};
   }
   SessionReply stop_session(std::int64_t id) override {
+    check();
     if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
     if (running_ != id) return {Outcome::conflict, "session " + std::to_string(id) + " is not running", {}};
     running_.reset();
@@ -55,17 +57,20 @@ class FixedBackend final : public Backend {
     return {Outcome::ok, "", sessions_[id]};
   }
   SessionReply session(std::int64_t id) const override {
+    check();
     if (stopping_ == id) stopping_.reset();  // the store has caught up
     if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
     return {Outcome::ok, "", sessions_.at(id)};
   }
   SessionPage sessions(const SessionQuery& q) const override {
+    check();
     SessionPage page;
     for (auto it = sessions_.rbegin(); it != sessions_.rend(); ++it)
       if (!q.before || it->first < *q.before) page.sessions.push_back(it->second);
     return page;
   }
   SessionReply delete_session(std::int64_t id) override {
+    check();
     if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
     if (live(id)) return {Outcome::conflict, "session " + std::to_string(id) + " is live", {}};
     auto& of = athletes_[*sessions_[id].athlete_id].sessions;
@@ -74,12 +79,14 @@ class FixedBackend final : public Backend {
     return {Outcome::deleted, "", {}};
   }
   MarkerReply add_marker(std::int64_t id, const MarkerRequest& r) override {
+    check();
     if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), {}};
     if (stopping_ == id) return {Outcome::conflict, "session " + std::to_string(id) + " is stopping", {}};
     if (running_ != id && !r.t_s) return {Outcome::unprocessable, "a finished session's marker needs t_s", {}};
     return {Outcome::created, "", MarkerView{id, r.t_s.value_or(0.0), r.text}};
   }
   ExportReply export_session(std::int64_t id, SessionExport what) const override {
+    check();
     if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), "", "", "", {}};
     if (what == SessionExport::session_csv && live(id))
       return {Outcome::conflict, "its grid is stored at its end", "", "", "", {}};
@@ -88,11 +95,13 @@ class FixedBackend final : public Backend {
             csv ? "t\n" : "{\"events\":[]}", sessions_.at(id).state};
   }
   std::vector<AthleteView> athletes() const override {
+    check();
     std::vector<AthleteView> out;
     for (const auto& [id, a] : athletes_) out.push_back(a);
     return out;
   }
   AthleteReply create_athlete(const AthleteFields& f) override {
+    check();
     AthleteView a;
     a.id = ++last_athlete_;
     a.fields = f;
@@ -100,15 +109,18 @@ class FixedBackend final : public Backend {
     return {Outcome::created, "", a};
   }
   AthleteReply athlete(std::int64_t id) const override {
+    check();
     if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), {}};
     return {Outcome::ok, "", athletes_.at(id)};
   }
   AthleteReply update_athlete(std::int64_t id, const AthleteFields& f) override {
+    check();
     if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), {}};
     athletes_[id].fields = f;
     return {Outcome::ok, "", athletes_[id]};
   }
   AthleteReply delete_athlete(std::int64_t id, bool cascade) override {
+    check();
     if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), {}};
     const std::vector<std::int64_t> of = athletes_[id].sessions;
     if (!of.empty() && !cascade) return {Outcome::conflict, "the athlete has sessions", {}};
@@ -119,11 +131,19 @@ class FixedBackend final : public Backend {
     return {Outcome::deleted, "", {}};
   }
   ExportReply export_athlete(std::int64_t id) const override {
+    check();
     if (!athletes_.count(id)) return {Outcome::not_found, "no athlete " + std::to_string(id), "", "", "", {}};
     return {Outcome::ok, "", "application/json", "athlete-" + std::to_string(id) + ".json", "{}", {}};
   }
 
+ // While set, every call but health throws Unavailable, as the daemon's backend does
+  // when the store cannot answer (the router's 503).
+  bool unavailable = false;
+
  private:
+  void check() const {
+    if (unavailable) throw Unavailable("the database is locked by another process");
+  }
   bool live(std::int64_t id) const { return running_ == id || stopping_ == id; }
 
   std::map<std::int64_t, AthleteView> athletes_;

@@ -112,9 +112,11 @@ class OpenApiWalk : public ::testing::Test {
     bool token = true;
     bool loopback = true;
     bool hub = true;
+    bool unavailable = false;  // the store cannot answer (FixedBackend::unavailable)
   };
 
   Response ask(const Ask& a) {
+    backend_.unavailable = a.unavailable;
     Request req{a.method, a.target, 11};
     if (a.token) req.set(http::field::authorization, "Bearer " + access_.token);
     if (!a.body.empty()) {
@@ -135,7 +137,7 @@ class OpenApiWalk : public ::testing::Test {
 TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
   const std::string ann = R"({"athlete":{"name":"Ann","age_years":30}})";
   using verb = http::verb;
-  const std::vector<Ask> asks = {
+  std::vector<Ask> asks = {
       {verb::get, "/api/v1/health", ""},
       {verb::head, "/api/v1/health", ""},
       {verb::get, "/api/v1/health", "", false, false},
@@ -237,6 +239,21 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
       {verb::delete_, "/api/v1/athletes/1", ""},                // 404
       {verb::delete_, "/api/v1/athletes/2?cascade=true", ""},   // Cy's session runs: 409
   };
+  // Every route of the store with the store unavailable: 503 (with a body each accepts).
+  for (const RouteSpec& spec : route_table())
+    for (const Operation& op : spec.operations) {
+      if (std::find(op.statuses.begin(), op.statuses.end(), http::status::service_unavailable) == op.statuses.end() ||
+          spec.id == RouteId::watch)
+        continue;
+      std::string target(spec.path);
+      if (const auto at = target.find("{id}"); at != std::string::npos) target.replace(at, 4, "1");
+      std::string body;
+      if (spec.id == RouteId::sessions) body = ann;
+      if (spec.id == RouteId::session_markers) body = R"({"text":"x","t_s":1})";
+      if (spec.id == RouteId::athletes || spec.id == RouteId::athlete) body = R"({"name":"Dee"})";
+      if (op.method != verb::post && op.method != verb::put) body.clear();
+      asks.push_back({op.method, target, body, true, true, true, true});
+    }
   std::set<Triple> answered;
   for (const Ask& a : asks) {
     const Response r = ask(a);
@@ -250,6 +267,10 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
     EXPECT_TRUE(std::find(op->statuses.begin(), op->statuses.end(), r.result()) != op->statuses.end())
         << what << " answered " << r.result_int() << ", which the table does not list";
     answered.insert({std::string(m->spec->path), lower(http::to_string(a.method)), r.result_int()});
+    if (a.unavailable) {
+      EXPECT_EQ(r.result(), http::status::service_unavailable) << what;
+      EXPECT_EQ(r[http::field::retry_after], "5") << what;
+    }
     // Errors have the one shape, with their status (a HEAD has no body).
     if (r.result_int() >= 400 && a.method != verb::head) {
       const json body = json::parse(r.body(), nullptr, false);

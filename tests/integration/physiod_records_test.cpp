@@ -7,6 +7,7 @@
 // the marker's text nowhere in the database file.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 
 #include <chrono>
 #include <fstream>
@@ -190,6 +191,35 @@ TEST(PhysiodRecords, AthletesMarkersExportsAndErasure) {
                             "session_grids"})
     EXPECT_EQ(query(db, std::string("SELECT count(*) FROM ") + table).at(0), "0") << table;
   EXPECT_FALSE(in_database_files(db, kSecret));
+}
+
+// Another process holds the database's write lock (an operator's sqlite3, a stuck tool)
+// for longer than physiod waits (2 s, db/database.cpp): a write is 503 with Retry-After,
+// not a 500 and not a hang; reads go on (WAL readers do not wait for the writer); once the
+// lock is gone the same write succeeds.
+TEST(PhysiodRecords, ALockedDatabaseIs503AndTheWriteSucceedsOnceItIsFree) {
+  TempDir dir;
+  const fs::path db = dir.path() / "s.db";
+  Process daemon({PHYSIOD_BIN, "--simulate", "--db", db.string(), "--listen", "127.0.0.1:0"});
+  std::string url = daemon_url(daemon);
+  ASSERT_FALSE(url.empty()) << daemon.output();
+  url.pop_back();
+  const std::string t = file_text(dir.path() / "token");
+  const Api api(port_of(url), t.substr(0, t.find('\n')));
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(other);
+  RawReply r = api("POST", "/api/v1/athletes", R"({"name":"Bea"})");
+  EXPECT_EQ(r.status, 503) << r.body;
+  EXPECT_EQ(header(r, "Retry-After"), "5") << r.headers;
+  EXPECT_NE(r.body.find("database is locked"), std::string::npos) << r.body;
+  EXPECT_EQ(api("GET", "/api/v1/athletes").status, 200);
+  ASSERT_EQ(sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  r = api("POST", "/api/v1/athletes", R"({"name":"Bea"})");
+  EXPECT_EQ(r.status, 201) << r.body;
+  const json health = json::parse(raw_get(port_of(url), "/api/v1/health").body);
+  EXPECT_EQ(health["faults"]["http_internal_errors"], 0) << health.dump();
 }
 
 }  // namespace
