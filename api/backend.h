@@ -160,8 +160,9 @@ struct ExportReply {
   std::optional<std::string> session_state;
 };
 
-// The session exports of GET /api/v1/sessions/{id}/{breaths.csv, session.csv, events}.
-enum class SessionExport { breaths_csv, session_csv, events };
+// The session exports of GET /api/v1/sessions/{id}/{breaths.csv, session.csv, events,
+// models, models/vo2, models/vco2}.
+enum class SessionExport { breaths_csv, session_csv, events, models, vo2_model, vco2_model };
 
 // Thrown by a backend call that cannot be answered now because the store cannot (its file
 // locked by another process for longer than the wait, an I/O error, the disk full, the file

@@ -174,6 +174,11 @@ Response dispatch(const Request& req, const RouteMatch& m, std::string_view targ
     case RouteId::session_grid_csv:
       return export_response(req, ctx.backend.export_session(*m.id, SessionExport::session_csv));
     case RouteId::session_events: return export_response(req, ctx.backend.export_session(*m.id, SessionExport::events));
+    case RouteId::session_models: return export_response(req, ctx.backend.export_session(*m.id, SessionExport::models));
+    case RouteId::session_model_vo2:
+      return export_response(req, ctx.backend.export_session(*m.id, SessionExport::vo2_model));
+    case RouteId::session_model_vco2:
+      return export_response(req, ctx.backend.export_session(*m.id, SessionExport::vco2_model));
     case RouteId::athletes: {
       if (is_read(req)) return json_response(http::status::ok, to_json(ctx.backend.athletes()), req.version(), req.keep_alive());
       if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);

@@ -116,6 +116,9 @@ struct StoredSnapshot {
   friend bool operator==(const StoredSnapshot&, const StoredSnapshot&) = default;
 };
 
+// StoredModel::kind of the model fitted on the whole session at its end.
+inline constexpr const char* kWholeSessionModel = "whole_session";
+
 struct StoredModel {
   std::int64_t session_id = 0;
   std::int64_t seq = 0;

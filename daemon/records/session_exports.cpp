@@ -1,6 +1,7 @@
 // A stored session's downloads (see session_exports.h).
 #include "daemon/records/session_exports.h"
 
+#include <map>
 #include <stdexcept>
 
 #include "api/json_text.h"
@@ -84,6 +85,58 @@ std::string events_json(const db::Database& db, std::int64_t id, const std::stri
   return api::json_text(doc);
 }
 
+// The end-of-session models and the latest live snapshot of each output.
+struct StoredModels {
+  std::vector<db::StoredModel> models;
+  std::map<db::ModelOutput, db::StoredSnapshot> latest;
+};
+
+StoredModels stored_models(const db::Database& db, std::int64_t id) {
+  StoredModels m;
+  db::for_each_model(db, id, [&](const db::StoredModel& x) { m.models.push_back(x); });
+  db::for_each_snapshot(db, id, [&](const db::StoredSnapshot& s) { m.latest[s.output] = s; });
+  return m;
+}
+
+nlohmann::ordered_json parsed(const std::string& json) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(json, nullptr, false);
+  return j.is_discarded() ? nlohmann::ordered_json(json) : j;
+}
+
+std::string models_json(const db::Database& db, std::int64_t id, const std::string& state) {
+  const StoredModels m = stored_models(db, id);
+  nlohmann::ordered_json models = nlohmann::ordered_json::array(), live = nlohmann::ordered_json::array();
+  for (const db::StoredModel& x : m.models) {
+    nlohmann::ordered_json j{{"seq", x.seq}, {"output", db::to_text(x.output)}, {"kind", x.kind}};
+    j["model"] = parsed(x.json);
+    j["options"] = parsed(x.options_json);
+    models.push_back(std::move(j));
+  }
+  for (const auto& [output, s] : m.latest) {
+    nlohmann::ordered_json j{{"seq", s.seq}, {"t_s", s.t_s}};
+    const nlohmann::ordered_json payload = parsed(s.json);
+    for (const char* k : {"output", "state", "counters", "model"})
+      if (payload.is_object() && payload.contains(k)) j[k] = payload[k];
+    live.push_back(std::move(j));
+  }
+  nlohmann::ordered_json doc{{"session_id", id}, {"state", state}};
+  doc["models"] = std::move(models);
+  doc["live"] = std::move(live);
+  return api::json_text(doc);
+}
+
+// The output's model JSON: the whole-session one, else the latest live one; "" if none.
+std::string model_of(const db::Database& db, std::int64_t id, db::ModelOutput output) {
+  const StoredModels m = stored_models(db, id);
+  for (const db::StoredModel& x : m.models)
+    if (x.output == output && x.kind == db::kWholeSessionModel) return x.json;
+  if (const auto it = m.latest.find(output); it != m.latest.end()) {
+    const nlohmann::ordered_json payload = parsed(it->second.json);
+    if (payload.is_object() && payload.contains("model")) return api::json_text(payload["model"]);
+  }
+  return "";
+}
+
 }  // namespace
 
 nlohmann::ordered_json breath_json(const db::StoredBreath& b) {
@@ -149,6 +202,23 @@ api::ExportReply export_session(const db::Database& db, std::int64_t id, api::Se
       r.content_type = "application/json";
       r.filename = stem + "-events.json";
       break;
+    case api::SessionExport::models:
+      r.body = models_json(db, id, *r.session_state);
+      r.content_type = "application/json";
+      r.filename = stem + "-models.json";
+      break;
+    case api::SessionExport::vo2_model:
+    case api::SessionExport::vco2_model: {
+      const db::ModelOutput output =
+          what == api::SessionExport::vo2_model ? db::ModelOutput::vo2 : db::ModelOutput::vco2;
+      r.body = model_of(db, id, output);
+      if (r.body.empty())
+        return refused(api::Outcome::not_found, "session " + std::to_string(id) + " has no " + db::to_text(output) +
+                                                    " model yet (the live model starts after its warm-up)");
+      r.content_type = "application/json";
+      r.filename = stem + "-" + db::to_text(output) + "-model.json";
+      break;
+    }
   }
   return r;
 }

@@ -15,6 +15,13 @@
 //   None before the end (409) or for an interrupted session (404).
 // events: {"session_id", "state", "events": [{"seq", "t_s", "class", "payload"}]}, every
 //   stored event in seq order (phases, strides, cues, devices, markers, ...).
+// models: {"session_id", "state", "models": [{"seq", "output", "kind", "model", "options"}],
+//   "live": [the latest live snapshot of each output: {"seq", "t_s", "output", "state",
+//   "counters", "model"}]}: the end-of-session models with the physio fit options that
+//   reproduce them from session.csv, and the live models as they last stood.
+// models/vo2, models/vco2: the output's fitted-model JSON of DESIGN.md exactly (physio
+//   predict --model reads it): the whole-session model once the session has ended, the
+//   latest live model before; 404 when there is neither.
 #pragma once
 
 #include <cstdint>

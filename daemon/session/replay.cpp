@@ -78,7 +78,7 @@ ReplayResult replay_session(const db::Database& db, std::int64_t session_id, Log
   db::for_each_snapshot(db, session_id,
                         [&](const db::StoredSnapshot& m) { stored.push_back({m.seq, {m.t_s, "model", m.json}}); });
   db::for_each_model(db, session_id, [&](const db::StoredModel& m) {
-    if (m.kind == "whole_session") stored.push_back({m.seq, {read.start->stop_t_s.value_or(0.0), "final_model", m.json}});
+    if (m.kind == db::kWholeSessionModel) stored.push_back({m.seq, {read.start->stop_t_s.value_or(0.0), "final_model", m.json}});
   });
   db::for_each_event(db, session_id, [&](const db::StoredEvent& e) {
     if (compared(e.event_class)) stored.push_back({e.seq, {e.t_s, e.event_class, e.payload_json}});

@@ -94,7 +94,7 @@ void StoreSink::session_stopped(std::int64_t session_id, double t_s, const std::
   // session reads as stopped only with its models stored.
   for (const FinalModel& m : results.models)
     writer_.push(db::StoredModel{session_id, ++seq_, m.output == LiveOutput::vo2 ? db::ModelOutput::vo2 : db::ModelOutput::vco2,
-                                 "whole_session", api::json_text(final_model_json(m)),
+                                 db::kWholeSessionModel, api::json_text(final_model_json(m)),
                                  api::json_text(final_options_json(m))});
   // The grid the models were fitted on, so that its export (session.csv) fed to physio fit
   // gives them again.

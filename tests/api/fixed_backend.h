@@ -90,7 +90,9 @@ class FixedBackend final : public Backend {
     if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), "", "", "", {}};
     if (what == SessionExport::session_csv && live(id))
       return {Outcome::conflict, "its grid is stored at its end", "", "", "", {}};
-    const bool csv = what != SessionExport::events;
+    if ((what == SessionExport::vo2_model || what == SessionExport::vco2_model) && live(id))
+      return {Outcome::not_found, "no live model yet", "", "", "", {}};
+    const bool csv = what == SessionExport::breaths_csv || what == SessionExport::session_csv;
     return {Outcome::ok, "", csv ? "text/csv" : "application/json", csv ? "breaths.csv" : "events.json",
             csv ? "t\n" : "{\"events\":[]}", sessions_.at(id).state};
   }

@@ -75,6 +75,8 @@ struct SessionRun {
   std::vector<SentBreath> sent;
   std::string state_before_stop;  // the session's state just before the stop
   RawReply grid_download;         // GET /api/v1/sessions/1/session.csv once it stopped
+  RawReply models_download;       // GET /api/v1/sessions/1/models
+  RawReply vo2_model_download;    // GET /api/v1/sessions/1/models/vo2
   std::string failure;            // set when the run itself failed
 };
 
@@ -117,8 +119,12 @@ void run_session() {
     std::ifstream token_file(run_state.dir->path() / "token");
     std::string token;
     std::getline(token_file, token);
-    run_state.grid_download =
-        raw_exchange(port_of(url), request_bytes("GET", "/api/v1/sessions/1/session.csv", "Bearer " + token), 10s);
+    const auto get = [&](const std::string& target) {
+      return raw_exchange(port_of(url), request_bytes("GET", target, "Bearer " + token), 10s);
+    };
+    run_state.grid_download = get("/api/v1/sessions/1/session.csv");
+    run_state.models_download = get("/api/v1/sessions/1/models");
+    run_state.vo2_model_download = get("/api/v1/sessions/1/models/vo2");
   }
   daemon.signal(SIGTERM);
   daemon.wait(10s);
@@ -345,6 +351,24 @@ void TheWholeSessionModelsArePhysioFitOnTheExportedCsv() {
     for (const char* k : {"gain", "time_index_s", "noise_variance"})
       EXPECT_TRUE(close(fit[k].get<double>(), stored[k].get<double>())) << row[0] << " " << k << ": " << fit[k] << " vs "
                                                                         << stored[k];
+    // The REST export of the models is the stored one, and physio predict reads it.
+    if (row[0] == "vo2") {
+      ASSERT_EQ(r().vo2_model_download.status, 200) << r().vo2_model_download.body;
+      EXPECT_EQ(json::parse(r().vo2_model_download.body), stored);
+      const fs::path model = r().dir->path() / "vo2-download.json";
+      std::ofstream(model) << r().vo2_model_download.body;
+      const RunResult predicted = run({PHYSIO_BIN, "predict", "--model", model.string(), "--csv", csv.string(),
+                                       "--output", "vo2_ml_min_kg"});
+      EXPECT_EQ(predicted.exit_code, 0) << predicted.err;
+      EXPECT_NE(predicted.err.find("fit"), std::string::npos) << predicted.err;
+    }
+    ASSERT_EQ(r().models_download.status, 200);
+    const json listed = json::parse(r().models_download.body);
+    const auto same = std::find_if(listed["models"].begin(), listed["models"].end(),
+                                   [&](const json& m) { return m["output"] == row[0]; });
+    ASSERT_NE(same, listed["models"].end()) << r().models_download.body.substr(0, 500);
+    EXPECT_EQ((*same)["model"], stored);
+    EXPECT_EQ((*same)["options"], options);
     ASSERT_EQ(fit["impulse_response"].size(), stored["impulse_response"].size());
     for (std::size_t i = 0; i < fit["impulse_response"].size(); ++i)
       ASSERT_TRUE(close(fit["impulse_response"][i].get<double>(), stored["impulse_response"][i].get<double>()))

@@ -122,6 +122,12 @@ TEST(PhysiodRecords, AthletesMarkersExportsAndErasure) {
   EXPECT_GE(csv.find("vo2_ml_min")->series.t_s.size(), 3u);
   EXPECT_EQ(csv.find("phase")->series.value.front(), 0.0) << "rest's code at the start";
   EXPECT_EQ(api("GET", "/api/v1/sessions/1/session.csv").status, 409);
+  r = api("GET", "/api/v1/sessions/1/models/vo2");
+  EXPECT_EQ(r.status, 404) << "no live model before its warm-up";
+  EXPECT_NE(r.body.find("no vo2 model yet"), std::string::npos) << r.body;
+  r = api("GET", "/api/v1/sessions/1/models");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(json::parse(r.body)["live"].size(), 0u);
   EXPECT_EQ(api("DELETE", "/api/v1/sessions/1").status, 409);
   EXPECT_EQ(api("DELETE", "/api/v1/athletes/1?cascade=true").status, 409);
 
