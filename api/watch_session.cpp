@@ -5,6 +5,7 @@
 #include <boost/beast/websocket/ssl.hpp>
 #include <exception>
 
+#include "api/watch_commands.h"
 #include "api/watch_hub.h"
 
 namespace physiod::api {
@@ -67,8 +68,13 @@ void WatchSession<Stream>::read() {
 template <class Stream>
 void WatchSession<Stream>::on_read(beast::error_code ec, std::size_t) {
   if (ec) return;  // closed, reset, timed out or too long: the last handler's release ends the session
-  buffer_.consume(buffer_.size());  // the watch is one-way; what a client says is ignored
-  guarded("reading", [&] { read(); });
+  guarded("reading", [&] {
+    // A question about the connection (watch_commands.h), answered in the frames' order.
+    std::string reply = watch_reply(beast::buffers_to_string(buffer_.data()), ws_.got_text());
+    buffer_.consume(buffer_.size());
+    queue(std::make_shared<const std::string>(std::move(reply)));
+    read();
+  });
 }
 
 template <class Stream>

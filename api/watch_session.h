@@ -2,8 +2,9 @@
 // connection, then the frames the hub hands it, written one at a time in order. Its
 // queue is bounded (kWatchMaxQueued frames, about 10 s of the daemon's frames): a client that
 // reads too slowly loses the newest frames rather than growing the daemon's memory, and
-// the hub counts them. What the client sends is read and ignored (the watch is
-// one-way), at most kWatchMaxClientMessage bytes a message (a "watch" object is far less);
+// the hub counts them. What the client sends (at most kWatchMaxClientMessage bytes a
+// message) is answered on the connection by watch_reply() (watch_commands.h: a ping's pong,
+// an error frame for anything else, the connection kept);
 // its close ends the session. No exception leaves its handlers: one is logged with the
 // peer, counted (ServerOptions::faults) and ends the session. Built for a plain and for a
 // TLS connection (streams.h; explicit instantiations in watch_session.cpp).

@@ -73,6 +73,20 @@ TEST(PhysiodWatch, VersionThenStatusThenLiveImuAndBreathFrames) {
   EXPECT_GE(breaths, 1u);  // a resting athlete breathes every 3-5 s
   std::printf("[ measured ] watch, 10 s: %zu frames, %zu imu, %zu breath\n", frames.size(), imu, breaths);
 
+  // What a client sends is answered on its connection, which stays open: a ping its pong,
+  // anything else an error frame.
+  client.send("not json at all");
+  client.send(R"({"class":"ping","id":7})");
+  client.send(R"({"class":"ping"})", false);
+  std::vector<nlohmann::json> answers;
+  for (const nlohmann::json& f : client.read_for(std::chrono::milliseconds(1500)))
+    if (f["class"] == "error" || f["class"] == "pong") answers.push_back(f);
+  ASSERT_EQ(answers.size(), 3u);
+  EXPECT_EQ(answers[0]["class"], "error");
+  EXPECT_NE(answers[0]["message"].get<std::string>().find("not JSON"), std::string::npos);
+  EXPECT_EQ(answers[1], nlohmann::json::parse(R"({"class":"pong","id":7})"));
+  EXPECT_EQ(answers[2]["class"], "error");
+
   // A second client gets the same start; the first one leaving changes nothing for it.
   WatchClient second(port);
   client.close();

@@ -41,6 +41,11 @@ std::vector<nlohmann::json> WatchClient::read_for(std::chrono::milliseconds dura
   return frames;
 }
 
+void WatchClient::send(const std::string& message, bool text) {
+  ws_.text(text);
+  ws_.write(boost::asio::buffer(message));
+}
+
 void WatchClient::close() { ws_.close(websocket::close_code::normal); }
 
 }  // namespace physiod::test

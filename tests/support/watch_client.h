@@ -20,6 +20,8 @@ class WatchClient {
   explicit WatchClient(int port);  // connects and shakes hands (5 s at most)
   // Every frame read for `duration` (a frame that is not JSON is a discarded value).
   std::vector<nlohmann::json> read_for(std::chrono::milliseconds duration);
+  // Sends one message, as text or binary.
+  void send(const std::string& message, bool text = true);
   void close();
 
  private:
