@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -160,6 +161,20 @@ struct ExportReply {
   std::optional<std::string> session_state;
 };
 
+// GET /api/v1/sessions/{id}/imu: the raw IMU, written as it is read (chunked transfer
+// encoding), one piece at a time whatever the session's length: `next` gives the body's
+// next piece (the header first), nullopt at its end; it runs on the server's thread, and
+// the server asks for the next piece only once the client has taken the last one.
+enum class ImuFormat { csv, ndjson };
+struct StreamedExport {
+  Outcome outcome = Outcome::ok;
+  std::string message;
+  std::string content_type;
+  std::string filename;
+  std::optional<std::string> session_state;
+  std::function<std::optional<std::string>()> next;
+};
+
 // The session exports of GET /api/v1/sessions/{id}/{breaths.csv, session.csv, events,
 // models, models/vo2, models/vco2}.
 enum class SessionExport { breaths_csv, session_csv, events, models, vo2_model, vco2_model };
@@ -187,6 +202,7 @@ class Backend {
   virtual SessionReply delete_session(std::int64_t id) = 0;
   virtual MarkerReply add_marker(std::int64_t session_id, const MarkerRequest& request) = 0;
   virtual ExportReply export_session(std::int64_t id, SessionExport what) const = 0;
+  virtual StreamedExport export_imu(std::int64_t id, ImuFormat format) const = 0;
 
   virtual std::vector<AthleteView> athletes() const = 0;
   virtual AthleteReply create_athlete(const AthleteFields& fields) = 0;

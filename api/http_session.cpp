@@ -3,6 +3,7 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ssl/error.hpp>
+#include <boost/asio/write.hpp>
 #include <chrono>
 #include <exception>
 #include <type_traits>
@@ -118,6 +119,8 @@ void HttpSession<Stream>::answer(Request req) {
       std::make_shared<WatchSession<Stream>>(std::move(stream_), *ctx_.watch, options_, peer_)->run(std::move(req));
       return;
     }
+    if (std::optional<StreamedAnswer> streamed = streamed_route(req, ctx_, caller_))
+      return write_stream(std::move(*streamed));
     Response res = route(req, ctx_, caller_);
     if (res.result() == http::status::unauthorized) log_refusal(req, res);
     write(std::move(res));
@@ -167,6 +170,52 @@ void HttpSession<Stream>::on_write(bool close_after, beast::error_code ec, std::
   pending_.reset();
   if (ec) return close();
   if (close_after) return close();
+  read();
+}
+
+template <class Stream>
+void HttpSession<Stream>::write_stream(StreamedAnswer answer) {
+  answer.head.set(http::field::server, "physiod");
+  streaming_ = std::make_unique<StreamedAnswer>(std::move(answer));
+  stream_head_ = std::make_unique<http::response_serializer<http::empty_body>>(streaming_->head);
+  beast::get_lowest_layer(stream_).expires_after(options_.idle_timeout);
+  http::async_write_header(stream_, *stream_head_,
+                           beast::bind_front_handler(&HttpSession::on_stream_write, this->shared_from_this()));
+}
+
+template <class Stream>
+void HttpSession<Stream>::on_stream_write(beast::error_code ec, std::size_t) {
+  if (ec) return close();  // the client went away or took nothing for idle_timeout
+  std::optional<std::string> piece;
+  try {
+    // An empty piece would be the last chunk (RFC 9112 section 7.1): skipped.
+    do piece = streaming_->next();
+    while (piece && piece->empty());
+  } catch (const std::exception& e) {
+    FaultCounters& faults = *options_.faults;
+    faults.count(faults.http_internal_errors);
+    options_.log(3, "http: " + peer_ + ": a streamed download failed, connection closed: " + e.what());
+    return close();
+  }
+  beast::get_lowest_layer(stream_).expires_after(options_.idle_timeout);
+  if (!piece) {
+    boost::asio::async_write(stream_, http::make_chunk_last(),
+                             beast::bind_front_handler(&HttpSession::on_stream_end, this->shared_from_this()));
+    return;
+  }
+  piece_ = std::move(*piece);
+  boost::asio::async_write(stream_, http::make_chunk(boost::asio::buffer(piece_)),
+                           beast::bind_front_handler(&HttpSession::on_stream_write, this->shared_from_this()));
+}
+
+template <class Stream>
+void HttpSession<Stream>::on_stream_end(beast::error_code ec, std::size_t) {
+  const bool keep_alive = streaming_->head.keep_alive();
+  stream_head_.reset();
+  streaming_.reset();
+  piece_.clear();
+  piece_.shrink_to_fit();
+  if (ec || !keep_alive) return close();
   read();
 }
 

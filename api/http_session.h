@@ -41,6 +41,14 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   void internal_error(unsigned version, std::string_view what);
   void write(Response res);
   void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
+  // A streamed download (router.h streamed_route): the head, then one chunk per piece of
+  // its source, each asked for once the last is written (so a slow reader holds the
+  // source, not the daemon's memory; one that takes nothing for idle_timeout is closed),
+  // then the last chunk. An exception from the source after the head is logged, counted
+  // and ends the connection without the last chunk (the client sees the body cut).
+  void write_stream(StreamedAnswer answer);
+  void on_stream_write(boost::beast::error_code ec, std::size_t bytes);
+  void on_stream_end(boost::beast::error_code ec, std::size_t bytes);
   void close();
 
   Stream stream_;
@@ -51,6 +59,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   Caller caller_;     // what the access rules know of the client
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<Response> pending_;
+  std::unique_ptr<StreamedAnswer> streaming_;  // the download being written
+  std::unique_ptr<http::response_serializer<http::empty_body>> stream_head_;
+  std::string piece_;  // the chunk being written
   bool handed_over_ = false;  // stream_ moved into a WatchSession
 };
 

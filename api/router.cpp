@@ -85,14 +85,20 @@ Response athlete_response(const Request& req, const AthleteReply& r) {
 // The session's state beside a session's export: a running session's is what is stored so far.
 constexpr std::string_view kSessionStateHeader = "Physiod-Session-State";
 
+template <class Message>
+void set_download_headers(Message& res, const std::string& content_type, const std::string& filename,
+                          const std::optional<std::string>& session_state) {
+  res.set(http::field::content_type, content_type);
+  // RFC 6266: a download with its file name (ASCII: the backend names it from ids).
+  res.set(http::field::content_disposition, "attachment; filename=\"" + filename + "\"");
+  if (session_state) res.set(kSessionStateHeader, *session_state);
+  res.set(http::field::cache_control, "no-store");  // health data: not kept by caches
+}
+
 Response export_response(const Request& req, const ExportReply& r) {
   if (r.outcome != Outcome::ok) return error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
   Response res{http::status::ok, req.version()};
-  res.set(http::field::content_type, r.content_type);
-  // RFC 6266: a download with its file name (ASCII: the backend names it from ids).
-  res.set(http::field::content_disposition, "attachment; filename=\"" + r.filename + "\"");
-  if (r.session_state) res.set(kSessionStateHeader, *r.session_state);
-  res.set(http::field::cache_control, "no-store");  // health data: not kept by caches
+  set_download_headers(res, r.content_type, r.filename, r.session_state);
   res.keep_alive(req.keep_alive());
   res.body() = r.body;
   res.prepare_payload();
@@ -110,6 +116,24 @@ std::optional<Response> refuse_non_json(const Request& req) {
 
 Response body_error(const Request& req, const BodyError& e) {
   return error_response(e.status, e.message, req.version(), req.keep_alive());
+}
+
+// GET /api/v1/sessions/{id}/imu's query: format csv (default) or ndjson.
+std::variant<ImuFormat, BodyError> parse_imu_format(std::string_view query) {
+  const std::optional<std::string_view> v = raw_query_parameter(query, "format");
+  if (!v || *v == "csv") return ImuFormat::csv;
+  if (*v == "ndjson") return ImuFormat::ndjson;
+  return BodyError{http::status::bad_request, "query parameter format must be csv or ndjson"};
+}
+
+// The streamed export's head, or the error that answers it.
+std::variant<StreamedExport, Response> imu_export(const Request& req, std::int64_t id, std::string_view query,
+                                                  const RouteContext& ctx) {
+  const auto format = parse_imu_format(query);
+  if (const BodyError* e = std::get_if<BodyError>(&format)) return body_error(req, *e);
+  StreamedExport s = ctx.backend.export_imu(id, std::get<ImuFormat>(format));
+  if (s.outcome != Outcome::ok) return error_response(status_of(s.outcome), s.message, req.version(), req.keep_alive());
+  return s;
 }
 
 // DELETE /api/v1/athletes/{id}: ?cascade=true erases their sessions too; false or absent does not.
@@ -174,6 +198,18 @@ Response dispatch(const Request& req, const RouteMatch& m, std::string_view targ
     case RouteId::session_grid_csv:
       return export_response(req, ctx.backend.export_session(*m.id, SessionExport::session_csv));
     case RouteId::session_events: return export_response(req, ctx.backend.export_session(*m.id, SessionExport::events));
+    case RouteId::session_imu: {
+      auto s = imu_export(req, *m.id, target_query, ctx);
+      if (Response* refused = std::get_if<Response>(&s)) return std::move(*refused);
+      StreamedExport& e = std::get<StreamedExport>(s);
+      Response res{http::status::ok, req.version()};
+      set_download_headers(res, e.content_type, e.filename, e.session_state);
+      res.keep_alive(req.keep_alive());
+      if (req.method() == http::verb::get)
+        while (std::optional<std::string> piece = e.next()) res.body() += *piece;
+      res.prepare_payload();
+      return res;
+    }
     case RouteId::session_models: return export_response(req, ctx.backend.export_session(*m.id, SessionExport::models));
     case RouteId::session_model_vo2:
       return export_response(req, ctx.backend.export_session(*m.id, SessionExport::vo2_model));
@@ -225,6 +261,27 @@ std::optional<Response> access_refusal(const Request& req, const RouteContext& c
   if (d.verdict == AccessVerdict::wrong_token) challenge += ", error=\"invalid_token\"";
   res.set(http::field::www_authenticate, challenge);
   return res;
+}
+
+std::optional<StreamedAnswer> streamed_route(const Request& req, const RouteContext& ctx, const Caller& caller) {
+  if (req.method() != http::verb::get) return std::nullopt;
+  const auto target = parse_target(req.target());
+  if (!target) return std::nullopt;
+  const std::optional<RouteMatch> m = match_route(target->path);
+  if (!m || m->spec->id != RouteId::session_imu) return std::nullopt;
+  if (access_refusal(req, ctx, caller)) return std::nullopt;
+  try {
+    auto s = imu_export(req, *m->id, target->query, ctx);
+    StreamedExport* e = std::get_if<StreamedExport>(&s);
+    if (!e) return std::nullopt;
+    StreamedAnswer a{StreamHead{http::status::ok, req.version()}, std::move(e->next)};
+    set_download_headers(a.head, e->content_type, e->filename, e->session_state);
+    a.head.keep_alive(req.keep_alive());
+    a.head.chunked(true);
+    return a;
+  } catch (const Unavailable&) {
+    return std::nullopt;  // route() answers the 503
+  }
 }
 
 Response route(const Request& req, const RouteContext& ctx, const Caller& caller) {

@@ -39,4 +39,17 @@ std::optional<Response> access_refusal(const Request& req, const RouteContext& c
 
 Response route(const Request& req, const RouteContext& ctx, const Caller& caller);
 
+// A download the server writes piece by piece (GET /api/v1/sessions/{id}/imu): its head
+// (status 200, chunked, its headers) and its source.
+using StreamHead = http::response<http::empty_body>;
+struct StreamedAnswer {
+  StreamHead head;
+  std::function<std::optional<std::string>()> next;
+};
+// The streamed answer to `req` when it is a GET of a streamed route that the access rules
+// allow and the backend serves; nullopt otherwise, and route() answers it (its refusal,
+// its error, a HEAD). route() answers an allowed GET of it too, with the pieces drained
+// into one body: the pure form the router's tests read; the HTTP session streams instead.
+std::optional<StreamedAnswer> streamed_route(const Request& req, const RouteContext& ctx, const Caller& caller);
+
 }  // namespace physiod::api

@@ -63,6 +63,9 @@ const std::vector<RouteSpec>& table() {
        "/api/v1/sessions/{id}/session.csv",
        read_only({http_status::ok, http_status::unauthorized, http_status::not_found, http_status::conflict})},
       {RouteId::session_events, "/api/v1/sessions/{id}/events", read_only(kExportStatuses)},
+      {RouteId::session_imu,
+       "/api/v1/sessions/{id}/imu",
+       read_only({http_status::ok, http_status::bad_request, http_status::unauthorized, http_status::not_found})},
       {RouteId::session_models, "/api/v1/sessions/{id}/models", read_only(kExportStatuses)},
       // One path per output (the matcher's variable segment is the id alone).
       {RouteId::session_model_vo2, "/api/v1/sessions/{id}/models/vo2", read_only(kExportStatuses)},

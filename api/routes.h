@@ -38,6 +38,7 @@ enum class RouteId {
   session_breaths_csv,
   session_grid_csv,
   session_events,
+  session_imu,
   session_models,
   session_model_vo2,
   session_model_vco2,

@@ -19,6 +19,7 @@ class StubBackend final : public Backend {
   SessionReply delete_session(std::int64_t) override { return {Outcome::not_found, "none here", {}}; }
   MarkerReply add_marker(std::int64_t, const MarkerRequest&) override { return {Outcome::not_found, "none here", {}}; }
   ExportReply export_session(std::int64_t, SessionExport) const override { return {Outcome::not_found, "none here"}; }
+  StreamedExport export_imu(std::int64_t, ImuFormat) const override { return {Outcome::not_found, "none here"}; }
   std::vector<AthleteView> athletes() const override { return {}; }
   AthleteReply create_athlete(const AthleteFields&) override { return {Outcome::conflict, "none here", {}}; }
   AthleteReply athlete(std::int64_t) const override { return {Outcome::not_found, "none here", {}}; }

@@ -8,6 +8,7 @@
 
 #include "api/backend.h"
 #include "daemon/records/athlete_records.h"
+#include "daemon/records/imu_export.h"
 #include "daemon/records/session_exports.h"
 #include "daemon/session/session_manager.h"
 #include "db/database.h"
@@ -41,6 +42,9 @@ class DaemonBackend final : public api::Backend {
   }
   api::ExportReply export_session(std::int64_t id, api::SessionExport what) const override {
     return guarded([&] { return records::export_session(database_, id, what); });
+  }
+  api::StreamedExport export_imu(std::int64_t id, api::ImuFormat format) const override {
+    return guarded([&] { return records::export_imu(database_, id, format); });
   }
 
   std::vector<api::AthleteView> athletes() const override { return guarded([&] { return athletes_.list(); }); }

@@ -96,6 +96,20 @@ class FixedBackend final : public Backend {
     return {Outcome::ok, "", csv ? "text/csv" : "application/json", csv ? "breaths.csv" : "events.json",
             csv ? "t\n" : "{\"events\":[]}", sessions_.at(id).state};
   }
+  // Two pieces after the header, for a known session.
+  StreamedExport export_imu(std::int64_t id, ImuFormat format) const override {
+    check();
+    StreamedExport e;
+    if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), "", "", {}, {}};
+    e.content_type = format == ImuFormat::csv ? "text/csv" : "application/x-ndjson";
+    e.filename = "imu";
+    e.session_state = sessions_.at(id).state;
+    e.next = [n = 0]() mutable -> std::optional<std::string> {
+      if (n == 3) return std::nullopt;
+      return std::string(n++ == 0 ? "t_s\n" : "1\n");
+    };
+    return e;
+  }
   std::vector<AthleteView> athletes() const override {
     check();
     std::vector<AthleteView> out;

@@ -32,6 +32,7 @@ class ThrowingBackend final : public Backend {
   SessionReply delete_session(std::int64_t) override { throw std::runtime_error("backend bug"); }
   MarkerReply add_marker(std::int64_t, const MarkerRequest&) override { throw std::runtime_error("backend bug"); }
   ExportReply export_session(std::int64_t, SessionExport) const override { throw std::runtime_error("backend bug"); }
+  StreamedExport export_imu(std::int64_t, ImuFormat) const override { throw std::runtime_error("backend bug"); }
   std::vector<AthleteView> athletes() const override { throw std::runtime_error("backend bug"); }
   AthleteReply create_athlete(const AthleteFields&) override { throw std::runtime_error("backend bug"); }
   AthleteReply athlete(std::int64_t) const override { throw std::runtime_error("backend bug"); }

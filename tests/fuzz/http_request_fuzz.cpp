@@ -102,6 +102,16 @@ class EchoBackend final : public api::Backend {
   api::ExportReply export_session(std::int64_t id, api::SessionExport) const override {
     return {api::Outcome::ok, "", "text/csv", "s" + std::to_string(id) + ".csv", "t\n" + echo, "running"};
   }
+  api::StreamedExport export_imu(std::int64_t id, api::ImuFormat) const override {
+    api::StreamedExport e;
+    e.content_type = "text/csv";
+    e.filename = "s" + std::to_string(id) + ".csv";
+    e.next = [n = 0, echo = echo]() mutable -> std::optional<std::string> {
+      if (n++ == 2) return std::nullopt;
+      return "t_s\n" + echo;
+    };
+    return e;
+  }
   std::vector<api::AthleteView> athletes() const override { return {athlete_view(1, {echo})}; }
   api::AthleteReply create_athlete(const api::AthleteFields& f) override {
     return {api::Outcome::created, "", athlete_view(1, f)};

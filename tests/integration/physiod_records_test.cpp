@@ -9,9 +9,12 @@
 #include <signal.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -50,6 +53,27 @@ std::string header(const RawReply& r, const std::string& name) {
   if (at == std::string::npos) return "";
   const auto from = at + name.size() + 2;
   return r.headers.substr(from, r.headers.find("\r\n", from) - from);
+}
+
+// A chunked body (RFC 9112 section 7.1) decoded; what follows a malformed size is dropped.
+std::string dechunked(const std::string& body) {
+  std::string out;
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t eol = body.find("\r\n", at);
+    if (eol == std::string::npos) return out;
+    const std::size_t size = std::stoul(body.substr(at, eol - at), nullptr, 16);
+    if (size == 0) return out;
+    out += body.substr(eol + 2, size);
+    at = eol + 2 + size + 2;
+  }
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
 }
 
 class Api {
@@ -167,6 +191,43 @@ TEST(PhysiodRecords, AthletesMarkersExportsAndErasure) {
   ASSERT_EQ(markers.size(), 2u) << r.body.substr(0, 2000);
   EXPECT_EQ(markers[0], (std::pair<double, std::string>{marked_s, std::string(kSecret)}));
   EXPECT_EQ(markers[1], (std::pair<double, std::string>{1.5, "changed staircase"}));
+
+  // The raw IMU, streamed (chunked): every stored sample, once, in order, at rest |a| = g.
+  r = api("GET", "/api/v1/sessions/1/imu");
+  ASSERT_EQ(r.status, 200) << r.headers;
+  EXPECT_EQ(header(r, "Transfer-Encoding"), "chunked") << r.headers;
+  const std::string samples = query(db, "SELECT total(sample_count) FROM imu_chunks WHERE session_id = 1").at(0);
+  {
+    const std::vector<std::string> lines = lines_of(dechunked(r.body));
+    ASSERT_FALSE(lines.empty());
+    EXPECT_EQ(lines[0].substr(0, 14), "t_s,sequence,a");
+    EXPECT_EQ(std::to_string(lines.size() - 1) + ".0", samples);
+    double last_t = -1.0;
+    std::vector<double> norms;
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      std::vector<double> v;
+      std::stringstream cells(lines[i]);
+      for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
+      ASSERT_EQ(v.size(), 14u) << lines[i];
+      EXPECT_GT(v[0], last_t) << lines[i];
+      last_t = v[0];
+      if (v[0] < 5.0) norms.push_back(std::hypot(v[2], v[3], v[4]));  // the rest at the start
+    }
+    ASSERT_FALSE(norms.empty());
+    std::nth_element(norms.begin(), norms.begin() + norms.size() / 2, norms.end());
+    EXPECT_NEAR(norms[norms.size() / 2], 9.81, 0.3) << "median |a| at rest, m/s^2";
+  }
+  r = api("GET", "/api/v1/sessions/1/imu?format=ndjson");
+  ASSERT_EQ(r.status, 200);
+  {
+    const std::vector<std::string> lines = lines_of(dechunked(r.body));
+    EXPECT_EQ(std::to_string(lines.size()) + ".0", samples);
+    const json first = json::parse(lines.at(0));
+    EXPECT_EQ(first["accel_mps2"].size(), 3u);
+    EXPECT_TRUE(first.contains("sequence"));
+  }
+  EXPECT_EQ(api("GET", "/api/v1/sessions/1/imu?format=xml").status, 400);
+  EXPECT_EQ(api("GET", "/api/v1/sessions/9/imu").status, 404);
 
   // Everything stored about the athlete.
   r = api("GET", "/api/v1/athletes/1/export");
