@@ -6,11 +6,16 @@
 // the erasure: refused while the session runs or without cascade, then every row gone and
 // the marker's text nowhere in the database file.
 #include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <sqlite3.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -22,6 +27,7 @@
 #include "tests/support/daemon.h"
 #include "tests/support/process.h"
 #include "tests/support/raw_http.h"
+#include "tests/support/sanitizers.h"
 #include "tests/support/sqlite_rows.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/watch_client.h"
@@ -287,6 +293,84 @@ TEST(PhysiodRecords, ALockedDatabaseIs503AndTheWriteSucceedsOnceItIsFree) {
   EXPECT_EQ(r.status, 201) << r.body;
   const json health = json::parse(raw_get(port_of(url), "/api/v1/health").body);
   EXPECT_EQ(health["faults"]["http_internal_errors"], 0) << health.dump();
+}
+
+// The daemon's resident memory (VmRSS, kB), from /proc.
+long rss_kb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.starts_with("VmRSS:")) return std::stol(line.substr(6));
+  return -1;
+}
+
+// The raw IMU download of a whole session, read by a client that reads slowly (16 KB every
+// 5 ms through a 16-KB receive buffer, about 3 MB/s): it streams, and the daemon's
+// resident memory grows by less than 10 MB while it does (issue 15). The session lasts
+// PHYSIOD_IMU_EXPORT_SESSION_S session seconds (default 60; bench/imu_export_study runs
+// the 12-minute session, 720) at 10 times real time, the IMU at 1125 Hz (imu.rate_hz).
+TEST(PhysiodRecords, TheImuDownloadOfAWholeSessionReadSlowlyStreamsInBoundedMemory) {
+  const char* env = std::getenv("PHYSIOD_IMU_EXPORT_SESSION_S");
+  // Under the sanitizers a shorter session, slower (the simulation at 1125 Hz must keep up),
+  // and no memory figure: ASan's quarantine keeps freed blocks resident by design.
+  const double session_s = env ? std::stod(env) : (kSanitized ? 20.0 : 60.0);
+  const double speed = kSanitized ? 2.0 : kSpeed;
+  constexpr double kRateHz = 1125.0;
+  TempDir dir;
+  const fs::path db = dir.path() / "s.db";
+  std::ofstream(dir.path() / "physiod.json") << R"({"imu": {"rate_hz": 1125}})";
+  Process daemon({PHYSIOD_BIN, "--simulate", "--speed", std::to_string(speed), "--config",
+                  (dir.path() / "physiod.json").string(), "--db", db.string(), "--listen", "127.0.0.1:0"});
+  std::string url = daemon_url(daemon);
+  ASSERT_FALSE(url.empty()) << daemon.output();
+  url.pop_back();
+  const std::string t = file_text(dir.path() / "token");
+  const std::string token = t.substr(0, t.find('\n'));
+  const Api api(port_of(url), token);
+  ASSERT_EQ(api("POST", "/api/v1/sessions", R"({"athlete":{"name":"Ann","age_years":30}})").status, 201);
+  std::this_thread::sleep_for(std::chrono::duration<double>(session_s / speed));
+  ASSERT_EQ(api("POST", "/api/v1/sessions/1/stop").status, 200);
+  const json s = wait_for_session(url, db, 1, 60s, [](const json& j) { return j["state"] == "stopped"; });
+  ASSERT_EQ(s["state"], "stopped") << s.dump();
+  const long long samples = std::llround(std::stod(query(db, "SELECT total(sample_count) FROM imu_chunks").at(0)));
+  ASSERT_GT(samples, static_cast<long long>(0.9 * kRateHz * session_s)) << "the IMU at 1125 Hz";
+
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  const int small = 16 << 10;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port_of(url)));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  const std::string req = request_bytes("GET", "/api/v1/sessions/1/imu", "Bearer " + token);
+  ASSERT_EQ(::send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
+  const long before_kb = rss_kb(daemon.pid());
+  long peak_kb = before_kb;
+  std::string received;
+  char buf[16 << 10];
+  const auto started = std::chrono::steady_clock::now();
+  for (std::size_t reads = 0;; ++reads) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    received.append(buf, static_cast<std::size_t>(n));
+    if (reads % 20 == 0) peak_kb = std::max(peak_kb, rss_kb(daemon.pid()));
+    std::this_thread::sleep_for(5ms);
+  }
+  ::close(fd);
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const auto head_end = received.find("\r\n\r\n");
+  ASSERT_NE(head_end, std::string::npos);
+  const std::string body = dechunked(received.substr(head_end + 4));
+  const long long lines = static_cast<long long>(std::count(body.begin(), body.end(), '\n'));
+  EXPECT_EQ(lines, samples + 1) << "every sample and the header";
+  std::printf("[ measured ] IMU download, %.0f-s session, %lld samples, %.1f MB in %.1f s: daemon RSS %ld kB "
+              "before, peak %ld kB (+%.1f MB)\n",
+              session_s, samples, static_cast<double>(received.size()) / 1e6, took_s, before_kb, peak_kb,
+              static_cast<double>(peak_kb - before_kb) / 1024.0);
+  if (!kSanitized) {
+    EXPECT_LT(peak_kb - before_kb, 10 * 1024) << "kB";
+  }
 }
 
 }  // namespace
