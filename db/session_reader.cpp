@@ -170,6 +170,16 @@ void for_each_model(const Database& db, std::int64_t session_id, const std::func
       db, rows_per_read, [&](std::int64_t after) { return read_models(db, session_id, after, rows_per_read); }, fn);
 }
 
+std::optional<StoredSnapshot> read_latest_snapshot(const Database& db, std::int64_t session_id, ModelOutput output) {
+  auto s = db.prepare(
+      "SELECT session_id, seq, t_s, output, json FROM model_snapshots WHERE session_id = ? AND output = ? "
+      "ORDER BY seq DESC LIMIT 1");
+  s.bind(1, session_id).bind(2, std::string_view(to_text(output)));
+  if (!s.step()) return std::nullopt;
+  return StoredSnapshot{s.column_int(0), s.column_int(1), s.column_double(2), output_from_text(s.column_text(3), db),
+                        s.column_text(4)};
+}
+
 std::optional<StoredGrid> read_grid(const Database& db, std::int64_t session_id) {
   auto s = db.prepare("SELECT session_id, seq, csv FROM session_grids WHERE session_id = ?");
   s.bind(1, session_id);

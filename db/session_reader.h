@@ -33,6 +33,9 @@ std::vector<StoredSnapshot> read_snapshots(const Database& db, std::int64_t sess
 std::vector<StoredModel> read_models(const Database& db, std::int64_t session_id, std::int64_t after_seq,
                                      std::size_t max_rows);
 
+// The session's newest live snapshot of an output, if any (one row read, by the seq index).
+std::optional<StoredSnapshot> read_latest_snapshot(const Database& db, std::int64_t session_id, ModelOutput output);
+
 // The session's identification grid (stored at its end), if any.
 std::optional<StoredGrid> read_grid(const Database& db, std::int64_t session_id);
 

@@ -94,7 +94,8 @@ struct StoredModels {
 StoredModels stored_models(const db::Database& db, std::int64_t id) {
   StoredModels m;
   db::for_each_model(db, id, [&](const db::StoredModel& x) { m.models.push_back(x); });
-  db::for_each_snapshot(db, id, [&](const db::StoredSnapshot& s) { m.latest[s.output] = s; });
+  for (db::ModelOutput output : {db::ModelOutput::vo2, db::ModelOutput::vco2})
+    if (std::optional<db::StoredSnapshot> s = db::read_latest_snapshot(db, id, output)) m.latest.emplace(output, *s);
   return m;
 }
 

@@ -422,6 +422,21 @@ TEST(SessionStore, AnEventAddedToAFinishedSessionTakesItsNextSeq) {
   EXPECT_EQ(events[1].t_s, 30.0);
 }
 
+// The newest live snapshot of each output, read alone.
+TEST(SessionStore, TheLatestSnapshotOfAnOutputIsItsHighestSeq) {
+  TempDir dir;
+  Database d = Database::open(dir / "s.db");
+  const auto s = create_session(d, a_session());
+  EXPECT_FALSE(read_latest_snapshot(d, s, ModelOutput::vo2));
+  Appender app(d);
+  app.append(StoredSnapshot{s, 1, 5.0, ModelOutput::vo2, "{\"n\":1}"});
+  app.append(StoredSnapshot{s, 2, 5.0, ModelOutput::vco2, "{\"n\":2}"});
+  app.append(StoredSnapshot{s, 3, 10.0, ModelOutput::vo2, "{\"n\":3}"});
+  EXPECT_EQ(read_latest_snapshot(d, s, ModelOutput::vo2)->seq, 3);
+  EXPECT_EQ(read_latest_snapshot(d, s, ModelOutput::vco2)->json, "{\"n\":2}");
+  EXPECT_FALSE(read_latest_snapshot(d, s + 1, ModelOutput::vo2));
+}
+
 // The identification grid, stored once per session at its end, read back whole.
 TEST(SessionStore, TheGridIsStoredOnceAndReadBack) {
   TempDir dir;
