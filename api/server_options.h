@@ -23,6 +23,10 @@ struct ServerOptions {
   std::uint64_t body_limit_bytes = 1 << 20;      // larger bodies get 413
   std::uint32_t header_limit_bytes = 16 << 10;   // larger headers get 431
   std::chrono::seconds idle_timeout{30};
+  // A watch client none of whose queued bytes could be written for this long (it stopped
+  // reading, its window is shut) is closed, as issue 15 asks (10 s); its frames are not
+  // held for it meanwhile beyond its bounded queue (watch_session.h).
+  std::chrono::milliseconds watch_stall_timeout{std::chrono::seconds(10)};
   LogSink log = [](int, std::string_view) {};
   // Where the connections count what they caught (shared with health).
   std::shared_ptr<FaultCounters> faults = std::make_shared<FaultCounters>();

@@ -3,6 +3,11 @@
 // (the daemon's frames, watch_hub.h); a message is a question about the connection itself,
 // never a write: a write goes through the REST API, which checks its body and its token.
 //   {"class": "ping", "id": ANY}  ->  {"class": "pong", "id": ANY}   (id optional, echoed)
+//   {"class": "watch", "imu": false, "model": true}  ->  {"class": "watch", "imu": false, ...}
+//     switches the named frame classes off or on for this connection (watch_selection.h)
+//     and answers with every class's setting in force; {"class": "watch"} alone asks.
+//     A member that is not a selectable class, or not a boolean, is an error naming it,
+//     and the selection is left as it was (all of the message or nothing).
 // Anything else (not JSON, not an object, no "class", an unknown class, a binary message)
 // is answered with {"class": "error", "message": ...} and the connection is kept, as
 // gpsd answers a bad ?WATCH with an ERROR object. A pure function: no I/O.
@@ -11,9 +16,12 @@
 #include <string>
 #include <string_view>
 
+#include "api/watch_selection.h"
+
 namespace physiod::api {
 
-// The frame that answers a client's message (`text`: whether it came as a text message).
-std::string watch_reply(std::string_view message, bool text);
+// The frame that answers a client's message (`text`: whether it came as a text message);
+// a "watch" message changes `selection`.
+WatchFrame watch_reply(std::string_view message, bool text, WatchSelection& selection);
 
 }  // namespace physiod::api

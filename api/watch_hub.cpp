@@ -1,22 +1,33 @@
 // The WebSocket watch's shared state (see watch_hub.h).
 #include "api/watch_hub.h"
 
+#include <algorithm>
+
 #include "api/watch_subscriber.h"
 
 namespace physiod::api {
 
-void WatchHub::publish(std::string frame) { send(std::make_shared<const std::string>(std::move(frame))); }
+void WatchHub::publish(WatchClass cls, std::string text) { send(make_frame(cls, std::move(text))); }
 
-void WatchHub::publish_status(const std::string& device, std::string frame) {
-  auto shared = std::make_shared<const std::string>(std::move(frame));
+void WatchHub::publish_kept(KeptFor scope, const std::string& key, WatchClass cls, std::string text) {
+  SharedFrame frame = make_frame(cls, std::move(text));
   {
     std::lock_guard lock(mutex_);
-    status_[device] = shared;
+    const auto same = std::find_if(kept_.begin(), kept_.end(), [&](const Kept& k) { return k.key == key; });
+    if (same == kept_.end())
+      kept_.push_back({scope, key, frame});
+    else
+      *same = {scope, key, frame};
   }
-  send(std::move(shared));
+  send(std::move(frame));
 }
 
-void WatchHub::send(std::shared_ptr<const std::string> frame) {
+void WatchHub::forget(KeptFor scope) {
+  std::lock_guard lock(mutex_);
+  std::erase_if(kept_, [&](const Kept& k) { return k.scope == scope; });
+}
+
+void WatchHub::send(SharedFrame frame) {
   std::vector<std::weak_ptr<WatchSubscriber>> targets;
   {
     std::lock_guard lock(mutex_);
@@ -28,12 +39,12 @@ void WatchHub::send(std::shared_ptr<const std::string> frame) {
     if (const std::shared_ptr<WatchSubscriber> s = w.lock()) s->send(frame);
 }
 
-std::vector<std::shared_ptr<const std::string>> WatchHub::join(const std::shared_ptr<WatchSubscriber>& session) {
+std::vector<SharedFrame> WatchHub::join(const std::shared_ptr<WatchSubscriber>& session) {
   std::lock_guard lock(mutex_);
   sessions_[session.get()] = session;
   ++counters_.clients_joined;
-  std::vector<std::shared_ptr<const std::string>> first{std::make_shared<const std::string>(version_frame_)};
-  for (const auto& [device, frame] : status_) first.push_back(frame);
+  std::vector<SharedFrame> first{version_frame_};
+  for (const Kept& k : kept_) first.push_back(k.frame);
   return first;
 }
 

@@ -2,16 +2,16 @@
 // frame. WatchSession implements it for a plain and for a TLS connection alike.
 #pragma once
 
-#include <memory>
-#include <string>
+#include "api/watch_frame.h"
 
 namespace physiod::api {
 
 class WatchSubscriber {
  public:
   virtual ~WatchSubscriber() = default;
-  // Thread-safe: queues `frame` on the client's own executor.
-  virtual void send(std::shared_ptr<const std::string> frame) = 0;
+  // Thread-safe: queues `frame` on the client's own executor (unless the client's
+  // selection skips its class).
+  virtual void send(SharedFrame frame) = 0;
 };
 
 }  // namespace physiod::api

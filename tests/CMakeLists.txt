@@ -10,6 +10,10 @@ target_include_directories(physiod_test_support PUBLIC ${PHYSIOD_ROOT})
 target_link_libraries(physiod_test_support PUBLIC GTest::gtest nlohmann_json::nlohmann_json Boost::headers Threads::Threads
   OpenSSL::SSL
   PRIVATE SQLite::SQLite3 physiod_warnings)
+# Beast configured as api/CMakeLists.txt configures it: the support's headers hold Beast
+# types (watch_client.h), and a test that includes them links physiod_api, so that two
+# configurations would be two definitions of one inline function (ODR).
+target_compile_definitions(physiod_test_support PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED)
 # support/daemon.cpp asks the daemon with the real `physio health`.
 target_compile_definitions(physiod_test_support PRIVATE PHYSIO_BIN="$<TARGET_FILE:physio>"
   PHYSIOD_TEST_DATA_DIR="${PHYSIOD_ROOT}/tests/data")

@@ -11,62 +11,87 @@
 
 namespace physiod::daemon::session {
 
+using api::KeptFor;
+using api::WatchClass;
+
 void WatchSink::imu_sample(double t_s, const drivers::imu::ImuSample& sample) {
   if (t_s < next_imu_frame_s_) return;
-  hub_.publish(api::json_text(imu_sample_json(t_s, sample)));
+  hub_.publish(WatchClass::imu, api::json_text(imu_sample_json(t_s, sample)));
   next_imu_frame_s_ = t_s + 1.0 / kImuFrameHz;
 }
 
-void WatchSink::stride(const phase::StrideEvent& stride) { hub_.publish(api::json_text(stride_json(stride))); }
+void WatchSink::stride(const phase::StrideEvent& stride) {
+  hub_.publish(WatchClass::stride, api::json_text(stride_json(stride)));
+}
 
 void WatchSink::phase_change(const phase::PhaseChange& c) {
-  hub_.publish(api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
+  hub_.publish_kept(KeptFor::session, "phase", WatchClass::phase,
+                    api::json_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
 }
 
 void WatchSink::breath(double t_s, const signal::BreathRecord& breath, const BreathCleaning& cleaning) {
   auto frame = api::breath_frame_json(breath, t_s);
   frame["cleaning"] = cleaning_json(cleaning);
-  hub_.publish(api::json_text(frame));
+  hub_.publish_kept(KeptFor::session, "breath", WatchClass::breath, api::json_text(frame));
 }
 
-void WatchSink::model_snapshot(const LiveSnapshot& s) { hub_.publish(api::json_text(live_model_json(s))); }
+void WatchSink::model_snapshot(const LiveSnapshot& s) {
+  hub_.publish_kept(KeptFor::session, "model " + s.column, WatchClass::model, api::json_text(live_model_json(s)));
+}
 
 void WatchSink::protocol_event(const protocol::ProtocolEvent& e) {
-  hub_.publish(api::json_text(protocol_event_json(e)));
+  // The last cue given is where the coach stands; the protocol's other events (a cue
+  // followed, hr lost, ...) are news of the moment.
+  if (e.cue != protocol::Cue::none)
+    hub_.publish_kept(KeptFor::session, "cue", WatchClass::cue, api::json_text(protocol_event_json(e)));
+  else
+    hub_.publish(WatchClass::cue, api::json_text(protocol_event_json(e)));
   if (e.kind == protocol::EventKind::session_ended && session_id_)
-    hub_.publish(api::json_text(session_json(*session_id_, "recovering", e.t_s)));
+    hub_.publish_kept(KeptFor::session, "session", WatchClass::session,
+                      api::json_text(session_json(*session_id_, "recovering", e.t_s)));
 }
 
-void WatchSink::zone(const ZoneReport& z) { hub_.publish(api::json_text(zone_json(z))); }
+void WatchSink::zone(const ZoneReport& z) {
+  hub_.publish_kept(KeptFor::session, "zone", WatchClass::zone, api::json_text(zone_json(z)));
+}
 
 void WatchSink::session_started(std::int64_t session_id, std::int64_t, double) {
   session_id_ = session_id;
   next_imu_frame_s_ = -1e300;  // the clock restarted
-  hub_.publish(api::json_text(session_json(session_id, "running", 0.0)));
+  hub_.forget(KeptFor::session);
+  hub_.publish_kept(KeptFor::session, "session", WatchClass::session,
+                    api::json_text(session_json(session_id, "running", 0.0)));
 }
 
 void WatchSink::session_resumed(const ResumedSession& r) {
   session_id_ = r.session_id;
   next_imu_frame_s_ = -1e300;
-  hub_.publish(api::json_text(resumed_session_json(r)));
+  hub_.forget(KeptFor::session);
+  hub_.publish_kept(KeptFor::session, "session", WatchClass::session, api::json_text(resumed_session_json(r)));
 }
 
 void WatchSink::session_stopped(std::int64_t session_id, double t_s, const std::string&, const SessionResults& results) {
   session_id_.reset();
   for (const FinalModel& m : results.models)
-    hub_.publish(api::json_text(nlohmann::ordered_json{
-        {"class", "model"}, {"output", m.column}, {"t_s", t_s}, {"state", "final"}, {"model", final_model_json(m)}}));
-  hub_.publish(api::json_text(session_json(session_id, "stopped", t_s)));
+    hub_.publish_kept(KeptFor::session, "model " + m.column, WatchClass::model,
+                      api::json_text(nlohmann::ordered_json{{"class", "model"},
+                                                            {"output", m.column},
+                                                            {"t_s", t_s},
+                                                            {"state", "final"},
+                                                            {"model", final_model_json(m)}}));
+  hub_.publish_kept(KeptFor::session, "session", WatchClass::session,
+                    api::json_text(session_json(session_id, "stopped", t_s)));
 }
 
 void WatchSink::marker(double t_s, const std::string& text) {
   nlohmann::ordered_json frame{{"class", kMarkerClass}, {"t_s", t_s}};
   frame["text"] = text;
-  hub_.publish(api::json_text(frame));
+  hub_.publish(WatchClass::marker, api::json_text(frame));
 }
 
 void WatchSink::device_status(double, const DeviceStatusInput& status) {
-  hub_.publish_status(status.device, api::json_text(device_status_json(status.device, status.state, status.detail)));
+  hub_.publish_kept(KeptFor::daemon, "status " + status.device, WatchClass::status,
+                    api::json_text(device_status_json(status.device, status.state, status.detail)));
 }
 
 }  // namespace physiod::daemon::session

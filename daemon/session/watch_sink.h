@@ -1,7 +1,9 @@
 // The session pipeline's results as WebSocket watch frames (DESIGN.md "WebSocket
 // frames"): "imu" thinned to kImuFrameHz, "stride", "phase", "breath", "cue" (the protocol's
 // events), "zone" (after each breath of a session), "session" (a start, the protocol's end:
-// recovering, a stop) and "status" (a device's, kept by the hub for late joiners). The JSON
+// recovering, a stop), "model", "marker" and "status" (a device's). The hub keeps for late
+// joiners the latest of what says where things stand: each device's status, and of the
+// session its state, phase, zone, last cue given, last breath and each output's model. The JSON
 // is made here, on the pipeline's thread; the hub sends it outside its lock
 // (api/watch_hub.h).
 #pragma once

@@ -30,6 +30,7 @@
 #include "api/router.h"
 #include "api/server_options.h"
 #include "api/static_files.h"
+#include "api/watch_commands.h"
 #include "api/watch_session.h"
 #include "model/text/utf8.h"
 
@@ -193,9 +194,16 @@ void run_websocket(const api::Request& upgrade, std::string_view client_bytes) {
   client.write_some(boost::asio::buffer(client_bytes.data(), client_bytes.size()), ec);
   client.close();
   beast::flat_buffer buffer;
+  api::WatchSelection selection;
   for (int frames = 0; frames < 64 && !ec; ++frames) {
     ws.read(buffer, ec);
     check(buffer.size() <= api::kWatchMaxClientMessage);
+    if (!ec) {
+      // The watch command parser: every message gets one JSON frame of its class.
+      const api::WatchFrame reply = api::watch_reply(beast::buffers_to_string(buffer.data()), ws.got_text(), selection);
+      const nlohmann::json j = nlohmann::json::parse(reply.text, nullptr, false);
+      check(j.is_object() && j.value("class", "") == api::to_string(reply.cls));
+    }
     buffer.consume(buffer.size());
   }
 }

@@ -18,6 +18,8 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -45,6 +47,9 @@ constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
 constexpr double kSession_s = kSanitized ? 180.0 : 820.0;
 constexpr double kSettle_s = 4.0;  // left out after each true phase change (issue 14)
 constexpr double kMassKg = 70.0;
+// A watch client joins at 60 % of the session (after the live models' first estimate, in
+// release): it must learn at once where the session stands.
+constexpr double kLateJoin_s = 0.6 * kSession_s;
 // A 3-s bus drop (the simulated IMU bus stuck) at 40 % of the session, on the daemon's
 // clock: the driver resets and reconnects, the detector restarts after the gap.
 constexpr double kBusDropAt_s = 0.4 * kSession_s, kBusDropFor_s = 3.0;
@@ -77,6 +82,7 @@ struct SessionRun {
   RawReply grid_download;         // GET /api/v1/sessions/1/session.csv once it stopped
   RawReply models_download;       // GET /api/v1/sessions/1/models
   RawReply vo2_model_download;    // GET /api/v1/sessions/1/models/vo2
+  std::vector<json> late_joiner;  // a watch client's frames before its first "imu", joined at kLateJoin_s
   std::string failure;            // set when the run itself failed
 };
 
@@ -107,8 +113,18 @@ void run_session() {
                                std::to_string(kMassKg), "--url", url, "--db", run_state.db.string()});
   if (start.exit_code != 0) return fail("start: " + start.err);
   const auto started = std::chrono::steady_clock::now();
-  const auto wall = std::chrono::duration<double>(kSession_s / kSpeed);
-  std::this_thread::sleep_until(started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(wall));
+  const auto at = [&](double session_s) {
+    return started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(session_s / kSpeed));
+  };
+  std::this_thread::sleep_until(at(kLateJoin_s));
+  {
+    // What was kept for late joiners comes before anything live, so before the first imu frame.
+    WatchClient late(port_of(url));
+    for (json f = late.read(1)[0]; f.value("class", "") != "imu"; f = late.read(1)[0]) run_state.late_joiner.push_back(f);
+    late.close();
+  }
+  std::this_thread::sleep_until(at(kSession_s));
   run_state.state_before_stop = session_json(run({PHYSIO_BIN, "session", "status", "1", "--url", url, "--db", run_state.db.string()})).value("state", "");
   const RunResult stop = run({PHYSIO_BIN, "session", "stop", "1", "--url", url, "--db", run_state.db.string()});
   if (stop.exit_code != 0) return fail("stop: " + stop.err);
@@ -437,6 +453,35 @@ TEST(PhysiodFullSession, TwelveMinutesAtSpeedAgainstTheSimulatorsTruth) {
     SCOPED_TRACE("TheStoredSessionReplaysIdentically");
     TheStoredSessionReplaysIdentically();
   }
+}
+
+// A late joiner (issue 15's watch protocol) gets at once, after the version frame, each
+// device's status and where the session stands: the session running, the phase, the zone
+// (with the heart rate), the last breath, and in release (the session long enough) the
+// last cue given and the latest live model of each output.
+TEST(PhysiodFullSession, ALateJoinerOfTheWatchLearnsWhereTheSessionStandsAtOnce) {
+  ASSERT_TRUE(r().failure.empty()) << r().failure;
+  const std::vector<json>& frames = r().late_joiner;
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames[0]["class"], "version");
+  std::map<std::string, std::vector<json>> by_class;
+  for (const json& f : frames) by_class[f.value("class", "")].push_back(f);
+  ASSERT_EQ(by_class["status"].size(), 2u);
+  ASSERT_FALSE(by_class["session"].empty());
+  EXPECT_EQ(by_class["session"][0]["id"], 1);
+  EXPECT_EQ(by_class["session"][0]["state"], "running");
+  EXPECT_FALSE(by_class["phase"].empty());
+  ASSERT_FALSE(by_class["zone"].empty());
+  EXPECT_TRUE(by_class["zone"][0]["hr_bpm"].is_number()) << by_class["zone"][0].dump();
+  EXPECT_FALSE(by_class["breath"].empty());
+  if (!kSanitized) {
+    ASSERT_FALSE(by_class["cue"].empty());
+    EXPECT_FALSE(by_class["cue"][0]["cue"].is_null()) << "the last cue given, not a later event";
+    std::set<std::string> outputs;
+    for (const json& m : by_class["model"]) outputs.insert(m.value("output", ""));
+    EXPECT_EQ(outputs, (std::set<std::string>{"vo2_ml_min_kg", "vco2_ml_min_kg"}));
+  }
+  std::printf("[ measured ] late joiner at %.0f s: %zu frames before the first imu frame\n", kLateJoin_s, frames.size());
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 // 10 Hz (t_s increasing, |accel| about g: the simulated athlete stands first) and the
 // simulated analyser's "breath" frames; every frame is one JSON object with a "class".
 // A plain GET of the watch gets 426 with an Upgrade header; a second client gets the
-// same start; a client that goes away does not disturb the daemon.
+// same start; a client that goes away does not disturb the daemon; a client that switches
+// the imu frames off gets none after the answer.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -93,7 +94,16 @@ TEST(PhysiodWatch, VersionThenStatusThenLiveImuAndBreathFrames) {
   const std::vector<nlohmann::json> again = second.read_for(std::chrono::milliseconds(1000));
   ASSERT_FALSE(again.empty());
   EXPECT_EQ(again[0]["class"], "version");
-  second.close();
+  // It switches the 10-Hz imu frames off: the answer says so, and none come after it.
+  second.send(R"({"class":"watch","imu":false})");
+  nlohmann::json answer;
+  while ((answer = second.read(1)[0]).value("class", "") != "watch") {
+  }
+  EXPECT_EQ(answer["imu"], false);
+  EXPECT_EQ(answer["breath"], true);
+  std::size_t imu_after = 0;
+  for (const nlohmann::json& f : second.read_until_quiet(std::chrono::milliseconds(1500))) imu_after += f["class"] == "imu";
+  EXPECT_EQ(imu_after, 0u);
 
   // A plain GET of the watch: 426 and how to ask.
   const RawReply r = raw_get(port, "/api/v1/watch");

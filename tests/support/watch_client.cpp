@@ -21,9 +21,11 @@ int port_of(const std::string& url) {
   return std::stoi(u.substr(u.rfind(':') + 1));
 }
 
-WatchClient::WatchClient(int port) : ws_(ioc_) {
-  tcp::resolver resolver(ioc_);
-  beast::get_lowest_layer(ws_).connect(resolver.resolve("127.0.0.1", std::to_string(port)));
+WatchClient::WatchClient(int port, int receive_buffer_bytes) : ws_(ioc_) {
+  tcp::socket& socket = beast::get_lowest_layer(ws_).socket();
+  socket.open(tcp::v4());
+  if (receive_buffer_bytes > 0) socket.set_option(tcp::socket::receive_buffer_size(receive_buffer_bytes));
+  socket.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
   beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(5));
   ws_.handshake("127.0.0.1:" + std::to_string(port), "/api/v1/watch");
 }
@@ -39,6 +41,36 @@ std::vector<nlohmann::json> WatchClient::read_for(std::chrono::milliseconds dura
     frames.push_back(nlohmann::json::parse(beast::buffers_to_string(buffer.data()), nullptr, false));
   }
   return frames;
+}
+
+std::vector<nlohmann::json> WatchClient::read(std::size_t n) {
+  std::vector<nlohmann::json> frames;
+  while (frames.size() < n) {
+    beast::flat_buffer buffer;
+    ws_.read(buffer);
+    frames.push_back(nlohmann::json::parse(beast::buffers_to_string(buffer.data()), nullptr, false));
+  }
+  return frames;
+}
+
+std::vector<nlohmann::json> WatchClient::read_until_quiet(std::chrono::milliseconds quiet) {
+  // Asynchronous reads: a tcp_stream's timeout applies to those only; on expiry it
+  // completes the read with error::timeout and closes the socket.
+  std::vector<nlohmann::json> frames;
+  for (;;) {
+    beast::flat_buffer buffer;
+    beast::error_code ec;
+    beast::get_lowest_layer(ws_).expires_after(quiet);
+    ws_.async_read(buffer, [&](beast::error_code e, std::size_t) { ec = e; });
+    ioc_.restart();
+    ioc_.run();
+    if (ec == beast::error::timeout) return frames;
+    if (ec) {
+      closed_ = true;
+      return frames;
+    }
+    frames.push_back(nlohmann::json::parse(beast::buffers_to_string(buffer.data()), nullptr, false));
+  }
 }
 
 void WatchClient::send(const std::string& message, bool text) {
