@@ -46,6 +46,9 @@ template <class Stream>
 void WatchSession<Stream>::run(Request upgrade) {
   // The HTTP idle timeout does not apply to a watch: websocket pings keep it honest.
   beast::get_lowest_layer(ws_).expires_never();
+  beast::error_code ignored;  // a socket that refuses keeps the kernel's default: still bounded by the queue
+  beast::get_lowest_layer(ws_).socket().set_option(
+      boost::asio::socket_base::send_buffer_size(kWatchSendBufferBytes), ignored);
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(http::field::server, "physiod"); }));

@@ -33,6 +33,13 @@ class WatchHub;
 
 inline constexpr std::size_t kWatchMaxQueued = 1024;
 inline constexpr std::size_t kWatchMaxClientMessage = 64 << 10;  // bytes; Beast's default is 16 MiB
+// The kernel's send buffer of a watch connection (SO_SNDBUF, which Linux doubles for its
+// bookkeeping, socket(7)): fixed, because Linux's autotuning grows it to several MB on a
+// fast link (tcp_wmem's maximum, 4 MB by default) whether or not the client reads, which
+// would hide a client that stopped reading from the stall timeout for minutes (at the
+// watch's few kB/s) and cost MBs of kernel memory per client. 64 KB is many seconds of
+// frames (an imu frame is about 300 bytes at 10 Hz, a model frame a few kB).
+inline constexpr int kWatchSendBufferBytes = 64 << 10;
 
 template <class Stream>
 class WatchSession final : public WatchSubscriber, public std::enable_shared_from_this<WatchSession<Stream>> {

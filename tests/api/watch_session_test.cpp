@@ -31,15 +31,16 @@ using nlohmann::json;
 // A stall timeout short enough for a unit test of it; the others keep the daemon's, 10 s.
 constexpr auto kStall = 1000ms;
 // Frames of 2 KB enough to overflow a paused client: its queue of kWatchMaxQueued frames
-// and its sockets' buffers (here about 1400 frames: the server's send buffer grows to a
-// few MB, tcp_wmem) hold 2400 of 6000 frames (12 MB); sent in bursts of 50 every 10 ms
-// (10 MB/s), which a reading client keeps up with.
-constexpr int kOverflow = 6000;
+// and its sockets' buffers (kWatchSendBufferBytes, doubled by the kernel, and the client's
+// small receive buffer) hold about 1100 of 3000 frames (6 MB; the kernel's default send
+// buffer, autotuned to a few MB, held 2400). Sent in bursts of 50 every 20 ms (5 MB/s),
+// which a reading client keeps up with, under the sanitizers too.
+constexpr int kOverflow = 3000;
 
 void publish_overflow(WatchHub& hub) {
   for (int i = 0; i < kOverflow; ++i) {
     hub.publish(WatchClass::breath, json{{"class", "breath"}, {"n", i}, {"pad", std::string(2000, 'x')}}.dump());
-    if (i % 50 == 49) std::this_thread::sleep_for(10ms);
+    if (i % 50 == 49) std::this_thread::sleep_for(20ms);
   }
 }
 
