@@ -1,7 +1,10 @@
 // A small synchronous HTTP client for physio's daemon commands (Boost.Beast).
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <string>
+#include <string_view>
 
 namespace physiod::cli {
 
@@ -28,6 +31,13 @@ struct RequestOptions {
 
 // Throws std::runtime_error with a clear message (connection refused, timeout, ...).
 HttpReply http_get(const Url& url, const RequestOptions& options = {});
+// GET of a download of any size: a 200's body goes to `sink` piece by piece as it arrives
+// (at most kDownloadPieceBytes each; the reply's body stays empty); another status's body
+// (the API's error JSON) is the reply's body, and `sink` is not called. A sink that returns
+// false (its output failed) ends the download with std::runtime_error; errors as http_get.
+inline constexpr std::size_t kDownloadPieceBytes = 64 << 10;
+HttpReply http_download(const Url& url, const RequestOptions& options,
+                        const std::function<bool(std::string_view)>& sink);
 // POST with a JSON body (may be empty); errors as http_get.
 HttpReply http_post(const Url& url, const std::string& json_body, const RequestOptions& options = {});
 

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 namespace physiod::cli {
@@ -57,15 +58,11 @@ int write_all(int fd, std::string_view text) {
 
 }  // namespace
 
-bool write_file_atomically(const std::string& path, std::string_view text, std::ostream& out, std::string& error) {
-  if (path == "-") {
-    out << text << std::flush;
-    if (!out) error = "cannot write to stdout";
-    return static_cast<bool>(out);
-  }
+std::optional<OutputFile> OutputFile::open(const std::string& path, std::ostream& out, std::string& error) {
+  if (path == "-") return OutputFile(path, &out, -1, {});
   const auto fail = [&](const std::string& what, int err) {
     error = "cannot write '" + path + "': " + what + (err != 0 ? std::string(": ") + std::strerror(err) : "");
-    return false;
+    return std::nullopt;
   };
   struct stat st {};
   const bool exists = ::stat(path.c_str(), &st) == 0;  // follows a symbolic link
@@ -74,9 +71,7 @@ bool write_file_atomically(const std::string& path, std::string_view text, std::
     // A device, FIFO or socket: written in place, never replaced.
     const int fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
     if (fd < 0) return fail("cannot open it", errno);
-    const int err = write_all(fd, text);
-    if (::close(fd) != 0 && err == 0) return fail("close failed", errno);
-    return err == 0 || fail("write failed", err);
+    return OutputFile(path, nullptr, fd, {});
   }
   // The link's target, so that the rename replaces the file and keeps the link.
   std::error_code ec;
@@ -87,32 +82,65 @@ bool write_file_atomically(const std::string& path, std::string_view text, std::
   name.push_back('\0');
   const int fd = ::mkstemp(name.data());
   if (fd < 0) return fail("cannot create a temporary file beside it", errno);
-  const std::string tmp(name.data());
   // mkstemp creates 0600; an output file gets the usual mode (0666 less the umask), or
   // keeps the mode of the file it replaces.
   const mode_t mask = ::umask(0);
   ::umask(mask);
   ::fchmod(fd, exists ? (st.st_mode & 07777) : (0666 & ~mask));
-  const auto abandon = [&](const char* what, int err) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    return fail(what, err);
-  };
-  if (const int err = write_all(fd, text); err != 0) return abandon("write failed", err);
+  OutputFile file(path, nullptr, fd, std::string(name.data()));
+  file.target_ = target.string();
+  return file;
+}
+
+OutputFile::OutputFile(OutputFile&& other) noexcept
+    : path_(std::move(other.path_)),
+      out_(other.out_),
+      fd_(std::exchange(other.fd_, -1)),
+      tmp_(std::move(other.tmp_)),
+      target_(std::move(other.target_)) {
+  other.tmp_.clear();
+}
+
+OutputFile::~OutputFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+}
+
+bool OutputFile::fail(const std::string& what, int err, std::string& error) {
+  error = "cannot write '" + path_ + "': " + what + (err != 0 ? std::string(": ") + std::strerror(err) : "");
+  return false;
+}
+
+bool OutputFile::write(std::string_view piece, std::string& error) {
+  if (out_) {
+    *out_ << piece;
+    if (!*out_) error = "cannot write to stdout";
+    return static_cast<bool>(*out_);
+  }
+  const int err = write_all(fd_, piece);
+  return err == 0 || fail("write failed", err, error);
+}
+
+bool OutputFile::commit(std::string& error) {
+  if (out_) {
+    *out_ << std::flush;
+    if (!*out_) error = "cannot write to stdout";
+    return static_cast<bool>(*out_);
+  }
   // The data reaches the disk before the rename makes it the file: a power cut then
   // leaves the old file or the whole new one, not an empty one.
-  if (::fsync(fd) != 0) return abandon("fsync failed", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return fail("close failed", err);
-  }
-  if (::rename(tmp.c_str(), target.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return fail("rename failed", err);
-  }
+  if (!tmp_.empty() && ::fsync(fd_) != 0) return fail("fsync failed", errno, error);
+  const int closed = ::close(std::exchange(fd_, -1));
+  if (closed != 0) return fail("close failed", errno, error);
+  if (tmp_.empty()) return true;
+  if (::rename(tmp_.c_str(), target_.c_str()) != 0) return fail("rename failed", errno, error);
+  tmp_.clear();
   return true;
+}
+
+bool write_file_atomically(const std::string& path, std::string_view text, std::ostream& out, std::string& error) {
+  std::optional<OutputFile> file = OutputFile::open(path, out, error);
+  return file && file->write(text, error) && file->commit(error);
 }
 
 }  // namespace physiod::cli

@@ -61,20 +61,6 @@ std::string header(const RawReply& r, const std::string& name) {
   return r.headers.substr(from, r.headers.find("\r\n", from) - from);
 }
 
-// A chunked body (RFC 9112 section 7.1) decoded; what follows a malformed size is dropped.
-std::string dechunked(const std::string& body) {
-  std::string out;
-  std::size_t at = 0;
-  for (;;) {
-    const std::size_t eol = body.find("\r\n", at);
-    if (eol == std::string::npos) return out;
-    const std::size_t size = std::stoul(body.substr(at, eol - at), nullptr, 16);
-    if (size == 0) return out;
-    out += body.substr(eol + 2, size);
-    at = eol + 2 + size + 2;
-  }
-}
-
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
   std::stringstream in(text);

@@ -159,7 +159,7 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_EQ(session_json(r)["id"], 3);
   // The list, newest first, from the real store: a page of two with its cursor, the next
   // page from it, and the athlete's filter.
-  r = run({PHYSIO_BIN, "session", "list", "--limit", "2", "--url", url, "--db", db.string()});
+  r = run({PHYSIO_BIN, "sessions", "--limit", "2", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json page = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_EQ(page["sessions"].size(), 2u) << r.out;
@@ -168,17 +168,17 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_EQ(page["sessions"][1]["id"], 2);
   EXPECT_EQ(page["sessions"][1]["state"], "interrupted");
   ASSERT_EQ(page["next_before"], 2);
-  r = run({PHYSIO_BIN, "session", "list", "--limit", "2", "--before", "2", "--url", url, "--db", db.string()});
+  r = run({PHYSIO_BIN, "sessions", "--limit", "2", "--before", "2", "--url", url, "--db", db.string()});
   page = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_EQ(page["sessions"].size(), 1u) << r.out;
   EXPECT_EQ(page["sessions"][0]["id"], 1);
   EXPECT_EQ(page["sessions"][0]["athlete"]["name"], "Ann");
   EXPECT_TRUE(page["next_before"].is_null());
-  r = run({PHYSIO_BIN, "session", "list", "--athlete", "Bob", "--url", url, "--db", db.string()});
+  r = run({PHYSIO_BIN, "sessions", "--athlete", "Bob", "--url", url, "--db", db.string()});
   page = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_EQ(page["sessions"].size(), 1u) << r.out;
   EXPECT_EQ(page["sessions"][0]["id"], 2);
-  r = run({PHYSIO_BIN, "session", "list", "--from", "tomorrow", "--url", url, "--db", db.string()});
+  r = run({PHYSIO_BIN, "sessions", "--from", "tomorrow", "--url", url, "--db", db.string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("the daemon answered 400: query parameter from must be an RFC 3339 time"), std::string::npos)
       << r.err;

@@ -89,4 +89,17 @@ std::string request_bytes(const std::string& method, const std::string& target, 
   return r;
 }
 
+std::string dechunked(const std::string& body) {
+  std::string out;
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t eol = body.find("\r\n", at);
+    if (eol == std::string::npos) return out;
+    const std::size_t size = std::stoul(body.substr(at, eol - at), nullptr, 16);
+    if (size == 0) return out;
+    out += body.substr(eol + 2, size);
+    at = eol + 2 + size + 2;
+  }
+}
+
 }  // namespace physiod::test

@@ -39,4 +39,7 @@ RawReply raw_get(int port, const std::string& target);
 std::string request_bytes(const std::string& method, const std::string& target, const std::string& authorization,
                           const std::string& body = {});
 
+// A chunked body (RFC 9112 section 7.1) decoded; what follows a malformed size is dropped.
+std::string dechunked(const std::string& body);
+
 }  // namespace physiod::test
