@@ -2,6 +2,7 @@
 #include "api/http_session.h"
 
 #include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/ssl/error.hpp>
 #include <boost/asio/write.hpp>
 #include <chrono>
@@ -32,6 +33,38 @@ Caller caller_of(const boost::asio::ip::tcp::socket& s) {
 
 // How long a TLS close_notify exchange may take before the socket is simply closed.
 constexpr std::chrono::seconds kTlsShutdownTimeout{5};
+
+Routed routed(const Request& req, const RouteContext& ctx, const Caller& caller) {
+  try {
+    if (std::optional<StreamedAnswer> streamed = streamed_route(req, ctx, caller)) return {std::move(streamed), {}, {}};
+    return {{}, route(req, ctx, caller), {}};
+  } catch (const std::exception& e) {
+    return {{}, {}, e.what()};
+  } catch (...) {
+    return {{}, {}, "an exception that is not a std::exception"};
+  }
+}
+
+Piece next_piece(StreamedAnswer& answer) {
+  try {
+    // An empty piece would be the last chunk (RFC 9112 section 7.1): skipped.
+    std::optional<std::string> piece;
+    do piece = answer.next();
+    while (piece && piece->empty());
+    return {std::move(piece), {}};
+  } catch (const std::exception& e) {
+    return {{}, e.what()};
+  } catch (...) {
+    return {{}, "an exception that is not a std::exception"};
+  }
+}
+
+// A request handed to the backend's executor, with what routing it reads.
+struct BackendJob {
+  Request req;
+  AccessPolicy access;  // a copy, made on the connection's thread
+  Routed routed;
+};
 
 }  // namespace
 
@@ -119,16 +152,27 @@ void HttpSession<Stream>::answer(Request req) {
       std::make_shared<WatchSession<Stream>>(std::move(stream_), *ctx_.watch, options_, peer_)->run(std::move(req));
       return;
     }
-    if (std::optional<StreamedAnswer> streamed = streamed_route(req, ctx_, caller_))
-      return write_stream(std::move(*streamed));
-    Response res = route(req, ctx_, caller_);
-    if (res.result() == http::status::unauthorized) log_refusal(req, res);
-    write(std::move(res));
+    if (!options_.backend) return deliver(routed(req, ctx_, caller_), req);
+    auto job = std::make_shared<BackendJob>(BackendJob{std::move(req), ctx_.access ? *ctx_.access : AccessPolicy{}, {}});
+    boost::asio::post(options_.backend, [self = this->shared_from_this(), job, home = stream_.get_executor()] {
+      RouteContext ctx = self->ctx_;
+      ctx.access = &job->access;
+      job->routed = routed(job->req, ctx, self->caller_);
+      boost::asio::post(home, [self, job] { self->deliver(std::move(job->routed), job->req); });
+    });
   } catch (const std::exception& e) {
     internal_error(version, e.what());
   } catch (...) {
     internal_error(version, "an exception that is not a std::exception");
   }
+}
+
+template <class Stream>
+void HttpSession<Stream>::deliver(Routed routed, const Request& req) {
+  if (routed.streamed) return write_stream(std::move(*routed.streamed));
+  if (!routed.response) return internal_error(req.version(), routed.failure);
+  if (routed.response->result() == http::status::unauthorized) log_refusal(req, *routed.response);
+  write(std::move(*routed.response));
 }
 
 template <class Stream>
@@ -186,17 +230,22 @@ void HttpSession<Stream>::write_stream(StreamedAnswer answer) {
 template <class Stream>
 void HttpSession<Stream>::on_stream_write(beast::error_code ec, std::size_t) {
   if (ec) return close();  // the client went away or took nothing for idle_timeout
-  std::optional<std::string> piece;
-  try {
-    // An empty piece would be the last chunk (RFC 9112 section 7.1): skipped.
-    do piece = streaming_->next();
-    while (piece && piece->empty());
-  } catch (const std::exception& e) {
+  if (!options_.backend) return write_piece(next_piece(*streaming_));
+  // The connection does nothing with streaming_ until the piece comes back.
+  boost::asio::post(options_.backend, [self = this->shared_from_this(), home = stream_.get_executor()] {
+    boost::asio::post(home, [self, piece = next_piece(*self->streaming_)]() mutable { self->write_piece(std::move(piece)); });
+  });
+}
+
+template <class Stream>
+void HttpSession<Stream>::write_piece(Piece next) {
+  if (next.failure) {
     FaultCounters& faults = *options_.faults;
     faults.count(faults.http_internal_errors);
-    options_.log(3, "http: " + peer_ + ": a streamed download failed, connection closed: " + e.what());
+    options_.log(3, "http: " + peer_ + ": a streamed download failed, connection closed: " + *next.failure);
     return close();
   }
+  std::optional<std::string>& piece = next.text;
   beast::get_lowest_layer(stream_).expires_after(options_.idle_timeout);
   if (!piece) {
     boost::asio::async_write(stream_, http::make_chunk_last(),

@@ -4,7 +4,10 @@
 // routing is answered 500 and the connection closed; each is logged with the peer and
 // counted (ServerOptions::faults). Built for a plain and for a TLS connection (streams.h;
 // explicit instantiations in http_session.cpp): on TLS, the handshake comes first and a
-// close is TLS's close_notify.
+// close is TLS's close_notify. The routes run on ServerOptions::backend when it is set
+// (the request handed over with a copy of the access policy, read here on the connection's
+// thread, where the daemon replaces it on SIGHUP) and their answer comes back here to be
+// written; so do a streamed download's pieces.
 #pragma once
 
 #include <boost/asio/ip/tcp.hpp>
@@ -21,6 +24,20 @@
 
 namespace physiod::api {
 
+// What the routes answered a request: a streamed download, a response, or the message
+// of the exception they threw (answered 500).
+struct Routed {
+  std::optional<StreamedAnswer> streamed;
+  std::optional<Response> response;
+  std::string failure;
+};
+// A streamed download's next piece (none: the end), or the message of the exception
+// its source threw (the connection is then closed: the head is gone already).
+struct Piece {
+  std::optional<std::string> text;
+  std::optional<std::string> failure;
+};
+
 template <class Stream>
 class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
@@ -34,6 +51,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   void read();
   void on_read(boost::beast::error_code ec, std::size_t bytes);
   void answer(Request req);
+  // What the routes answered (on ServerOptions::backend), written on the connection's executor.
+  void deliver(Routed routed, const Request& req);
   // A 401 (router.h's access_refusal) as one warning with the peer, rate-limited
   // (ServerOptions::refusal_log).
   void log_refusal(const Request& req, const Response& res);
@@ -48,6 +67,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
   // and ends the connection without the last chunk (the client sees the body cut).
   void write_stream(StreamedAnswer answer);
   void on_stream_write(boost::beast::error_code ec, std::size_t bytes);
+  void write_piece(Piece piece);
   void on_stream_end(boost::beast::error_code ec, std::size_t bytes);
   void close();
 

@@ -15,7 +15,7 @@ namespace physiod::api {
 class WatchHub;
 
 struct RouteContext {
-  Backend& backend;  // called from the server's thread only
+  Backend& backend;  // called from one thread only (ServerOptions::backend, else the server's)
   const StaticFiles& files;
   WatchHub* watch = nullptr;  // the WebSocket watch (watch_hub.h); none: the watch answers 503
   // Who may do what (access.h); none: every route that needs the token is refused.

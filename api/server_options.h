@@ -1,6 +1,7 @@
 // What the HTTP server is configured with: limits and where it reports.
 #pragma once
 
+#include <boost/asio/any_io_executor.hpp>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -27,6 +28,11 @@ struct ServerOptions {
   // reading, its window is shut) is closed, as issue 15 asks (10 s); its frames are not
   // held for it meanwhile beyond its bounded queue (watch_session.h).
   std::chrono::milliseconds watch_stall_timeout{std::chrono::seconds(10)};
+  // Where the routes run (route(), streamed_route() and a streamed download's pieces: every
+  // Backend call), one at a time: the daemon's backend thread (daemon/backend_thread.h), so
+  // that an export reading the store never holds up the event loop, which writes the
+  // watch's frames. Empty: on the connection's own executor (the unit tests).
+  boost::asio::any_io_executor backend;
   LogSink log = [](int, std::string_view) {};
   // Where the connections count what they caught (shared with health).
   std::shared_ptr<FaultCounters> faults = std::make_shared<FaultCounters>();

@@ -15,6 +15,7 @@
 #include "api/watch_hub.h"
 #include "api/access.h"
 #include "daemon/api_token.h"
+#include "daemon/backend_thread.h"
 #include "daemon/config.h"
 #include "daemon/daemon_backend.h"
 #include "daemon/endpoint.h"
@@ -297,6 +298,9 @@ int run_daemon(const CommandLine& args, Logger& log) {
   server_options.body_limit_bytes = config.http_body_limit_bytes;
   server_options.faults = faults;
   server_options.log = [&log](int priority, std::string_view m) { log.log(static_cast<LogLevel>(priority), m); };
+  // Every Backend call runs here, off the event loop (backend_thread.h).
+  auto backend_thread = std::make_unique<BackendThread>(log, *faults);
+  server_options.backend = backend_thread->executor();
 
   boost::asio::io_context ioc;
   // TLS beside plain HTTP on every listening port when tls.cert and tls.key load; a
@@ -452,6 +456,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
     }
   }
   listeners.clear();
+  backend_thread.reset();  // its last backend call done, before what the backend reads goes
   integrity.reset();  // waits for the check, which reads the database
   imu.reset();
   gas.reset();

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -18,6 +19,9 @@ namespace physiod::api {
 
 class FixedBackend final : public Backend {
  public:
+  // Called first by sessions(): a test holds the backend there (backend_executor_test.cpp).
+  std::function<void()> hold;
+
   HealthReport health() const override {
     HealthReport h;
     h.version = "9.9.9";
@@ -63,6 +67,7 @@ class FixedBackend final : public Backend {
     return {Outcome::ok, "", sessions_.at(id)};
   }
   SessionPage sessions(const SessionQuery& q) const override {
+    if (hold) hold();
     check();
     SessionPage page;
     for (auto it = sessions_.rbegin(); it != sessions_.rend(); ++it)
