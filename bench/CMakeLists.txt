@@ -4,6 +4,7 @@
 #   build/release/bench/physiod_calibration_study  the seed's calibration study (bench/reports/)
 #   bench/kill_study [KILLS [SEED]]           kill -9 of a running physiod, 100 times (a script)
 #   bench/imu_export_study [SESSION_S]         the raw IMU download of a 12-min session read slowly (a script)
+#   bench/watch_load_study [SESSION_S]         20 watch clients, exports and 200 REST clients on a real-speed session (node)
 find_package(benchmark REQUIRED)
 file(GLOB physiod_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 add_executable(physiod_bench ${physiod_bench_sources})

@@ -85,3 +85,8 @@ set_tests_properties(DashboardBrowser PROPERTIES LABELS web TIMEOUT 120
 # npm (tests/web/package-lock.json pins it; scripts/test installs it).
 add_test(NAME OpenApiValidator COMMAND ${PHYSIOD_NODE} --test ${PHYSIOD_ROOT}/tests/web/openapi.test.mjs)
 set_tests_properties(OpenApiValidator PROPERTIES LABELS web TIMEOUT 60)
+# The watch under load (bench/watch_load/load.mjs, node's ws from the same lock): a 60-s
+# real-speed session watched by 20 clients with exports and a 200-client REST burst; the
+# functional results asserted, the latency printed (bench/watch_load_study is the 12-min run).
+add_test(NAME WatchLoadSmoke COMMAND ${PHYSIOD_NODE} --test ${PHYSIOD_ROOT}/tests/web/watch_load.test.mjs)
+set_tests_properties(WatchLoadSmoke PROPERTIES LABELS web TIMEOUT 150 ENVIRONMENT "PHYSIOD_BIN=$<TARGET_FILE:physiod>")

@@ -26,7 +26,7 @@
 // got a dropped report, a client got no frames, an export or a REST answer not 200, the
 // paused client not closed although the run was long enough), 2 when it could not run.
 //
-// Run (from the repository root; `npm ci --prefix tests/web` installs ws):
+// Run (`npm ci --prefix tests/web --no-audit --no-fund` installs ws; needs python3):
 //   node bench/watch_load/load.mjs [--physiod build/release/daemon/physiod] [--duration 720]
 //     [--clients 20] [--paused yes|no] [--rest-clients 200] [--rest-seconds 20]
 //     [--exports-every 30] [--json FILE]
@@ -47,6 +47,8 @@ const kRepoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 // --- Names for the numbers -------------------------------------------------------------
 
 const kNsPerMs = 1e6;
+const kNsPerS = 1e9;
+const kUsPerS = 1e6;
 const kMsPerS = 1e3;
 // When the paused client joins, in seconds of session: the others have a steady minute
 // behind them to compare against (the equal window before it joined).
@@ -60,9 +62,10 @@ const kPausedReceiveBufferBytes = 4096;
 const kPausedCloseDeadlineS = 120;
 // The daemon's log line for a stalled watch client closed (api/watch_session.cpp).
 const kStallLogPattern = /watch: \S+: nothing could be written to it for 10000 ms[^\n]*/;
-// The frame-count window starts this long after the last client's open: its join in the
-// daemon's hub follows the 101 it read, and a frame made in between is not for it.
-const kCountWindowMarginNs = 1000n * 1000000n;
+// The frame-count window starts this long (1 s) after the last client's open: the daemon
+// adds a client to its watch after writing the 101, so a frame made just after the
+// client read the 101 may be made before it was added, and is not for it.
+const kCountWindowMarginNs = 1_000_000_000n;
 // After the stop, the clients keep reading this long (ms) so that every frame made before
 // it has arrived before they close (a frame later than that is a latency problem, seen).
 const kDrainMs = 3000;
@@ -72,6 +75,9 @@ const kHealthPollMs = 250;
 const kDaemonStartTimeoutMs = 20000;
 const kClientsOpenTimeoutMs = 10000;
 const kClientCloseTimeoutMs = 2000;
+// The paused client exits once its stdin closes, at most after its last read's 5-s wait
+// (DRAIN_TIMEOUT_S in it) and its start-up (ms).
+const kPausedClientExitTimeoutMs = 8000;
 const kDaemonExitTimeoutMs = 10000;
 // The daemon's VmRSS is sampled this often (ms).
 const kRssSampleMs = 1000;
@@ -96,6 +102,7 @@ host, port, rcvbuf = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 POLL_S = 0.2            # how often the TCP table is read (s)
 DRAIN_TIMEOUT_S = 5.0   # once closed, how long one read may wait for the rest (s)
 HEADER_LIMIT = 8192     # bytes of the 101 answer's head at most
+READ_BYTES = 65536      # one read's size, on stdin and at the end on the socket
 WS_GUID = "258EAFA5-E914-47DA-95CA-C5AB0DC85B11"  # RFC 6455, section 1.3
 ESTABLISHED = "01"      # the st column of /proc/net/tcp (include/net/tcp_states.h)
 
@@ -115,7 +122,7 @@ def tcp_rows():
             yield c[1], c[2], c[3], tx, rx
 
 def wait_for_stdin_eof():
-    while os.read(0, 4096):
+    while os.read(0, READ_BYTES):
         pass
 
 s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
@@ -145,7 +152,7 @@ most_queued, filled_ns, max_daemon_tx, max_own_rx = 0, time.monotonic_ns(), 0, 0
 closed, daemon_side_seen = None, False
 while closed is None:
     ready, _, _ = select.select([0], [], [], POLL_S)
-    if ready and not os.read(0, 4096):
+    if ready and not os.read(0, READ_BYTES):
         emit("not_closed", max_daemon_tx_bytes=max_daemon_tx, max_own_rx_bytes=max_own_rx)
         sys.exit(0)
     daemon_side, own_rx = None, 0
@@ -155,12 +162,13 @@ while closed is None:
         elif local == mine and remote == theirs:
             own_rx = rx
     daemon_side_seen = daemon_side_seen or daemon_side is not None
+    if daemon_side_seen and (daemon_side is None or daemon_side[0] != ESTABLISHED):
+        closed = daemon_side[0] if daemon_side else "gone"
+        break  # not counted below: the close queues the daemon's FIN, one more byte
     daemon_tx = daemon_side[1] if daemon_side else 0
     max_daemon_tx, max_own_rx = max(max_daemon_tx, daemon_tx), max(max_own_rx, own_rx)
     if daemon_tx + own_rx > most_queued:
         most_queued, filled_ns = daemon_tx + own_rx, time.monotonic_ns()
-    if daemon_side_seen and (daemon_side is None or daemon_side[0] != ESTABLISHED):
-        closed = daemon_side[0] if daemon_side else "gone"
 emit("closed_by_daemon", daemon_state=closed, filled_ns=filled_ns,
      max_daemon_tx_bytes=max_daemon_tx, max_own_rx_bytes=max_own_rx)
 
@@ -168,7 +176,7 @@ s.settimeout(DRAIN_TIMEOUT_S)
 drained, how = 0, None
 while how is None:
     try:
-        chunk = s.recv(65536)
+        chunk = s.recv(READ_BYTES)
         if chunk:
             drained += len(chunk)
         else:
@@ -266,7 +274,7 @@ function processRssKb(pid) {
 
 const generatorCpuS = () => {
   const u = process.cpuUsage();
-  return (u.user + u.system) / 1e6;  // µs
+  return (u.user + u.system) / kUsPerS;  // cpuUsage() counts µs
 };
 
 function parseOptions() {
@@ -307,7 +315,10 @@ function startDaemon(binary, dir) {
   const child = spawn(binary, ['--simulate', '--db', join(dir, 's.db'), '--listen', '127.0.0.1:0'],
     { stdio: ['ignore', 'ignore', 'pipe'] });
   const daemon = { child, log: '', stallLine: null, stallSeenNs: null, exited: null };
-  const exited = new Promise((r) => child.on('exit', (code, signal) => { daemon.exited = { code, signal }; r(); }));
+  const exited = new Promise((r) => {
+    child.on('exit', (code, signal) => { daemon.exited = { code, signal }; r(); });
+    child.on('error', (e) => { daemon.exited = { error: String(e) }; r(); });  // it never ran
+  });
   daemon.exitedPromise = exited;
   daemon.url = new Promise((resolveUrl, reject) => {
     const timer = setTimeout(() => reject(new Error(`physiod did not start:\n${daemon.log}`)), kDaemonStartTimeoutMs);
@@ -319,7 +330,6 @@ function startDaemon(binary, dir) {
       const stall = kStallLogPattern.exec(daemon.log);
       if (stall && daemon.stallLine === null) { daemon.stallLine = stall[0]; daemon.stallSeenNs = now(); }
     });
-    child.on('error', reject);
     exited.then(() => reject(new Error(`physiod exited (${JSON.stringify(daemon.exited)}):\n${daemon.log}`)));
   });
   return daemon;
@@ -362,7 +372,7 @@ class Samples {
 }
 
 function openWatchClient(WebSocket, index, watchUrl, samples, originNs) {
-  const c = { index, ws: null, openNs: null, total: 0, catchUp: 0, byClass: {}, answers: {}, dropped: [], closedEarly: null };
+  const c = { index, ws: null, openNs: null, total: 0, catchUp: 0, byClass: {}, answers: {}, dropped: [], closedEarly: null, error: null };
   c.ws = new WebSocket(watchUrl, { perMessageDeflate: false });
   c.ws.on('message', (data, isBinary) => {
     const arrived = now();
@@ -388,6 +398,7 @@ function openWatchClient(WebSocket, index, watchUrl, samples, originNs) {
     c.ws.once('open', () => { c.openNs = now(); resolveOpen(); });
     c.ws.once('error', reject);
   });
+  c.ws.on('error', (e) => { c.error = String(e); });  // after the open: the close that follows is a failure
   c.ws.on('close', (code) => { if (!c.closing) c.closedEarly = code; });
   return c;
 }
@@ -451,7 +462,7 @@ async function restBurst(base, token, clients, seconds) {
     }
   };
   await Promise.all(Array.from({ length: clients }, loop));
-  const wallS = Number(now() - started) / 1e9;
+  const wallS = Number(now() - started) / kNsPerS;
   agent.destroy();
   const stats = summarize(latencies);
   const non200 = Object.entries(statuses).filter(([s]) => s !== '200').reduce((n, [, k]) => n + k, 0);
@@ -461,8 +472,17 @@ async function restBurst(base, token, clients, seconds) {
 
 // --- The run ---------------------------------------------------------------------------
 
+const kUsage = 'usage: node bench/watch_load/load.mjs [--physiod PATH] [--duration S] [--clients N] [--paused yes|no] ' +
+  '[--rest-clients N] [--rest-seconds S] [--exports-every S] [--json FILE]';
+
 async function main() {
-  const o = parseOptions();
+  let o;
+  try {
+    o = parseOptions();
+  } catch (e) {
+    console.error(`load.mjs: ${e.message}\n${kUsage}`);
+    return 2;
+  }
   const require = createRequire(join(kRepoRoot, 'tests/web/package.json'));
   let WebSocket;
   try {
@@ -510,7 +530,7 @@ async function main() {
     if (started.status !== 201) throw new Error(`POST /api/v1/sessions: ${started.status} ${await started.text()}`);
     const sessionId = (await started.json()).id;
     const sessionStartNs = now();
-    const sinceStartS = () => Number(now() - sessionStartNs) / 1e9;
+    const sinceStartS = () => Number(now() - sessionStartNs) / kNsPerS;
 
     worker = new Worker(fileURLToPath(import.meta.url), { workerData: { base, token } });
     const rounds = [];
@@ -544,7 +564,7 @@ async function main() {
     let pausedPythonCpuS = null;
     if (paused) {
       paused.child.stdin.end();  // it may exit now
-      await withTimeout(paused.exitedPromise, kClientCloseTimeoutMs * 3, 'the paused client').catch(() => paused.child.kill('SIGKILL'));
+      await withTimeout(paused.exitedPromise, kPausedClientExitTimeoutMs, 'the paused client').catch(() => paused.child.kill('SIGKILL'));
       pausedPythonCpuS = paused.events.cpu?.cpu_s ?? null;
     }
     await worker.terminate();
@@ -559,12 +579,12 @@ async function main() {
     rssTimer = null;
 
     // --- Figures ---
-    const toS = (ns) => Number(ns - sessionStartNs) / 1e9;
+    const toS = (ns) => Number(ns - sessionStartNs) / kNsPerS;
     // A sample's made time in ms from the session's start.
     const sessionOffsetMs = Number(sessionStartNs - originNs) / kNsPerMs;
     const madeSessionMs = (i) => samples.madeMs[i] - sessionOffsetMs;
     const cpuFigures = (a, b, extra = 0) => {
-      const wallS = Number(b.t - a.t) / 1e9;
+      const wallS = Number(b.t - a.t) / kNsPerS;
       const daemonS = b.daemon - a.daemon;
       const generatorS = b.generator - a.generator + extra;
       return { wall_s: wallS, daemon_cpu_s: daemonS, daemon_pct_of_one_core: (100 * daemonS) / wallS,
@@ -592,7 +612,7 @@ async function main() {
       if (m > windowFromMs && m <= windowToMs) inWindow[samples.client[i]] += 1;
     }
     report.clients = clients.map((c) => ({ index: c.index, frames: c.total, frames_in_window: inWindow[c.index],
-      catch_up_frames: c.catchUp, by_class: c.byClass, dropped_reports: c.dropped, closed_early: c.closedEarly }));
+      catch_up_frames: c.catchUp, by_class: c.byClass, dropped_reports: c.dropped, closed_early: c.closedEarly, error: c.error }));
     const minFrames = Math.min(...inWindow);
     const maxFrames = Math.max(...inWindow);
     report.frames_per_client = { window_from_s: windowFromMs / kMsPerS, window_to_s: windowToMs / kMsPerS,
@@ -602,7 +622,7 @@ async function main() {
     for (const c of clients) {
       if (c.total === 0 || inWindow[c.index] === 0) failures.push(`watch client ${c.index} got no frames`);
       if (c.dropped.length) failures.push(`watch client ${c.index} got dropped reports: ${JSON.stringify(c.dropped)}`);
-      if (c.closedEarly !== null) failures.push(`watch client ${c.index} was closed by the daemon (code ${c.closedEarly})`);
+      if (c.closedEarly !== null) failures.push(`watch client ${c.index} was closed by the daemon (code ${c.closedEarly}${c.error ? `, ${c.error}` : ''})`);
     }
 
     // Exports.
@@ -685,7 +705,7 @@ async function main() {
     rmSync(dir, { recursive: true, force: true });
   }
   report.daemon = { binary: o.physiod, exit: daemon.exited, log_warnings_errors: daemon.log.split('\n').filter((l) => /^<[0-4]>/.test(l)) };
-  if (daemon.exited && daemon.exited.signal !== 'SIGTERM' && daemon.exited.code !== 0) failures.push(`physiod ended with ${JSON.stringify(daemon.exited)}`);
+  if (daemon.exited && !daemon.exited.error && daemon.exited.signal !== 'SIGTERM' && daemon.exited.code !== 0) failures.push(`physiod ended with ${JSON.stringify(daemon.exited)}`);
   report.machine.loadavg_end = loadavg();
   report.failures = failures;
   printReport(report);
