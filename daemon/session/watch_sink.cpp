@@ -38,6 +38,7 @@ void WatchSink::stride(const phase::StrideEvent& stride) {
 }
 
 void WatchSink::phase_change(const phase::PhaseChange& c) {
+  phase_ = c.to;
   hub_.publish_kept(KeptFor::session, "phase", WatchClass::phase,
                     frame_text(phase_change_json(c.t_s, c.t_start_s, c.from, c.to, c.confidence)));
 }
@@ -74,6 +75,12 @@ void WatchSink::session_started(std::int64_t session_id, std::int64_t, double) {
   hub_.forget(KeptFor::session);
   hub_.publish_kept(KeptFor::session, "session", WatchClass::session,
                     frame_text(session_json(session_id, "running", 0.0)));
+  // The session's detector starts anew, at rest (session_stages.cpp): said at once, so
+  // that a client (a late joiner too) shows the phase the session is in before its first
+  // change. Confidence 1: rest here is the start's, not a detection.
+  hub_.publish_kept(KeptFor::session, "phase", WatchClass::phase,
+                    frame_text(phase_change_json(0.0, 0.0, phase_, ExercisePhase::rest, 1.0)));
+  phase_ = ExercisePhase::rest;
 }
 
 void WatchSink::session_resumed(const ResumedSession& r) {

@@ -1,7 +1,8 @@
 // The session pipeline's results as WebSocket watch frames (DESIGN.md "WebSocket
 // frames"): "imu" thinned to kImuFrameHz, "stride", "phase", "breath", "cue" (the protocol's
 // events), "zone" (after each breath of a session), "session" (a start, the protocol's end:
-// recovering, a stop), "model", "marker" and "status" (a device's). The hub keeps for late
+// recovering, a stop), "model", "marker" and "status" (a device's); a start also says its
+// phase (rest: the session's detector starts anew). The hub keeps for late
 // joiners the latest of what says where things stand: each device's status, and of the
 // session its state, phase, zone, last cue given, last breath and each output's model. The JSON
 // is made here, on the pipeline's thread; the hub sends it outside its lock
@@ -13,6 +14,7 @@
 
 #include "api/watch_hub.h"
 #include "daemon/session/pipeline_sink.h"
+#include "model/common/exercise_phase.h"
 
 namespace physiod::daemon::session {
 
@@ -40,6 +42,7 @@ class WatchSink final : public PipelineSink {
   api::WatchHub& hub_;
   double next_imu_frame_s_ = -1e300;  // session time of the next "imu" frame
   std::optional<std::int64_t> session_id_;  // the running session's
+  ExercisePhase phase_ = ExercisePhase::rest;  // the last phase change's, for the start's frame
 };
 
 }  // namespace physiod::daemon::session
