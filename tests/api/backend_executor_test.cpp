@@ -13,10 +13,8 @@
 #include <optional>
 #include <thread>
 
-#include "api/listener.h"
-#include "api/static_files.h"
-#include "api/watch_hub.h"
 #include "tests/api/fixed_backend.h"
+#include "tests/api/loopback_server.h"
 #include "tests/support/raw_http.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/watch_client.h"
@@ -25,46 +23,34 @@ namespace physiod::api {
 namespace {
 
 using namespace std::chrono_literals;
-constexpr const char* kToken = "backend-executor-test-token-0123";
+using test_support::kToken;
 
 class Server {
  public:
-  explicit Server(bool backend_executor) : files_(dir_.path()) {
-    if (backend_executor) {
-      options_.backend = backend_ioc_.get_executor();
-      backend_thread_ = std::thread([this] { backend_ioc_.run(); });
-    }
-    listener_ = std::make_shared<Listener>(
-        ioc_, bind_acceptor(ioc_, boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0)),
-        nullptr, ctx_, options_);
-    listener_->start();
-    thread_ = std::thread([this] { ioc_.run(); });
+  explicit Server(bool backend_executor) : server_(backend_, dir_.path(), options_with(backend_executor)) {
+    if (backend_executor) backend_thread_ = std::thread([this] { backend_ioc_.run(); });
   }
   ~Server() {
-    ioc_.stop();
-    thread_.join();
     work_.reset();
     backend_ioc_.stop();
     if (backend_thread_.joinable()) backend_thread_.join();
   }
-  int port() const { return listener_->local_endpoint().port(); }
-  WatchHub& hub() { return hub_; }
+  int port() const { return server_.port(); }
+  WatchHub& hub() { return server_.hub(); }
   FixedBackend& backend() { return backend_; }
 
  private:
-  test::TempDir dir_;
-  FixedBackend backend_;
-  StaticFiles files_;
-  WatchHub hub_{R"({"class":"version"})"};
-  AccessPolicy access_{kToken, false};
-  RouteContext ctx_{backend_, files_, &hub_, &access_};
-  ServerOptions options_;
-  boost::asio::io_context ioc_;
+  ServerOptions options_with(bool backend_executor) {
+    ServerOptions o;
+    if (backend_executor) o.backend = backend_ioc_.get_executor();
+    return o;
+  }
   boost::asio::io_context backend_ioc_;
   boost::asio::executor_work_guard<boost::asio::io_context::executor_type> work_{backend_ioc_.get_executor()};
-  std::shared_ptr<Listener> listener_;
-  std::thread thread_;
   std::thread backend_thread_;
+  test::TempDir dir_;
+  FixedBackend backend_;
+  test_support::LoopbackServer server_;
 };
 
 // Holds GET /api/v1/sessions inside the backend, publishes a frame, and returns what the

@@ -12,9 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "api/listener.h"
-#include "api/static_files.h"
-#include "api/watch_hub.h"
+#include "tests/api/loopback_server.h"
 #include "tests/support/raw_http.h"
 #include "tests/support/temp_dir.h"
 
@@ -43,40 +41,14 @@ class ThrowingBackend final : public Backend {
 
 class Server {
  public:
-  explicit Server(const std::filesystem::path& web) : files_(web) {
-    options_.log = [this](int priority, std::string_view m) {
-      std::lock_guard lock(mutex_);
-      lines_.push_back("<" + std::to_string(priority) + ">" + std::string(m));
-    };
-    listener_ = std::make_shared<Listener>(
-        ioc_, bind_acceptor(ioc_, boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0)), nullptr, ctx_,
-        options_);
-    listener_->start();
-    thread_ = std::thread([this] { ioc_.run(); });
-  }
-  ~Server() {
-    ioc_.stop();
-    thread_.join();
-  }
-  int port() const { return listener_->local_endpoint().port(); }
-  FaultReport faults() const { return snapshot(*options_.faults); }
-  std::vector<std::string> lines() {
-    std::lock_guard lock(mutex_);
-    return lines_;
-  }
+  explicit Server(const std::filesystem::path& web) : server_(backend_, web, ServerOptions{}, false) {}
+  int port() const { return server_.port(); }
+  FaultReport faults() const { return snapshot(*server_.options().faults); }
+  std::vector<std::string> lines() { return server_.lines(); }
 
  private:
   ThrowingBackend backend_;
-  StaticFiles files_;
-  WatchHub hub_{"{\"class\":\"version\"}"};
-  AccessPolicy access_{"http-server-test-token-0123", false};
-  RouteContext ctx_{backend_, files_, &hub_, &access_};
-  ServerOptions options_;
-  boost::asio::io_context ioc_;
-  std::shared_ptr<Listener> listener_;
-  std::thread thread_;
-  std::mutex mutex_;
-  std::vector<std::string> lines_;
+  test_support::LoopbackServer server_;
 };
 
 TEST(HttpServer, AnExceptionWhileRoutingIs500AndTheServerServesOn) {

@@ -15,10 +15,8 @@
 #include <thread>
 #include <vector>
 
-#include "api/listener.h"
-#include "api/static_files.h"
-#include "api/watch_hub.h"
 #include "tests/api/fixed_backend.h"
+#include "tests/api/loopback_server.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/watch_client.h"
 
@@ -47,51 +45,27 @@ void publish_overflow(WatchHub& hub) {
 class Server {
  public:
   explicit Server(std::chrono::milliseconds stall_timeout = ServerOptions{}.watch_stall_timeout)
-      : files_(dir_.path()) {
-    options_.watch_stall_timeout = stall_timeout;
-    options_.log = [this](int, std::string_view m) {
-      std::lock_guard lock(mutex_);
-      lines_.emplace_back(m);
-    };
-    listener_ = std::make_shared<Listener>(
-        ioc_, bind_acceptor(ioc_, boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0)),
-        nullptr, ctx_, options_);
-    listener_->start();
-    thread_ = std::thread([this] { ioc_.run(); });
-  }
-  ~Server() {
-    ioc_.stop();
-    thread_.join();
-  }
-  int port() const { return listener_->local_endpoint().port(); }
-  WatchHub& hub() { return hub_; }
-  bool logged(const std::string& needle) {
-    std::lock_guard lock(mutex_);
-    for (const std::string& l : lines_)
-      if (l.find(needle) != std::string::npos) return true;
-    return false;
-  }
+      : server_(backend_, dir_.path(), options_with(stall_timeout)) {}
+  int port() const { return server_.port(); }
+  WatchHub& hub() { return server_.hub(); }
+  bool logged(const std::string& needle) { return server_.logged(needle); }
   // Waits (5 s at most) until the hub has `n` clients.
   bool clients_become(std::size_t n) {
     for (auto end = std::chrono::steady_clock::now() + 5s; std::chrono::steady_clock::now() < end;
          std::this_thread::sleep_for(10ms))
-      if (hub_.clients() == n) return true;
+      if (hub().clients() == n) return true;
     return false;
   }
 
  private:
+  static ServerOptions options_with(std::chrono::milliseconds stall_timeout) {
+    ServerOptions o;
+    o.watch_stall_timeout = stall_timeout;
+    return o;
+  }
   test::TempDir dir_;
   FixedBackend backend_;
-  StaticFiles files_;
-  WatchHub hub_{R"({"class":"version"})"};
-  AccessPolicy access_{"watch-session-test-token-0123", true};
-  RouteContext ctx_{backend_, files_, &hub_, &access_};
-  ServerOptions options_;
-  boost::asio::io_context ioc_;
-  std::shared_ptr<Listener> listener_;
-  std::thread thread_;
-  std::mutex mutex_;
-  std::vector<std::string> lines_;
+  test_support::LoopbackServer server_;
 };
 
 std::string numbered(WatchClass cls, int n) { return json{{"class", to_string(cls)}, {"n", n}}.dump(); }
