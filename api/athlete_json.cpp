@@ -20,13 +20,6 @@ constexpr NumberRange kMarkerTime{"t_s", 0.0, 86400.0};
 
 nlohmann::json optional_json(const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
-std::variant<nlohmann::json, BodyError> parse_object(std::string_view body) {
-  nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
-  if (j.is_discarded()) return BodyError{http::status::unsupported_media_type, "the body is not JSON"};
-  if (!j.is_object()) return shape_error("the body must be a JSON object");
-  return j;
-}
-
 }  // namespace
 
 std::variant<AthleteFields, BodyError> parse_athlete_fields(const nlohmann::json& a, std::string_view prefix) {
@@ -47,7 +40,7 @@ std::variant<AthleteFields, BodyError> parse_athlete_fields(const nlohmann::json
 }
 
 std::variant<AthleteFields, BodyError> parse_athlete_body(std::string_view body) {
-  auto j = parse_object(body);
+  auto j = parse_body_object(body);
   if (BodyError* e = std::get_if<BodyError>(&j)) return *e;
   return parse_athlete_fields(std::get<nlohmann::json>(j), "");
 }
@@ -72,7 +65,7 @@ nlohmann::json to_json(const std::vector<AthleteView>& athletes) {
 }
 
 std::variant<MarkerRequest, BodyError> parse_marker(std::string_view body) {
-  auto parsed = parse_object(body);
+  auto parsed = parse_body_object(body);
   if (BodyError* e = std::get_if<BodyError>(&parsed)) return *e;
   const nlohmann::json& j = std::get<nlohmann::json>(parsed);
   if (std::optional<BodyError> e = refuse_unknown_members(j, {"text", "t_s"}, "")) return *e;

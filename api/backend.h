@@ -10,6 +10,10 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "api/calibration_reference.h"
+#include "api/calibration_views.h"
 #include "api/fault_counters.h"
 
 namespace physiod::api {
@@ -179,6 +183,40 @@ struct StreamedExport {
 // models, models/vo2, models/vco2}.
 enum class SessionExport { breaths_csv, session_csv, events, models, vo2_model, vco2_model };
 
+struct CalibrationReply {
+  Outcome outcome = Outcome::ok;
+  std::string message;
+  std::optional<CalibrationView> calibration;
+};
+
+// POST /api/v1/calibrations: the guided 12-pose procedure on the live IMU, judged against
+// the reference (a location or a stated field, calibration_reference.h), each pose held
+// still for hold_s (default: the procedure's, 2 s).
+struct ProcedureRequest {
+  ReferenceRequest reference;
+  std::optional<double> hold_s;
+};
+// POST /api/v1/calibrations/procedure/{skip, retry, cancel, finish}.
+enum class ProcedureCommand { skip, retry, cancel, finish };
+struct ProcedureReply {
+  Outcome outcome = Outcome::ok;
+  std::string message;
+  std::optional<ProcedureStatus> procedure;
+};
+
+// PUT /api/v1/simulation/imu (physiod --simulate only): the simulated IMU held still in a
+// pose (pose_set.h: the up direction in the sensor frame, the heading of its reference
+// axis), so that a test can tumble it through a calibration; DELETE gives it back to the
+// simulated athlete's ankle.
+struct SimulatedPose {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  double heading_deg = 0.0;
+};
+struct SimulationReply {
+  Outcome outcome = Outcome::ok;
+  std::string message;
+};
+
 // Thrown by a backend call that cannot be answered now because the store cannot (its file
 // locked by another process for longer than the wait, an I/O error, the disk full, the file
 // unreadable): the router answers 503 with Retry-After, the message saying why. Anything
@@ -212,6 +250,22 @@ class Backend {
   virtual AthleteReply delete_athlete(std::int64_t id, bool cascade) = 0;
   // Everything stored about the athlete, as one JSON document.
   virtual ExportReply export_athlete(std::int64_t id) const = 0;
+
+  // The guided calibration: started (created) between sessions (conflict during one, or
+  // while another runs), its state (not_found when none ever ran), and the coach's commands
+  // (conflict when none runs; retry's pose from 1).
+  virtual ProcedureReply start_calibration(const ProcedureRequest& request) = 0;
+  virtual ProcedureReply calibration_procedure() const = 0;
+  virtual ProcedureReply command_calibration(ProcedureCommand command, std::optional<int> pose) = 0;
+  // The stored calibrations, newest first; one; one made active (conflict during a
+  // session: a session's calibration is fixed for it); one made offline (`physio
+  // calibrate`'s JSON: created, or unprocessable naming what is wrong with it).
+  virtual std::vector<CalibrationView> calibrations() const = 0;
+  virtual CalibrationReply calibration(std::int64_t id) const = 0;
+  virtual CalibrationReply activate_calibration(std::int64_t id) = 0;
+  virtual CalibrationReply import_calibration(const std::string& json) = 0;
+  // --simulate only (not_found otherwise): a pose to hold, or none (back on the ankle).
+  virtual SimulationReply hold_simulated_imu(const std::optional<SimulatedPose>& pose) = 0;
 };
 
 }  // namespace physiod::api

@@ -8,6 +8,13 @@
 
 namespace physiod::api {
 
+std::variant<nlohmann::json, BodyError> parse_body_object(std::string_view body) {
+  nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
+  if (j.is_discarded()) return BodyError{http::status::unsupported_media_type, "the body is not JSON"};
+  if (!j.is_object()) return shape_error("the body must be a JSON object");
+  return j;
+}
+
 BodyError shape_error(std::string message) { return {http::status::bad_request, std::move(message)}; }
 BodyError impossible_error(std::string message) { return {http::status::unprocessable_entity, std::move(message)}; }
 

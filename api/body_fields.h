@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <variant>
 
 #include "api/http_types.h"
 
@@ -15,6 +16,10 @@ namespace physiod::api {
 
 BodyError shape_error(std::string message);       // 400
 BodyError impossible_error(std::string message);  // 422
+
+// The body as a JSON object: 415 when it is not JSON (whatever its Content-Type said),
+// 400 when it is JSON but not an object.
+std::variant<nlohmann::json, BodyError> parse_body_object(std::string_view body);
 
 // A member the route does not know is refused, not ignored: a client that misspells
 // "mass_kg" as "mass" would otherwise store an athlete without a mass and never learn why.

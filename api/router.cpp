@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "api/athlete_json.h"
+#include "api/body_fields.h"
+#include "api/calibration_procedure_json.h"
 #include "api/json_mapping.h"
 #include "api/openapi_document.h"
 #include "api/routes.h"
@@ -80,6 +82,19 @@ Response session_response(const Request& req, const SessionReply& r) {
 }
 Response athlete_response(const Request& req, const AthleteReply& r) {
   return reply_response(req, r.outcome, r.message, r.athlete);
+}
+
+Response calibration_response(const Request& req, const CalibrationReply& r) {
+  return reply_response(req, r.outcome, r.message, r.calibration);
+}
+Response procedure_response(const Request& req, const ProcedureReply& r) {
+  if (!r.procedure) return error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
+  return json_response(status_of(r.outcome), nlohmann::json(procedure_json(*r.procedure)), req.version(),
+                       req.keep_alive());
+}
+Response simulation_response(const Request& req, const SimulationReply& r) {
+  if (r.outcome != Outcome::ok) return error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
+  return json_response(http::status::ok, nlohmann::json{{"message", r.message}}, req.version(), req.keep_alive());
 }
 
 // The session's state beside a session's export: a running session's is what is stored so far.
@@ -235,6 +250,42 @@ Response dispatch(const Request& req, const RouteMatch& m, std::string_view targ
       return athlete_response(req, ctx.backend.update_athlete(*m.id, std::get<AthleteFields>(parsed)));
     }
     case RouteId::athlete_export: return export_response(req, ctx.backend.export_athlete(*m.id));
+    case RouteId::calibrations: {
+      if (is_read(req))
+        return json_response(http::status::ok, to_json(ctx.backend.calibrations()), req.version(), req.keep_alive());
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
+      const auto parsed = parse_procedure_request(req.body());
+      if (const BodyError* error = std::get_if<BodyError>(&parsed)) return body_error(req, *error);
+      return procedure_response(req, ctx.backend.start_calibration(std::get<ProcedureRequest>(parsed)));
+    }
+    case RouteId::calibration_procedure: return procedure_response(req, ctx.backend.calibration_procedure());
+    case RouteId::calibration_skip:
+      return procedure_response(req, ctx.backend.command_calibration(ProcedureCommand::skip, std::nullopt));
+    case RouteId::calibration_retry: {
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
+      const auto pose = parse_retry_pose(req.body());
+      if (const BodyError* error = std::get_if<BodyError>(&pose)) return body_error(req, *error);
+      return procedure_response(req, ctx.backend.command_calibration(ProcedureCommand::retry, std::get<int>(pose)));
+    }
+    case RouteId::calibration_cancel:
+      return procedure_response(req, ctx.backend.command_calibration(ProcedureCommand::cancel, std::nullopt));
+    case RouteId::calibration_finish:
+      return procedure_response(req, ctx.backend.command_calibration(ProcedureCommand::finish, std::nullopt));
+    case RouteId::calibration_import: {
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
+      const auto object = parse_body_object(req.body());
+      if (const BodyError* error = std::get_if<BodyError>(&object)) return body_error(req, *error);
+      return calibration_response(req, ctx.backend.import_calibration(req.body()));
+    }
+    case RouteId::calibration: return calibration_response(req, ctx.backend.calibration(*m.id));
+    case RouteId::calibration_activate: return calibration_response(req, ctx.backend.activate_calibration(*m.id));
+    case RouteId::simulation_imu: {
+      if (req.method() == http::verb::delete_) return simulation_response(req, ctx.backend.hold_simulated_imu(std::nullopt));
+      if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
+      const auto pose = parse_simulated_pose(req.body());
+      if (const BodyError* error = std::get_if<BodyError>(&pose)) return body_error(req, *error);
+      return simulation_response(req, ctx.backend.hold_simulated_imu(std::get<SimulatedPose>(pose)));
+    }
   }
   return error_response(http::status::internal_server_error, "unrouted", req.version(), req.keep_alive());
 }

@@ -18,7 +18,9 @@ std::vector<Operation> read_only(const std::vector<http_status>& statuses) {
 
 std::vector<RouteSpec> with_store_statuses(std::vector<RouteSpec> routes) {
   for (RouteSpec& r : routes) {
-    if (r.id == RouteId::health || r.id == RouteId::watch || r.id == RouteId::openapi) continue;
+    if (r.id == RouteId::health || r.id == RouteId::watch || r.id == RouteId::openapi ||
+        r.id == RouteId::simulation_imu)
+      continue;
     for (Operation& op : r.operations) op.statuses.push_back(http_status::service_unavailable);
   }
   return routes;
@@ -28,6 +30,9 @@ const std::vector<RouteSpec>& table() {
   // A download: the file, or no such session / athlete.
   static const std::vector<http_status> kExportStatuses = {http_status::ok, http_status::unauthorized,
                                                            http_status::not_found};
+  // skip, cancel, finish: the procedure's new state, or none is running.
+  static const std::vector<Operation> kProcedureCommand = {
+      {verb::post, {http_status::ok, http_status::unauthorized, http_status::conflict}}};
   static const std::vector<RouteSpec> kTable = with_store_statuses({
       {RouteId::health,
        kHealthPath,
@@ -88,6 +93,43 @@ const std::vector<RouteSpec>& table() {
          {http_status::no_content, http_status::bad_request, http_status::unauthorized, http_status::not_found,
           http_status::conflict}}}},
       {RouteId::athlete_export, "/api/v1/athletes/{id}/export", read_only(kExportStatuses)},
+      {RouteId::calibrations,
+       "/api/v1/calibrations",
+       {{verb::get, {http_status::ok, http_status::unauthorized}},
+        {verb::head, {http_status::ok, http_status::unauthorized}},
+        {verb::post,
+         {http_status::created, http_status::bad_request, http_status::unauthorized, http_status::conflict,
+          http_status::unsupported_media_type, http_status::unprocessable_entity}}}},
+      {RouteId::calibration_procedure,
+       "/api/v1/calibrations/procedure",
+       read_only({http_status::ok, http_status::unauthorized, http_status::not_found})},
+      {RouteId::calibration_skip, "/api/v1/calibrations/procedure/skip", kProcedureCommand},
+      {RouteId::calibration_retry,
+       "/api/v1/calibrations/procedure/retry",
+       {{verb::post,
+         {http_status::ok, http_status::bad_request, http_status::unauthorized, http_status::conflict,
+          http_status::unsupported_media_type, http_status::unprocessable_entity}}}},
+      {RouteId::calibration_cancel, "/api/v1/calibrations/procedure/cancel", kProcedureCommand},
+      {RouteId::calibration_finish, "/api/v1/calibrations/procedure/finish", kProcedureCommand},
+      {RouteId::calibration_import,
+       "/api/v1/calibrations/import",
+       {{verb::post,
+         {http_status::created, http_status::bad_request, http_status::unauthorized,
+          http_status::unsupported_media_type, http_status::unprocessable_entity}}}},
+      {RouteId::calibration,
+       "/api/v1/calibrations/{id}",
+       read_only({http_status::ok, http_status::unauthorized, http_status::not_found})},
+      {RouteId::calibration_activate,
+       "/api/v1/calibrations/{id}/activate",
+       {{verb::post,
+         {http_status::ok, http_status::unauthorized, http_status::not_found, http_status::conflict,
+          http_status::unprocessable_entity}}}},
+      {RouteId::simulation_imu,
+       "/api/v1/simulation/imu",
+       {{verb::put,
+         {http_status::ok, http_status::bad_request, http_status::unauthorized, http_status::not_found,
+          http_status::unsupported_media_type, http_status::unprocessable_entity}},
+        {verb::delete_, {http_status::ok, http_status::unauthorized, http_status::not_found}}}},
   });
   return kTable;
 }

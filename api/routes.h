@@ -45,6 +45,16 @@ enum class RouteId {
   athletes,
   athlete,
   athlete_export,
+  calibrations,
+  calibration_procedure,
+  calibration_skip,
+  calibration_retry,
+  calibration_cancel,
+  calibration_finish,
+  calibration_import,
+  calibration,
+  calibration_activate,
+  simulation_imu,
 };
 
 struct Operation {

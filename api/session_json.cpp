@@ -27,9 +27,9 @@ BodyError impossible(std::string message) { return impossible_error(std::move(me
 }  // namespace
 
 std::variant<SessionStart, BodyError> parse_session_start(std::string_view body) {
-  const nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
-  if (j.is_discarded()) return BodyError{http::status::unsupported_media_type, "the body is not JSON"};
-  if (!j.is_object()) return shape("the body must be a JSON object");
+  const auto parsed = parse_body_object(body);
+  if (const BodyError* e = std::get_if<BodyError>(&parsed)) return *e;
+  const nlohmann::json& j = std::get<nlohmann::json>(parsed);
   if (std::optional<BodyError> e = refuse_unknown_members(j, {"athlete", "athlete_id", "client_utc"}, "")) return *e;
   SessionStart s;
   const auto a = j.find("athlete");

@@ -26,6 +26,18 @@ class StubBackend final : public Backend {
   AthleteReply update_athlete(std::int64_t, const AthleteFields&) override { return {Outcome::not_found, "none here", {}}; }
   AthleteReply delete_athlete(std::int64_t, bool) override { return {Outcome::not_found, "none here", {}}; }
   ExportReply export_athlete(std::int64_t) const override { return {Outcome::not_found, "none here"}; }
+  ProcedureReply start_calibration(const ProcedureRequest&) override { return {Outcome::conflict, "none here", {}}; }
+  ProcedureReply calibration_procedure() const override { return {Outcome::not_found, "none here", {}}; }
+  ProcedureReply command_calibration(ProcedureCommand, std::optional<int>) override {
+    return {Outcome::conflict, "none here", {}};
+  }
+  std::vector<CalibrationView> calibrations() const override { return {}; }
+  CalibrationReply calibration(std::int64_t) const override { return {Outcome::not_found, "none here", {}}; }
+  CalibrationReply activate_calibration(std::int64_t) override { return {Outcome::not_found, "none here", {}}; }
+  CalibrationReply import_calibration(const std::string&) override { return {Outcome::unprocessable, "none here", {}}; }
+  SimulationReply hold_simulated_imu(const std::optional<SimulatedPose>&) override {
+    return {Outcome::not_found, "none here"};
+  }
 };
 
 void BM_RouteHealth(benchmark::State& state) {

@@ -53,7 +53,7 @@ double thread_cpu_s() {
 class CountingSink final : public PipelineSink {
  public:
   explicit CountingSink(SimulatedAthlete* athlete = nullptr) : athlete_(athlete) {}
-  void imu_sample(double, const drivers::imu::ImuSample&) override { ++results; }
+  void imu_sample(double, const drivers::imu::ImuSample&, const drivers::imu::ImuSample&) override { ++results; }
   void stride(const phase::StrideEvent&) override { ++results; }
   void phase_change(const phase::PhaseChange&) override { ++results; }
   void breath(double, const signal::BreathRecord&, const BreathCleaning&) override { ++results; }

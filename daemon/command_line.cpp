@@ -62,6 +62,7 @@ CommandLineResult parse_command_line(const std::vector<std::string>& argv) {
     else if (name == "--db") target = &c.database;
     else if (name == "--listen") target = &c.listen;
     else if (name == "--simulate-truth") target = &c.simulate_truth;
+    else if (name == "--simulate-imu-errors") target = &c.simulate_imu_errors;
     if (target) {
       *target = value();
       if (!*target) return {std::nullopt, "option " + name + " needs a value"};
@@ -80,7 +81,7 @@ CommandLineResult parse_command_line(const std::vector<std::string>& argv) {
 
 std::string usage() {
   return "usage: physiod [--config FILE] [--db FILE] [--listen HOST:PORT] [--simulate [--speed K] [--simulate-truth FILE]]\n"
-         "               [--simulate-bus-drop AT:FOR] [--version] [--help]\n"
+         "               [--simulate-bus-drop AT:FOR] [--simulate-imu-errors FILE] [--version] [--help]\n"
          "\n"
          "  --config FILE       JSON configuration (keys below; all optional)\n"
          "  --db FILE           SQLite database (overrides 'database'); its folder is the state folder\n"
@@ -89,6 +90,8 @@ std::string usage() {
          "  --speed K           with --simulate: devices and session clock K times real time (1-100)\n"
          "  --simulate-truth F  with --simulate: write what the simulators did to F (JSON lines)\n"
          "  --simulate-bus-drop AT:FOR  with --simulate: the IMU bus stuck from AT s for FOR s\n"
+         "  --simulate-imu-errors F  with --simulate: the IMU reads raw = D v + b per sensor, from F:\n"
+         "                      {\"accel\": {\"D\": 3x3, \"b\": [m/s^2]}, \"mag\": {\"D\": 3x3, \"b\": [uT]}}\n"
          "  --version           print the version and exit\n"
          "\n"
          "API token: every write and export needs it (Authorization: Bearer TOKEN; ?token=TOKEN on\n"

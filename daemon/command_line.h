@@ -22,6 +22,7 @@ struct CommandLine {
   double speed = 1.0;
   // --simulate only: where the simulators write their truth (simulation_truth.h).
   std::optional<std::string> simulate_truth;
+  std::optional<std::string> simulate_imu_errors;  // a JSON file: the simulated IMU's sensor errors
   // --simulate only: the simulated IMU bus stuck from AT for FOR seconds of the daemon's
   // clock (a bus drop), as --simulate-bus-drop AT:FOR.
   std::optional<std::pair<double, double>> simulate_bus_drop;

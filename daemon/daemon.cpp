@@ -25,7 +25,10 @@
 #include "daemon/sd_notify.h"
 #include "daemon/socket_activation.h"
 #include "daemon/state_folder.h"
+#include "daemon/calibration_run.h"
+#include "daemon/calibration_service.h"
 #include "daemon/simulated_athlete.h"
+#include "daemon/simulated_hand.h"
 #include "daemon/simulation_truth.h"
 #include "daemon/state_paths.h"
 #include "daemon/session/cue_sink.h"
@@ -104,9 +107,12 @@ int run_daemon(const CommandLine& args, Logger& log) {
   if (args.listen) config.listen = *args.listen;
   if (args.simulate) config.simulate = true;
   log.set_threshold(level_from(config.log_level));
-  if (!config.simulate && (args.speed != 1.0 || args.simulate_truth || args.simulate_bus_drop)) {
+  if (!config.simulate && (args.speed != 1.0 || args.simulate_truth || args.simulate_bus_drop || args.simulate_imu_errors)) {
     log.error(std::string("physiod: ") +
-              (args.simulate_truth ? "--simulate-truth" : args.simulate_bus_drop ? "--simulate-bus-drop" : "--speed") +
+              (args.simulate_truth        ? "--simulate-truth"
+               : args.simulate_bus_drop   ? "--simulate-bus-drop"
+               : args.simulate_imu_errors ? "--simulate-imu-errors"
+                                          : "--speed") +
               " needs the simulated devices (--simulate)");
     return 2;
   }
@@ -232,6 +238,20 @@ int run_daemon(const CommandLine& args, Logger& log) {
       return 1;
     }
   }
+  // --simulate: the IMU's sensor errors, and the hand that holds it for a calibration.
+  std::shared_ptr<SimulatedHand> hand;
+  if (config.simulate) {
+    SimulatedSensorErrors errors;
+    if (args.simulate_imu_errors) {
+      const auto read = read_sensor_errors(*args.simulate_imu_errors);
+      if (const std::string* error = std::get_if<std::string>(&read)) {
+        log.error("physiod: --simulate-imu-errors " + *args.simulate_imu_errors + ": " + *error);
+        return 2;
+      }
+      errors = std::get<SimulatedSensorErrors>(read);
+    }
+    hand = std::make_shared<SimulatedHand>(errors);
+  }
   std::shared_ptr<SimulatedAthlete> athlete;
   if (config.simulate) {
     SimulatedAthleteOptions o;
@@ -245,9 +265,12 @@ int run_daemon(const CommandLine& args, Logger& log) {
   std::vector<session::PipelineSink*> sink_list{&watch_sink, &store_sink};
   if (athlete) sink_list.push_back(&cue_sink.emplace(*athlete));
   session::FanOutSink sinks(std::move(sink_list));
+  // Published on the pipeline's thread, as the sinks are.
+  CalibrationRun calibration_run([&watch_sink](const api::ProcedureStatus& s) { watch_sink.calibration(s); });
   session::SessionPipelineOptions pipeline_options;
   pipeline_options.clock = clock;
   pipeline_options.t0_ns = clock.now_ns();
+  pipeline_options.calibration = &calibration_run;
   auto pipeline = std::make_unique<session::SessionPipeline>(pipeline_options, sinks, log, *faults);
   session::SessionManager sessions(*database, pipeline->input(), kVersion, clock,
                                    std::chrono::seconds(config.session.resume_within_s));
@@ -270,6 +293,8 @@ int run_daemon(const CommandLine& args, Logger& log) {
   }
   imu_service_options.pipeline = &pipeline->input();
   imu_service_options.athlete = athlete;
+  imu_service_options.hand = hand;
+  CalibrationService calibration(*database, calibration_run, sessions, kVersion);
   if (args.simulate_bus_drop)
     imu_service_options.bus_drop = SimulatedBusDrop{args.simulate_bus_drop->first, args.simulate_bus_drop->second};
   auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log, *faults);
@@ -290,7 +315,10 @@ int run_daemon(const CommandLine& args, Logger& log) {
         const session::PipelineStatus p = pipeline->status();
         return api::StoreHealth{w.last_committed_seq, w.commits,          w.disk_full,         w.last_error,
                                 w.dropped_imu_chunks, w.queued_records,   p.dropped_imu_batches, p.late_items};
-      });
+      },
+      calibration,
+      hand ? DaemonBackend::SimulatedImu([hand](const std::optional<api::SimulatedPose>& pose) { hand->hold(pose); })
+           : DaemonBackend::SimulatedImu{});
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files, &watch, &access};

@@ -6,14 +6,29 @@
 namespace physiod::daemon {
 
 DaemonBackend::DaemonBackend(db::Database& database, IntegrityResult integrity, DeviceStates devices,
-                             const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store)
+                             const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store,
+                             CalibrationService& calibration, SimulatedImu simulated_imu)
     : database_(database),
       integrity_(std::move(integrity)),
       devices_(std::move(devices)),
       faults_(faults),
       sessions_(sessions),
       store_(std::move(store)),
+      calibration_(calibration),
+      simulated_imu_(std::move(simulated_imu)),
       athletes_(database, [&sessions](std::int64_t id) { return sessions.view(id).session; }) {}
+
+api::SessionReply DaemonBackend::start_session(const api::SessionStart& r) {
+  if (calibration_.running())
+    return {api::Outcome::conflict, "a calibration is running: finish or cancel it before a session", {}};
+  return guarded([&] { return sessions_.start(r); });
+}
+
+api::SimulationReply DaemonBackend::hold_simulated_imu(const std::optional<api::SimulatedPose>& pose) {
+  if (!simulated_imu_) return {api::Outcome::not_found, "the IMU is not simulated (physiod --simulate)"};
+  simulated_imu_(pose);
+  return {api::Outcome::ok, pose ? "the simulated IMU is held still in the pose" : "the simulated IMU is on the ankle"};
+}
 
 
 api::HealthReport DaemonBackend::health() const {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "api/backend.h"
+#include "daemon/calibration_service.h"
 #include "daemon/records/athlete_records.h"
 #include "daemon/records/imu_export.h"
 #include "daemon/records/session_exports.h"
@@ -25,12 +26,14 @@ class DaemonBackend final : public api::Backend {
   using IntegrityResult = std::function<std::string()>;
   // The store's state, asked the same way.
   using StoreState = std::function<api::StoreHealth()>;
+  // physiod --simulate's hold of the simulated IMU (none: the IMU is real).
+  using SimulatedImu = std::function<void(const std::optional<api::SimulatedPose>&)>;
   DaemonBackend(db::Database& database, IntegrityResult integrity, DeviceStates devices,
-                const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store);
+                const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store,
+                CalibrationService& calibration, SimulatedImu simulated_imu);
   api::HealthReport health() const override;
-  api::SessionReply start_session(const api::SessionStart& r) override {
-    return guarded([&] { return sessions_.start(r); });
-  }
+  // Refused while a calibration runs: the IMU is in the coach's hand, not on the ankle.
+  api::SessionReply start_session(const api::SessionStart& r) override;
   api::SessionReply stop_session(std::int64_t id) override { return guarded([&] { return sessions_.stop(id); }); }
   api::SessionReply session(std::int64_t id) const override { return guarded([&] { return sessions_.view(id); }); }
   api::SessionPage sessions(const api::SessionQuery& q) const override {
@@ -62,6 +65,23 @@ class DaemonBackend final : public api::Backend {
     return guarded([&] { return athletes_.export_all(id); });
   }
 
+  api::ProcedureReply start_calibration(const api::ProcedureRequest& r) override {
+    return guarded([&] { return calibration_.start(r); });
+  }
+  api::ProcedureReply calibration_procedure() const override { return calibration_.procedure(); }
+  api::ProcedureReply command_calibration(api::ProcedureCommand c, std::optional<int> pose) override {
+    return guarded([&] { return calibration_.command(c, pose); });
+  }
+  std::vector<api::CalibrationView> calibrations() const override { return guarded([&] { return calibration_.list(); }); }
+  api::CalibrationReply calibration(std::int64_t id) const override { return guarded([&] { return calibration_.get(id); }); }
+  api::CalibrationReply activate_calibration(std::int64_t id) override {
+    return guarded([&] { return calibration_.activate(id); });
+  }
+  api::CalibrationReply import_calibration(const std::string& json) override {
+    return guarded([&] { return calibration_.import(json); });
+  }
+  api::SimulationReply hold_simulated_imu(const std::optional<api::SimulatedPose>& pose) override;
+
  private:
   // A store that cannot answer now (db::is_unavailable: locked, I/O, full) is the API's
   // 503 (api::Unavailable); any other error goes on as it is (a bug: 500).
@@ -81,6 +101,8 @@ class DaemonBackend final : public api::Backend {
   const api::FaultCounters& faults_;
   session::SessionManager& sessions_;
   StoreState store_;
+  CalibrationService& calibration_;
+  SimulatedImu simulated_imu_;
   records::AthleteRecords athletes_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };

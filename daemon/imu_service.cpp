@@ -92,6 +92,7 @@ void ImuService::run_once(std::stop_token stop) {
     }
     stream_options.simulate = std::move(ankle.motion);
   }
+  if (stream_options.simulate && options_.hand) stream_options.simulate = options_.hand->wear(std::move(*stream_options.simulate));
 
   while (!stop.stop_requested()) {
     imu::ImuStreamOpened opened = imu::open_imu_stream(stream_options);

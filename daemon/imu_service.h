@@ -25,6 +25,7 @@
 #include "daemon/log.h"
 #include "daemon/session/input_queue.h"
 #include "daemon/simulated_athlete.h"
+#include "daemon/simulated_hand.h"
 #include "drivers/device_state.h"
 #include "drivers/imu/icm20948/icm20948.h"
 #include "drivers/imu/imu_stream.h"
@@ -45,6 +46,9 @@ struct ImuServiceOptions {
   std::shared_ptr<SimulatedAthlete> athlete;  // simulated: the closed-loop athlete whose ankle it wears
   session::InputQueue* pipeline = nullptr;  // where the samples and states go; none: nowhere
   std::optional<SimulatedBusDrop> bus_drop;  // simulated only
+  // Simulated: the sensor's errors and the hand that can hold the IMU in a pose (for a
+  // calibration); none: the ankle's motion as it is.
+  std::shared_ptr<SimulatedHand> hand;
 };
 
 class ImuService {

@@ -145,6 +145,7 @@ struct StoredCalibration {
   std::int64_t id = 0;
   std::string created_utc;
   std::string json;
+  bool active = false;  // its sensor's active calibration (active_calibrations)
 };
 
 }  // namespace physiod::db

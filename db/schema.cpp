@@ -186,6 +186,21 @@ CREATE TABLE session_grids (
 );
 CREATE UNIQUE INDEX session_grids_by_session ON session_grids(session_id);
 )sql"},
+    // Migration 7: the active calibration of each sensor (issue 15: a coach makes a stored
+    // calibration the one sessions use). Until now a session took the newest stored one of
+    // each sensor; that one becomes the active one, so an upgraded gateway calibrates as before.
+    Migration{7, "the active calibration of each sensor",
+              R"sql(
+CREATE TABLE active_calibrations (
+  sensor           TEXT NOT NULL PRIMARY KEY,
+  calibration_id   INTEGER NOT NULL REFERENCES calibrations(id),
+  activated_utc    TEXT NOT NULL
+);
+INSERT INTO active_calibrations (sensor, calibration_id, activated_utc)
+  SELECT json_extract(json, '$.sensor'), max(id), strftime('%Y-%m-%dT%H:%M:%SZ', 'now')
+  FROM calibrations WHERE json_valid(json) AND json_extract(json, '$.sensor') IN ('accel', 'mag')
+  GROUP BY json_extract(json, '$.sensor');
+)sql"},
 };
 
 }  // namespace

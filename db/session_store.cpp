@@ -325,13 +325,47 @@ std::int64_t add_calibration(Database& db, const std::string& created_utc, const
   return sqlite3_last_insert_rowid(db.handle());
 }
 
-std::optional<StoredCalibration> latest_calibration(const Database& db, std::string_view sensor) {
+namespace {
+
+constexpr std::string_view kCalibrationColumns =
+    "SELECT c.id, c.created_utc, c.json, a.calibration_id IS NOT NULL FROM calibrations c "
+    "LEFT JOIN active_calibrations a ON a.calibration_id = c.id ";
+
+StoredCalibration calibration_row(const Statement& s) {
+  return StoredCalibration{s.column_int(0), s.column_text(1), s.column_text(2), s.column_int(3) != 0};
+}
+
+}  // namespace
+
+std::vector<StoredCalibration> list_calibrations(const Database& db) {
+  auto s = db.prepare(std::string(kCalibrationColumns) + "ORDER BY c.id DESC");
+  std::vector<StoredCalibration> out;
+  while (s.step()) out.push_back(calibration_row(s));
+  return out;
+}
+
+std::optional<StoredCalibration> find_calibration(const Database& db, std::int64_t id) {
+  auto s = db.prepare(std::string(kCalibrationColumns) + "WHERE c.id = ?");
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  return calibration_row(s);
+}
+
+bool activate_calibration(Database& db, std::int64_t id, const std::string& activated_utc) {
   auto s = db.prepare(
-      "SELECT id, created_utc, json FROM calibrations WHERE json_valid(json) AND json_extract(json, '$.sensor') = ? "
-      "ORDER BY id DESC LIMIT 1");
+      "INSERT INTO active_calibrations (sensor, calibration_id, activated_utc) "
+      "SELECT json_extract(json, '$.sensor'), id, ? FROM calibrations "
+      "WHERE id = ? AND json_valid(json) AND json_extract(json, '$.sensor') IN ('accel', 'mag') "
+      "ON CONFLICT(sensor) DO UPDATE SET calibration_id = excluded.calibration_id, activated_utc = excluded.activated_utc");
+  s.bind(1, activated_utc).bind(2, id).run();
+  return sqlite3_changes(db.handle()) == 1;
+}
+
+std::optional<StoredCalibration> active_calibration(const Database& db, std::string_view sensor) {
+  auto s = db.prepare(std::string(kCalibrationColumns) + "WHERE a.sensor = ?");
   s.bind(1, sensor);
   if (!s.step()) return std::nullopt;
-  return StoredCalibration{s.column_int(0), s.column_text(1), s.column_text(2)};
+  return calibration_row(s);
 }
 
 std::int64_t delete_imu_chunks_older_than(Database& db, std::chrono::days keep,

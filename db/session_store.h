@@ -85,8 +85,14 @@ int mark_live_sessions_interrupted(Database& db, const std::string& ended_utc);
 std::int64_t last_committed_seq(const Database& db, std::int64_t session_id);
 
 std::int64_t add_calibration(Database& db, const std::string& created_utc, const std::string& json);
-// The newest calibration of a sensor ("accel", "mag": its JSON's "sensor" member).
-std::optional<StoredCalibration> latest_calibration(const Database& db, std::string_view sensor);
+// The stored calibrations, newest first, each with whether it is its sensor's active one.
+std::vector<StoredCalibration> list_calibrations(const Database& db);
+std::optional<StoredCalibration> find_calibration(const Database& db, std::int64_t id);
+// Makes calibration `id` its sensor's active one (the sensor: its JSON's "sensor" member,
+// "accel" or "mag"); false when there is no such calibration or its JSON names no sensor.
+bool activate_calibration(Database& db, std::int64_t id, const std::string& activated_utc);
+// The active calibration of a sensor ("accel", "mag"): the one sessions use.
+std::optional<StoredCalibration> active_calibration(const Database& db, std::string_view sensor);
 
 // Retention: deletes the raw IMU chunks of sessions started more than keep ago (breaths,
 // events, snapshots and models are kept; a live session is never touched). Returns the number of chunks deleted. The

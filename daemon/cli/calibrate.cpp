@@ -38,14 +38,13 @@
 #include <vector>
 
 #include "api/calibration_json.h"
+#include "api/calibration_reference.h"
 #include "api/json_text.h"
 #include "daemon/cli/command.h"
 #include "daemon/cli/options.h"
 #include "daemon/cli/text_file.h"
 #include "model/calibration/calibrate.h"
 #include "model/calibration/stillness.h"
-#include "model/geomag/gravity.h"
-#include "model/geomag/wmm.h"
 #include "model/signal/session_csv.h"
 #include "physiod_version.h"
 #include "model/common/units.h"
@@ -82,8 +81,7 @@ struct CalibrateArgs {
   bool sensor_given = false;
   std::string method = "auto";
   std::optional<std::string> accel_cal;
-  std::optional<double> lat_deg, lon_deg, alt_m, field_uT, inclination_deg, g_mps2;
-  std::optional<std::string> date;
+  api::ReferenceRequest reference;
   InputKind input = InputKind::automatic;
   std::string raw_units = "raw";
 };
@@ -114,13 +112,13 @@ CalibrateArgs parse_args(const Args& args) {
       a.method = value;
       method_given = true;
     } else if (opt.name == "--accel-cal") a.accel_cal = value;
-    else if (opt.name == "--lat") a.lat_deg = number_option(opt, -90, 90, "degrees in [-90, 90]");
-    else if (opt.name == "--lon") a.lon_deg = number_option(opt, -360, 360, "degrees in [-360, 360]");
-    else if (opt.name == "--alt-m") a.alt_m = number_option(opt, -1000, 850000, "metres in [-1000, 850000]");
-    else if (opt.name == "--date") a.date = value;
-    else if (opt.name == "--field-uT") a.field_uT = number_option(opt, 1, 100, "microtesla in [1, 100]");
-    else if (opt.name == "--inclination-deg") a.inclination_deg = number_option(opt, -90, 90, "degrees in [-90, 90]");
-    else if (opt.name == "--g-mps2") a.g_mps2 = number_option(opt, 9.7, 9.9, "m/s^2 in [9.7, 9.9]");
+    else if (opt.name == "--lat") a.reference.lat_deg = number_option(opt, -90, 90, "degrees in [-90, 90]");
+    else if (opt.name == "--lon") a.reference.lon_deg = number_option(opt, -360, 360, "degrees in [-360, 360]");
+    else if (opt.name == "--alt-m") a.reference.alt_m = number_option(opt, -1000, 850000, "metres in [-1000, 850000]");
+    else if (opt.name == "--date") a.reference.date = value;
+    else if (opt.name == "--field-uT") a.reference.field_uT = number_option(opt, 1, 100, "microtesla in [1, 100]");
+    else if (opt.name == "--inclination-deg") a.reference.inclination_deg = number_option(opt, -90, 90, "degrees in [-90, 90]");
+    else if (opt.name == "--g-mps2") a.reference.g_mps2 = number_option(opt, 9.7, 9.9, "m/s^2 in [9.7, 9.9]");
     else if (opt.name == "--input") {
       if (value == "auto") a.input = InputKind::automatic;
       else if (value == "poses") a.input = InputKind::poses;
@@ -131,14 +129,11 @@ CalibrateArgs parse_args(const Args& args) {
   if (a.csv.empty()) throw UsageError{"--csv FILE is required"};
   if (!a.sensor_given) throw UsageError{"--sensor accel|mag is required"};
   if (!method_given && a.sensor == cal::Sensor::accel) a.method = "accel9";
-  const bool located = a.lat_deg || a.lon_deg || a.alt_m || a.date;
-  const bool stated = a.field_uT || a.inclination_deg;
-  if (located && stated) throw UsageError{"give the location (--lat/--lon) or the field (--field-uT/--inclination-deg), not both"};
-  if (located && (!a.lat_deg || !a.lon_deg)) throw UsageError{"--lat and --lon go together"};
-  if (stated && (!a.field_uT || !a.inclination_deg)) throw UsageError{"--field-uT and --inclination-deg go together"};
-  if (a.sensor == cal::Sensor::mag && !located && !stated)
+  const std::string inconsistent = api::reference_request_error(
+      a.reference, {"--lat", "--lon", "--alt-m", "--date", "--field-uT", "--inclination-deg", "--g-mps2"});
+  if (!inconsistent.empty()) throw UsageError{inconsistent};
+  if (a.sensor == cal::Sensor::mag && !a.reference.lat_deg && !a.reference.field_uT)
     throw UsageError{"a magnetometer calibration needs the local field: --lat/--lon or --field-uT/--inclination-deg"};
-  if (a.g_mps2 && located) throw UsageError{"--g-mps2 is for a stated field; with --lat the normal gravity is used"};
   if (a.accel_cal && a.sensor == cal::Sensor::accel) throw UsageError{"--accel-cal is for --sensor mag"};
   return a;
 }
@@ -162,50 +157,10 @@ std::optional<cal::Method> method_of(const std::string& word, cal::Sensor s) {
                    ")"};
 }
 
-std::string today_iso() {
-  const auto days = std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now());
-  const std::chrono::year_month_day ymd{days};
-  std::ostringstream s;
-  s << static_cast<int>(ymd.year()) << '-' << std::setw(2) << std::setfill('0') << static_cast<unsigned>(ymd.month())
-    << '-' << std::setw(2) << std::setfill('0') << static_cast<unsigned>(ymd.day());
-  return s.str();
-}
-
 std::string fixed(double v, int digits) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
   return s.str();
-}
-
-struct ReferenceOrError {
-  std::optional<api::CalibrationReference> reference;
-  std::string error;
-};
-
-ReferenceOrError reference_of(const CalibrateArgs& a) {
-  api::CalibrationReference r;
-  if (a.lat_deg) {
-    const double alt_m = a.alt_m.value_or(0.0);
-    r.values.g_mps2 = geomag::normal_gravity_mps2(*a.lat_deg, alt_m);
-    const std::string date = a.date.value_or(today_iso());
-    const auto year = geomag::decimal_year_from_iso(date);
-    if (!year) return {std::nullopt, "bad --date '" + date + "' (want a calendar date YYYY-MM-DD)"};
-    const geomag::WmmResult w = geomag::wmm_field({*a.lat_deg, *a.lon_deg, alt_m}, *year);
-    if (w.status != geomag::WmmStatus::ok) return {std::nullopt, w.message};
-    r.values.field_uT = w.field.f_nT / 1000.0;
-    r.values.inclination_rad = w.field.inclination_deg * kRadPerDeg;
-    r.source = "WMM-2025 at " + fixed(*a.lat_deg, 4) + " deg, " + fixed(*a.lon_deg, 4) + " deg, " + fixed(alt_m, 0) +
-               " m on " + date + "; WGS-84 normal gravity";
-  } else if (a.field_uT) {
-    r.values.g_mps2 = a.g_mps2.value_or(kStandardGravity_mps2);
-    r.values.field_uT = *a.field_uT;
-    r.values.inclination_rad = *a.inclination_deg * kRadPerDeg;
-    r.source = a.g_mps2 ? "given" : "given field; standard gravity";
-  } else {
-    r.values.g_mps2 = kStandardGravity_mps2;
-    r.source = "standard gravity (no location given)";
-  }
-  return {r, {}};
 }
 
 struct Samples {
@@ -294,8 +249,9 @@ int run(const Args& args, Io& io) {
   } catch (const UsageError& e) {
     return usage_failure(io, "calibrate", e.message);
   }
-  const ReferenceOrError ref = reference_of(a);
-  if (!ref.reference) return data_error(io, ref.error);
+  const auto reference = api::reference_of(a.reference, api::today_utc_date());
+  if (const std::string* error = std::get_if<std::string>(&reference)) return data_error(io, *error);
+  const api::CalibrationReference& ref = std::get<api::CalibrationReference>(reference);
 
   std::string error;
   const auto text = read_input_file(a.csv, io.in, error);
@@ -326,30 +282,30 @@ int run(const Args& args, Io& io) {
       summary << "; accelerometer from " << *a.accel_cal;
     } else {
       const cal::CalibrationResult ar =
-          cal::calibrate_accelerometer(obs, ref.reference->values, cal::Method::magnitude9, options);
+          cal::calibrate_accelerometer(obs, ref.values, cal::Method::magnitude9, options);
       if (refused(ar.status))
         return data_error(io, "the accelerometer calibration the I-Calibration needs failed: " + ar.message +
                                   (tumble && ar.status == cal::Status::too_few_observations ? short_holds_hint(samples)
                                                                                            : std::string()));
       accel = ar.calibration;
-      accel_json = api::calibration_to_json(ar, *ref.reference, obs.size(), kSoftware);
+      accel_json = api::calibration_to_json(ar, ref, obs.size(), kSoftware);
       summary << "; accelerometer calibrated first (accel9, magnitude SD " << percent(ar.quality.after.sd) << ")";
     }
   }
 
   cal::CalibrationResult r;
   if (a.sensor == cal::Sensor::accel) {
-    r = method ? cal::calibrate_accelerometer(obs, ref.reference->values, *method, options)
-               : cal::calibrate_accelerometer_auto(obs, ref.reference->values, options);
+    r = method ? cal::calibrate_accelerometer(obs, ref.values, *method, options)
+               : cal::calibrate_accelerometer_auto(obs, ref.values, options);
   } else {
-    r = cal::calibrate_magnetometer(obs, accel, ref.reference->values, method, nullptr, options);
+    r = cal::calibrate_magnetometer(obs, accel, ref.values, method, nullptr, options);
   }
   if (refused(r.status))
     return data_error(io, a.csv + ": " + r.message +
                               (tumble && r.status == cal::Status::too_few_observations ? short_holds_hint(samples)
                                                                                        : std::string()));
 
-  nlohmann::ordered_json j = api::calibration_to_json(r, *ref.reference, obs.size(), kSoftware);
+  nlohmann::ordered_json j = api::calibration_to_json(r, ref, obs.size(), kSoftware);
   if (!accel_json.is_null()) j["accel_calibration"] = std::move(accel_json);
   if (!write_file_atomically(a.json_out, api::json_text(j, 2) + "\n", io.out, error)) return data_error(io, error);
 

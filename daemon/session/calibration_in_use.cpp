@@ -20,35 +20,37 @@ std::optional<calibration::Calibration> take(Sensor sensor, const std::optional<
   record[key] = nullptr;
   const std::string identity = "the " + std::string(sensor_words(sensor)) + "'s raw values are used (identity)";
   if (!offered) {
-    warnings.push_back("no " + std::string(sensor_words(sensor)) + " calibration stored: " + identity);
+    warnings.push_back("no " + std::string(sensor_words(sensor)) + " calibration is active: " + identity);
     return std::nullopt;
   }
   const std::string which = std::string(sensor_words(sensor)) + " calibration " + std::to_string(offered->id);
-  const api::CalibrationJson parsed = api::parse_calibration_json(offered->json);
-  if (!parsed.ok) {
-    warnings.push_back(which + " cannot be read (" + parsed.message + "): " + identity);
+  auto applicable = applicable_calibration(offered->json);
+  if (const std::string* why = std::get_if<std::string>(&applicable)) {
+    warnings.push_back(which + " " + *why + ": " + identity);
     return std::nullopt;
   }
-  if (parsed.calibration.sensor != sensor) {
+  if (std::get<calibration::Calibration>(applicable).sensor != sensor) {
     warnings.push_back(which + " is for another sensor: " + identity);
-    return std::nullopt;
-  }
-  if (parsed.calibration.raw_units != sample_units(sensor)) {
-    warnings.push_back(which + " was made on " + parsed.calibration.raw_units + ", the samples are in " +
-                       std::string(sample_units(sensor)) + ": " + identity);
-    return std::nullopt;
-  }
-  const nlohmann::json j = nlohmann::json::parse(offered->json, nullptr, false);
-  if (j.contains("quality") && j["quality"].is_object() && j["quality"].value("accepted", true) == false) {
-    warnings.push_back(which + " failed its acceptance check: " + identity);
     return std::nullopt;
   }
   nlohmann::ordered_json r = nlohmann::ordered_json::parse(offered->json);
   record[key] = {{"id", offered->id}, {"calibration", std::move(r)}};
-  return parsed.calibration;
+  return std::get<calibration::Calibration>(applicable);
 }
 
 }  // namespace
+
+std::variant<calibration::Calibration, std::string> applicable_calibration(const std::string& json) {
+  const api::CalibrationJson parsed = api::parse_calibration_json(json);
+  if (!parsed.ok) return "cannot be read (" + parsed.message + ")";
+  const Sensor sensor = parsed.calibration.sensor;
+  if (parsed.calibration.raw_units != sample_units(sensor))
+    return "was made on " + parsed.calibration.raw_units + ", the samples are in " + std::string(sample_units(sensor));
+  const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
+  if (j.contains("quality") && j["quality"].is_object() && j["quality"].value("accepted", true) == false)
+    return "failed its acceptance check";
+  return parsed.calibration;
+}
 
 drivers::imu::ImuSample CalibrationInUse::apply(const drivers::imu::ImuSample& raw) const {
   drivers::imu::ImuSample s = raw;

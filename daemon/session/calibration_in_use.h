@@ -1,6 +1,6 @@
 // The IMU calibration a session runs with (issue 14: fixed for the session, applied to
 // every sample before the phase detector; identity, with a warning, when none is stored).
-// At the start the session takes the newest stored calibration of each sensor
+// At the start the session takes the active calibration of each sensor
 // (db calibrations, the Calibration JSON of api/calibration_json.h) that can be applied to
 // the driver's samples: raw units equal to the sample's SI units ("m/s^2" for the
 // accelerometer, "uT" for the magnetometer; a calibration made on counts or in g is for
@@ -12,6 +12,7 @@
 
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -41,7 +42,12 @@ struct CalibrationChoice {
   std::vector<std::string> warnings;  // one sentence each: a sensor left uncalibrated, and why
 };
 
-// From the newest stored calibration of each sensor (none when there is none).
+// Whether the driver's samples can take a stored calibration (its JSON): the calibration,
+// or why not, as words that follow "calibration N" ("was made on counts, the samples are in
+// m/s^2", "failed its acceptance check", "cannot be read (...)").
+std::variant<calibration::Calibration, std::string> applicable_calibration(const std::string& json);
+
+// From the active calibration of each sensor (none when there is none).
 CalibrationChoice choose_calibration(const std::optional<OfferedCalibration>& accel,
                                      const std::optional<OfferedCalibration>& mag);
 

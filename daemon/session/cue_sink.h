@@ -14,7 +14,7 @@ class CueSink final : public PipelineSink {
  public:
   explicit CueSink(CueListener& listener) : listener_(listener) {}
 
-  void imu_sample(double, const drivers::imu::ImuSample&) override {}
+  void imu_sample(double, const drivers::imu::ImuSample&, const drivers::imu::ImuSample&) override {}
   void stride(const phase::StrideEvent&) override {}
   void phase_change(const phase::PhaseChange&) override {}
   void breath(double, const signal::BreathRecord&, const BreathCleaning&) override {}

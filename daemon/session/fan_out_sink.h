@@ -12,7 +12,9 @@ class FanOutSink final : public PipelineSink {
  public:
   explicit FanOutSink(std::vector<PipelineSink*> sinks) : sinks_(std::move(sinks)) {}
 
-  void imu_sample(double t_s, const drivers::imu::ImuSample& s) override { each(&PipelineSink::imu_sample, t_s, s); }
+  void imu_sample(double t_s, const drivers::imu::ImuSample& raw, const drivers::imu::ImuSample& calibrated) override {
+    each(&PipelineSink::imu_sample, t_s, raw, calibrated);
+  }
   void stride(const phase::StrideEvent& s) override { each(&PipelineSink::stride, s); }
   void phase_change(const phase::PhaseChange& c) override { each(&PipelineSink::phase_change, c); }
   void breath(double t_s, const signal::BreathRecord& b, const BreathCleaning& c) override {

@@ -40,7 +40,9 @@ struct ResumedSession {
 class PipelineSink {
  public:
   virtual ~PipelineSink() = default;
-  virtual void imu_sample(double t_s, const drivers::imu::ImuSample& sample) = 0;
+  // A sample as the driver read it (what the store keeps) and with the calibration in use
+  // applied (what the stages and the watch see).
+  virtual void imu_sample(double t_s, const drivers::imu::ImuSample& raw, const drivers::imu::ImuSample& calibrated) = 0;
   virtual void stride(const phase::StrideEvent& stride) = 0;
   virtual void phase_change(const phase::PhaseChange& change) = 0;
   // A breath and its live cleaning's verdicts (none outside a session).

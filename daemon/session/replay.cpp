@@ -19,7 +19,7 @@ namespace {
 class RowRecorder final : public PipelineSink {
  public:
   explicit RowRecorder(std::vector<EventRow>& rows) : rows_(rows) {}
-  void imu_sample(double, const drivers::imu::ImuSample&) override { ++imu_samples; }
+  void imu_sample(double, const drivers::imu::ImuSample&, const drivers::imu::ImuSample&) override { ++imu_samples; }
   void stride(const phase::StrideEvent& s) override { rows_.push_back(event_row(s)); }
   void phase_change(const phase::PhaseChange& c) override { rows_.push_back(event_row(c)); }
   void breath(double, const signal::BreathRecord&, const BreathCleaning&) override { ++breaths; }

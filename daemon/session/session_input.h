@@ -52,11 +52,13 @@ struct SessionResume {
   std::function<std::string(SessionStages&)> rebuild;
 };
 
-// A session starts, stops or resumes, or the coach marks a moment of it (session_manager.h).
+// A session starts, stops or resumes, or the coach marks a moment of it (session_manager.h);
+// or the calibration applied between sessions changes (a calibration made active, and at
+// the daemon's start), so that the watch's IMU frames are calibrated outside sessions too.
 // It travels the same queue and merge as the data, so every stage sees it at one defined
 // point of the stream, and a marker after its session's stop is not the session's.
 struct SessionControl {
-  enum class Kind { start, stop, resume, marker };
+  enum class Kind { start, stop, resume, marker, calibration };
   Kind kind = Kind::start;
   std::int64_t session_id = 0;
   std::int64_t t_ns = 0;   // when it was asked (CLOCK_MONOTONIC); a start is the new session clock's 0
@@ -67,7 +69,8 @@ struct SessionControl {
   protocol::ProtocolOptions protocol;  // start: the athlete's HRmax (or age) and the protocol
   std::optional<double> mass_kg;       // start: the athlete's, when known (models per kg)
   std::string software;                // start: the version that runs it (in every model)
-  CalibrationInUse calibration;        // start: the IMU calibration, fixed for the session
+  CalibrationInUse calibration;        // start: the IMU calibration, fixed for the session;
+                                       // calibration: the one between sessions
   std::vector<std::string> calibration_warnings;  // start: a sensor left uncalibrated, and why
   std::optional<SessionResume> resume;  // resume
   std::string marker_text;              // marker: the coach's note

@@ -7,6 +7,7 @@
 
 #include "api/json_text.h"
 #include "daemon/records/athlete_records.h"
+#include "daemon/records/calibration_records.h"
 #include "daemon/session/event_rows.h"
 #include "daemon/session/session_stages.h"
 #include "daemon/session/stored_inputs.h"
@@ -57,9 +58,24 @@ std::string protocol_json(double hr_max_bpm, const char* source) {
 SessionManager::SessionManager(db::Database& database, InputQueue& pipeline, std::string software_version,
                                drivers::MonotonicClock clock, std::chrono::seconds resume_within)
     : database_(database), pipeline_(pipeline), software_version_(std::move(software_version)), clock_(clock) {
+  // First, so that a resumed session's start comes after it (the session keeps its own).
+  apply_active_calibration();
   if (const std::optional<db::StoredSession> live = db::find_live_session(database_))
     if (resume(*live, resume_within)) return;
   interrupted_at_start_ = db::mark_live_sessions_interrupted(database_, now_utc());
+}
+
+std::optional<std::int64_t> SessionManager::running() {
+  forget_finished();
+  if (live_) return live_;
+  if (const std::optional<db::StoredSession> live = db::find_live_session(database_)) return live->id;
+  return std::nullopt;
+}
+
+void SessionManager::apply_active_calibration() {
+  SessionControl c{SessionControl::Kind::calibration, 0, clock_.now_ns(), "", {}};
+  c.calibration = records::choose_active_calibration(database_).in_use;
+  pipeline_.push(std::move(c));
 }
 
 bool SessionManager::resume(const db::StoredSession& s, std::chrono::seconds within) {
@@ -158,13 +174,9 @@ api::SessionReply SessionManager::start(const api::SessionStart& r) {
               "session " + std::to_string(live->id) + " (started " + live->session.started_utc +
                   ") is running; stop it before starting another",
               {}};
-    // The calibration in use: the newest of each sensor the samples can take (else identity).
-    const auto offered = [this](std::string_view sensor) -> std::optional<OfferedCalibration> {
-      const std::optional<db::StoredCalibration> c = db::latest_calibration(database_, sensor);
-      if (!c) return std::nullopt;
-      return OfferedCalibration{c->id, c->json};
-    };
-    const CalibrationChoice calibration = choose_calibration(offered("accel"), offered("mag"));
+    // The calibration in use: the active one of each sensor, when the samples can take it
+    // (else identity).
+    const CalibrationChoice calibration = records::choose_active_calibration(database_);
     db::NewSession s;
     s.calibration_json = api::json_text(calibration.record);
     s.athlete_id = athlete_id ? *athlete_id : db::create_athlete(database_, athlete);

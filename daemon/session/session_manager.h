@@ -49,6 +49,12 @@ class SessionManager {
   // The stored sessions a list asks for, newest first, with the next page's cursor.
   api::SessionPage list(const api::SessionQuery& query) const;
 
+  // The session running now (told to the pipeline, or live in the store), if any.
+  std::optional<std::int64_t> running();
+  // Tells the pipeline the calibration to apply between sessions: the active one of each
+  // sensor (at the start-up, and after a calibration is made active).
+  void apply_active_calibration();
+
   // How many sessions the start-up found left running and marked interrupted.
   int interrupted_at_start() const { return interrupted_at_start_; }
   // The session the start-up resumed, and how long after its last commit (wall time).

@@ -60,7 +60,12 @@ void SessionPipeline::take(std::chrono::milliseconds wait, std::stop_token stop)
 
 void SessionPipeline::step(std::stop_token stop) {
   take(kPollWait, stop);
-  merge_.release(options_.clock.now_ns(), [this](const MergedInput& m) { stages_.process(m); });
+  merge_.release(options_.clock.now_ns(), [this](const MergedInput& m) {
+    if (options_.calibration)
+      if (const auto* s = std::get_if<drivers::imu::ImuSample>(&m.item)) options_.calibration->feed(*s);
+    stages_.process(m);
+  });
+  if (options_.calibration) options_.calibration->publish_due();
   const StagesStatus st = stages_.status();
   std::lock_guard lock(mutex_);
   status_.late_items = merge_.late_items();

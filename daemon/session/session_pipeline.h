@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "api/fault_counters.h"
+#include "daemon/calibration_run.h"
 #include "daemon/log.h"
 #include "daemon/session/input_queue.h"
 #include "daemon/session/pipeline_sink.h"
@@ -39,6 +40,9 @@ struct SessionPipelineOptions {
   std::size_t imu_queue_batches = 250;
   // The phase detector's sample rate until the IMU reports its own.
   double imu_rate_hz = 1125.0;
+  // The guided calibration, fed every raw IMU sample in time order before the stages
+  // (which see them calibrated) and asked to publish at every step; none: no calibration.
+  CalibrationRun* calibration = nullptr;
 };
 
 // The live state, for the health endpoint.

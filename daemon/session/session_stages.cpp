@@ -27,7 +27,7 @@ std::optional<phase::PhaseDetector> make_detector(double rate_hz, Logger& log) {
 // before the stop.
 class MutedSink final : public PipelineSink {
  public:
-  void imu_sample(double, const drivers::imu::ImuSample&) override {}
+  void imu_sample(double, const drivers::imu::ImuSample&, const drivers::imu::ImuSample&) override {}
   void stride(const phase::StrideEvent&) override {}
   void phase_change(const phase::PhaseChange&) override {}
   void breath(double, const signal::BreathRecord&, const BreathCleaning&) override {}
@@ -96,7 +96,10 @@ void SessionStages::control(const SessionControl& c, std::int64_t t_ns) {
     if (session_id_ == c.session_id) out_->marker(c.marker_t_s, c.marker_text);
     return;
   }
-  if (c.kind == SessionControl::Kind::resume) {
+  if (c.kind == SessionControl::Kind::calibration) {
+    between_sessions_ = c.calibration;
+    if (!session_id_) calibration_ = between_sessions_;  // a session keeps its own to its end
+  } else if (c.kind == SessionControl::Kind::resume) {
     resume(c, t_ns);
   } else if (c.kind == SessionControl::Kind::start) {
     // The session clock restarts at the start, and the athlete starts at rest: a new
@@ -148,7 +151,7 @@ void SessionStages::finish(double t_s, const std::string& asked_ended_utc) {
   protocol_.reset();
   live_.reset();
   stop_due_s_.reset();
-  calibration_ = {};
+  calibration_ = between_sessions_;
 }
 
 void SessionStages::resume(const SessionControl& c, std::int64_t t_ns) {
@@ -253,11 +256,11 @@ void SessionStages::feed_breath(double t_s, const signal::BreathRecord& b) {
 }
 
 void SessionStages::feed_imu(double t_s, const drivers::imu::ImuSample& s) {
-  out_->imu_sample(t_s, s);
+  const drivers::imu::ImuSample cal = calibration_.apply(s);
+  out_->imu_sample(t_s, s, cal);
   ++imu_samples_;
   if (!detector_) return;
   const long gaps_before = detector_->counters().gaps;
-  const drivers::imu::ImuSample cal = calibration_.apply(s);
   const phase::FeedResult r = detector_->feed({t_s, cal.accel_mps2, cal.gyro_rps, cal.mag_uT});
   if (detector_->counters().gaps > gaps_before) {
     // A gap the detector restarted its stance search at (more than its max_gap_s between

@@ -5,7 +5,8 @@
 // session's inputs, so that a replay runs exactly the code that ran live.
 //
 // Stages today, per session:
-//   the IMU calibration in use (calibration_in_use.h), fixed for the session;
+//   the IMU calibration in use (calibration_in_use.h), fixed for the session; between
+//     sessions the active one, which SessionControl::Kind::calibration sets;
 //   phase detector (model/phase/phase_detector.h), none at an IMU rate it refuses;
 //   protocol controller (model/protocol/controller.h): the cues, from the heart rate of
 //     each breath and the detector's phase changes, with a tick per session second so
@@ -86,7 +87,8 @@ class SessionStages {
   double next_tick_s_ = 0.0;
   protocol::Cue last_cue_ = protocol::Cue::stop;  // the session's last cue (a resume tells it again)
   bool protocol_ended_ = false;                   // the session records its recovery
-  CalibrationInUse calibration_;                  // the session's (identity outside one)
+  CalibrationInUse calibration_;                  // the session's, or between_sessions_ outside one
+  CalibrationInUse between_sessions_;             // the active one (identity until told)
   std::optional<double> stop_due_s_;              // the recovery's end: the session stops then
   bool rebuilding_ = false;                       // a resume runs the stored inputs
   std::uint64_t imu_samples_ = 0, breaths_ = 0;

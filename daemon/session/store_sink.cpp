@@ -14,7 +14,7 @@
 
 namespace physiod::daemon::session {
 
-void StoreSink::imu_sample(double, const drivers::imu::ImuSample& sample) {
+void StoreSink::imu_sample(double, const drivers::imu::ImuSample& sample, const drivers::imu::ImuSample&) {
   if (!chunker_) return;
   // The sample's own t_ns, not the merge's (which may restamp a late item).
   if (const std::optional<db::ImuChunk> c = chunker_->add(sample)) store_chunk(*c);

@@ -24,7 +24,7 @@ class StoreSink final : public PipelineSink {
  public:
   explicit StoreSink(db::StoreWriter& writer) : writer_(writer) {}
 
-  void imu_sample(double t_s, const drivers::imu::ImuSample& sample) override;
+  void imu_sample(double t_s, const drivers::imu::ImuSample& raw, const drivers::imu::ImuSample& calibrated) override;
   void stride(const phase::StrideEvent& stride) override;
   void phase_change(const phase::PhaseChange& change) override;
   void breath(double t_s, const signal::BreathRecord& breath, const BreathCleaning& cleaning) override;

@@ -2,6 +2,7 @@
 #include "daemon/session/watch_sink.h"
 
 #include "api/breath_json.h"
+#include "api/calibration_procedure_json.h"
 #include "api/json_text.h"
 #include "drivers/monotonic_clock.h"
 #include "daemon/imu_json.h"
@@ -27,7 +28,7 @@ std::string frame_text(nlohmann::ordered_json frame) {
 
 }  // namespace
 
-void WatchSink::imu_sample(double t_s, const drivers::imu::ImuSample& sample) {
+void WatchSink::imu_sample(double t_s, const drivers::imu::ImuSample&, const drivers::imu::ImuSample& sample) {
   if (t_s < next_imu_frame_s_) return;
   hub_.publish(WatchClass::imu, frame_text(imu_sample_json(t_s, sample)));
   next_imu_frame_s_ = t_s + 1.0 / kImuFrameHz;
@@ -107,6 +108,11 @@ void WatchSink::marker(double t_s, const std::string& text) {
   nlohmann::ordered_json frame{{"class", kMarkerClass}, {"t_s", t_s}};
   frame["text"] = text;
   hub_.publish(WatchClass::marker, frame_text(frame));
+}
+
+void WatchSink::calibration(const api::ProcedureStatus& status) {
+  hub_.publish_kept(KeptFor::daemon, "calibration", WatchClass::calibration,
+                    frame_text(api::procedure_frame_json(status)));
 }
 
 void WatchSink::device_status(double, const DeviceStatusInput& status) {

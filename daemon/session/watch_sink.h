@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "api/calibration_views.h"
 #include "api/watch_hub.h"
 #include "daemon/session/pipeline_sink.h"
 #include "model/common/exercise_phase.h"
@@ -22,7 +23,7 @@ class WatchSink final : public PipelineSink {
  public:
   explicit WatchSink(api::WatchHub& hub) : hub_(hub) {}
 
-  void imu_sample(double t_s, const drivers::imu::ImuSample& sample) override;
+  void imu_sample(double t_s, const drivers::imu::ImuSample& raw, const drivers::imu::ImuSample& calibrated) override;
   void stride(const phase::StrideEvent& stride) override;
   void phase_change(const phase::PhaseChange& change) override;
   void breath(double t_s, const signal::BreathRecord& breath, const BreathCleaning& cleaning) override;
@@ -35,6 +36,8 @@ class WatchSink final : public PipelineSink {
                        const SessionResults& results) override;
   void session_resumed(const ResumedSession& resumed) override;
   void marker(double t_s, const std::string& text) override;
+  // The guided calibration's state (daemon/calibration_run.h), kept for late joiners.
+  void calibration(const api::ProcedureStatus& status);
 
   static constexpr double kImuFrameHz = 10.0;  // enough for a live trace on a phone
 

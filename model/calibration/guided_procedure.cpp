@@ -37,31 +37,6 @@ bool succeeded(const CalibrationResult& r) { return r.status == Status::ok || r.
 
 }  // namespace
 
-std::string_view to_string(ProcedureState s) {
-  switch (s) {
-    case ProcedureState::waiting_for_pose: return "waiting_for_pose";
-    case ProcedureState::holding: return "holding";
-    case ProcedureState::pose_accepted: return "pose_accepted";
-    case ProcedureState::pose_refused: return "pose_refused";
-    case ProcedureState::computing: return "computing";
-    case ProcedureState::done: return "done";
-    case ProcedureState::failed: return "failed";
-  }
-  return "?";
-}
-
-std::string_view to_string(EventKind k) {
-  switch (k) {
-    case EventKind::none: return "none";
-    case EventKind::pose_accepted: return "pose_accepted";
-    case EventKind::pose_refused: return "pose_refused";
-    case EventKind::sample_refused: return "sample_refused";
-    case EventKind::pose_skipped: return "pose_skipped";
-    case EventKind::pose_retried: return "pose_retried";
-  }
-  return "?";
-}
-
 GuidedProcedure::GuidedProcedure(GuidedOptions options)
     : options_(std::move(options)),
       monitor_(options_.stillness),
@@ -271,14 +246,20 @@ Progress GuidedProcedure::compute() {
     progress_.message = "no pose taken";
     return progress_;
   }
-  progress_.accel = calibrate_accelerometer(obs, options_.reference, options_.accel_method, options_.calibrate);
+  const auto with_units = [this](const std::string& units) {
+    CalibrateOptions o = options_.calibrate;
+    if (!units.empty()) o.raw_units = units;
+    return o;
+  };
+  progress_.accel =
+      calibrate_accelerometer(obs, options_.reference, options_.accel_method, with_units(options_.accel_raw_units));
   if (!succeeded(*progress_.accel)) {
     progress_.state = ProcedureState::failed;
     progress_.message = "accelerometer calibration: " + progress_.accel->message;
     return progress_;
   }
   progress_.mag = calibrate_magnetometer(obs, progress_.accel->calibration, options_.reference, options_.mag_method,
-                                         nullptr, options_.calibrate);
+                                         nullptr, with_units(options_.mag_raw_units));
   if (!succeeded(*progress_.mag)) {
     progress_.state = ProcedureState::failed;
     progress_.message = "magnetometer calibration: " + progress_.mag->message;

@@ -40,6 +40,7 @@
 #include <Eigen/Dense>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "model/calibration/calibrate.h"
@@ -64,14 +65,42 @@ struct GuidedOptions {
   double coverage_angle_deg = 40.0;
   Method accel_method = Method::magnitude9;
   std::optional<Method> mag_method;  // nullopt: auto
-  CalibrateOptions calibrate;
+  CalibrateOptions calibrate;  // both sensors' (its raw_units: see the two below)
+  // The raw units of each sensor's samples ("m/s^2", "uT" for the driver's SI samples),
+  // stored in its calibration and enabling the acceptance's raw field check; empty: the
+  // calibrate options' raw_units for both.
+  std::string accel_raw_units, mag_raw_units;
 };
 
 enum class ProcedureState { waiting_for_pose, holding, pose_accepted, pose_refused, computing, done, failed };
-std::string_view to_string(ProcedureState s);
-
 enum class EventKind { none, pose_accepted, pose_refused, sample_refused, pose_skipped, pose_retried };
-std::string_view to_string(EventKind k);
+
+// The words of the states and events (as the watch's frames spell them), inline: the API's
+// writers name them without linking the procedure.
+constexpr std::string_view to_string(ProcedureState s) {
+  switch (s) {
+    case ProcedureState::waiting_for_pose: return "waiting_for_pose";
+    case ProcedureState::holding: return "holding";
+    case ProcedureState::pose_accepted: return "pose_accepted";
+    case ProcedureState::pose_refused: return "pose_refused";
+    case ProcedureState::computing: return "computing";
+    case ProcedureState::done: return "done";
+    case ProcedureState::failed: return "failed";
+  }
+  return "?";
+}
+
+constexpr std::string_view to_string(EventKind k) {
+  switch (k) {
+    case EventKind::none: return "none";
+    case EventKind::pose_accepted: return "pose_accepted";
+    case EventKind::pose_refused: return "pose_refused";
+    case EventKind::sample_refused: return "sample_refused";
+    case EventKind::pose_skipped: return "pose_skipped";
+    case EventKind::pose_retried: return "pose_retried";
+  }
+  return "?";
+}
 
 struct ProcedureEvent {
   EventKind kind = EventKind::none;

@@ -157,6 +157,68 @@ class FixedBackend final : public Backend {
     return {Outcome::ok, "", "application/json", "athlete-" + std::to_string(id) + ".json", "{}", {}};
   }
 
+  // Calibrations: one procedure at a time, none during a session; finish stores one
+  // calibration; an import is stored when it names a sensor; one whose quality was not
+  // accepted cannot be made active; the simulated IMU answers only when `simulated`.
+  ProcedureReply start_calibration(const ProcedureRequest&) override {
+    check();
+    if (running_) return {Outcome::conflict, "session " + std::to_string(*running_) + " is running", {}};
+    if (procedure_ && procedure_->run == ProcedureRun::running) return {Outcome::conflict, "a calibration is running", {}};
+    procedure_ = ProcedureStatus{};
+    procedure_->progress.total = 12;
+    procedure_->progress.pose = 0;
+    return {Outcome::created, "", procedure_};
+  }
+  ProcedureReply calibration_procedure() const override {
+    check();
+    if (!procedure_) return {Outcome::not_found, "no calibration has run", {}};
+    return {Outcome::ok, "", procedure_};
+  }
+  ProcedureReply command_calibration(ProcedureCommand c, std::optional<int> pose) override {
+    check();
+    if (!procedure_ || procedure_->run != ProcedureRun::running) return {Outcome::conflict, "no calibration is running", {}};
+    if (c == ProcedureCommand::retry && (!pose || *pose > procedure_->progress.total))
+      return {Outcome::unprocessable, "pose must be from 1 to 12", {}};
+    if (c == ProcedureCommand::cancel) procedure_->run = ProcedureRun::cancelled;
+    if (c == ProcedureCommand::finish) {
+      procedure_->run = ProcedureRun::stored;
+      procedure_->stored.push_back(*import_calibration(R"({"sensor":"accel","quality":{"accepted":true}})").calibration);
+    }
+    return {Outcome::ok, "", procedure_};
+  }
+  std::vector<CalibrationView> calibrations() const override {
+    check();
+    std::vector<CalibrationView> out;
+    for (const auto& [id, c] : calibrations_) out.insert(out.begin(), c);
+    return out;
+  }
+  CalibrationReply calibration(std::int64_t id) const override {
+    check();
+    if (!calibrations_.count(id)) return {Outcome::not_found, "no calibration " + std::to_string(id), {}};
+    return {Outcome::ok, "", calibrations_.at(id)};
+  }
+  CalibrationReply activate_calibration(std::int64_t id) override {
+    check();
+    if (!calibrations_.count(id)) return {Outcome::not_found, "no calibration " + std::to_string(id), {}};
+    if (running_) return {Outcome::conflict, "session " + std::to_string(*running_) + " is running", {}};
+    if (calibrations_[id].json.find(R"("accepted":false)") != std::string::npos)
+      return {Outcome::unprocessable, "calibration " + std::to_string(id) + " failed its acceptance check", {}};
+    calibrations_[id].active = true;
+    return {Outcome::ok, "", calibrations_[id]};
+  }
+  CalibrationReply import_calibration(const std::string& json) override {
+    check();
+    if (json.find(R"("sensor")") == std::string::npos) return {Outcome::unprocessable, "not a calibration", {}};
+    const std::int64_t id = ++last_calibration_;
+    calibrations_[id] = CalibrationView{id, "2026-12-18T12:00:00Z", false, json};
+    return {Outcome::created, "", calibrations_[id]};
+  }
+  SimulationReply hold_simulated_imu(const std::optional<SimulatedPose>&) override {
+    if (!simulated) return {Outcome::not_found, "the IMU is not simulated"};
+    return {Outcome::ok, "held"};
+  }
+  bool simulated = false;
+
  // While set, every call but health throws Unavailable, as the daemon's backend does
   // when the store cannot answer (the router's 503).
   bool unavailable = false;
@@ -171,7 +233,9 @@ class FixedBackend final : public Backend {
   std::map<std::int64_t, SessionView> sessions_;
   std::optional<std::int64_t> running_;
   mutable std::optional<std::int64_t> stopping_;
-  std::int64_t last_session_ = 0, last_athlete_ = 0;
+  std::int64_t last_session_ = 0, last_athlete_ = 0, last_calibration_ = 0;
+  std::optional<ProcedureStatus> procedure_;
+  std::map<std::int64_t, CalibrationView> calibrations_;
 };
 
 }  // namespace physiod::api

@@ -37,6 +37,14 @@ class ThrowingBackend final : public Backend {
   AthleteReply update_athlete(std::int64_t, const AthleteFields&) override { throw std::runtime_error("backend bug"); }
   AthleteReply delete_athlete(std::int64_t, bool) override { throw std::runtime_error("backend bug"); }
   ExportReply export_athlete(std::int64_t) const override { throw std::runtime_error("backend bug"); }
+  ProcedureReply start_calibration(const ProcedureRequest&) override { throw std::runtime_error("backend bug"); }
+  ProcedureReply calibration_procedure() const override { throw std::runtime_error("backend bug"); }
+  ProcedureReply command_calibration(ProcedureCommand, std::optional<int>) override { throw std::runtime_error("backend bug"); }
+  std::vector<CalibrationView> calibrations() const override { throw std::runtime_error("backend bug"); }
+  CalibrationReply calibration(std::int64_t) const override { throw std::runtime_error("backend bug"); }
+  CalibrationReply activate_calibration(std::int64_t) override { throw std::runtime_error("backend bug"); }
+  CalibrationReply import_calibration(const std::string&) override { throw std::runtime_error("backend bug"); }
+  SimulationReply hold_simulated_imu(const std::optional<SimulatedPose>&) override { throw std::runtime_error("backend bug"); }
 };
 
 class Server {

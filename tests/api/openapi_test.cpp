@@ -113,10 +113,12 @@ class OpenApiWalk : public ::testing::Test {
     bool loopback = true;
     bool hub = true;
     bool unavailable = false;  // the store cannot answer (FixedBackend::unavailable)
+    bool simulated = true;     // physiod --simulate (FixedBackend::simulated)
   };
 
   Response ask(const Ask& a) {
     backend_.unavailable = a.unavailable;
+    backend_.simulated = a.simulated;
     Request req{a.method, a.target, 11};
     if (a.token) req.set(http::field::authorization, "Bearer " + access_.token);
     if (!a.body.empty()) {
@@ -136,6 +138,7 @@ class OpenApiWalk : public ::testing::Test {
 
 TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
   const std::string ann = R"({"athlete":{"name":"Ann","age_years":30}})";
+  const std::string field = R"({"field_uT":50,"inclination_deg":60})";
   using verb = http::verb;
   std::vector<Ask> asks = {
       {verb::get, "/api/v1/health", ""},
@@ -147,7 +150,67 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
       {verb::get, "/api/v1/watch", "", false, false},
       {verb::get, "/api/v1/openapi.json", "", false, false},
       {verb::head, "/api/v1/openapi.json", "", false, false},
+      // Calibrations, before any session: the procedure, then the stored ones (1: the
+      // procedure's, 2: an import that failed its acceptance).
+      {verb::get, "/api/v1/calibrations/procedure", ""},  // none ran: 404
+      {verb::head, "/api/v1/calibrations/procedure", ""},
+      {verb::post, "/api/v1/calibrations/procedure/skip", ""},  // none runs: 409
+      {verb::post, "/api/v1/calibrations/procedure/retry", R"({"pose":3})"},
+      {verb::post, "/api/v1/calibrations", field},
+      {verb::post, "/api/v1/calibrations", field},  // one runs: 409
+      {verb::post, "/api/v1/calibrations", R"({"field":50})"},
+      {verb::post, "/api/v1/calibrations", R"({"hold_s":2})"},  // no field: 422
+      {verb::post, "/api/v1/calibrations", "not json"},
+      {verb::post, "/api/v1/calibrations", field, false},
+      {verb::get, "/api/v1/calibrations/procedure", ""},
+      {verb::head, "/api/v1/calibrations/procedure", ""},
+      {verb::get, "/api/v1/calibrations/procedure", "", false},
+      {verb::head, "/api/v1/calibrations/procedure", "", false},
+      {verb::post, "/api/v1/calibrations/procedure/skip", ""},
+      {verb::post, "/api/v1/calibrations/procedure/skip", "", false},
+      {verb::post, "/api/v1/calibrations/procedure/retry", R"({"pose":3})"},
+      {verb::post, "/api/v1/calibrations/procedure/retry", R"({"pose":13})"},
+      {verb::post, "/api/v1/calibrations/procedure/retry", R"({"pose":"3"})"},
+      {verb::post, "/api/v1/calibrations/procedure/retry", "3,"},
+      {verb::post, "/api/v1/calibrations/procedure/retry", R"({"pose":3})", false},
+      {verb::post, "/api/v1/calibrations/procedure/finish", ""},
+      {verb::post, "/api/v1/calibrations/procedure/finish", ""},  // none runs: 409
+      {verb::post, "/api/v1/calibrations/procedure/cancel", ""},  // none runs: 409
+      {verb::post, "/api/v1/calibrations/procedure/finish", "", false},
+      {verb::post, "/api/v1/calibrations/procedure/cancel", "", false},
+      {verb::post, "/api/v1/calibrations", field},
+      {verb::post, "/api/v1/calibrations/procedure/cancel", ""},
+      {verb::get, "/api/v1/calibrations", ""},
+      {verb::head, "/api/v1/calibrations", ""},
+      {verb::get, "/api/v1/calibrations", "", false},
+      {verb::head, "/api/v1/calibrations", "", false},
+      {verb::post, "/api/v1/calibrations/import", R"({"sensor":"mag","quality":{"accepted":false}})"},
+      {verb::post, "/api/v1/calibrations/import", R"({"G":[]})"},
+      {verb::post, "/api/v1/calibrations/import", "[1]"},
+      {verb::post, "/api/v1/calibrations/import", "x"},
+      {verb::post, "/api/v1/calibrations/import", R"({"sensor":"mag"})", false},
+      {verb::get, "/api/v1/calibrations/1", ""},
+      {verb::head, "/api/v1/calibrations/1", ""},
+      {verb::get, "/api/v1/calibrations/9", ""},
+      {verb::head, "/api/v1/calibrations/9", ""},
+      {verb::get, "/api/v1/calibrations/1", "", false},
+      {verb::head, "/api/v1/calibrations/1", "", false},
+      {verb::post, "/api/v1/calibrations/1/activate", ""},
+      {verb::post, "/api/v1/calibrations/2/activate", ""},  // failed its acceptance: 422
+      {verb::post, "/api/v1/calibrations/9/activate", ""},
+      {verb::post, "/api/v1/calibrations/1/activate", "", false},
+      {verb::put, "/api/v1/simulation/imu", R"({"up":[0,0,1],"heading_deg":30})"},
+      {verb::put, "/api/v1/simulation/imu", R"({"up":[0,0,0]})"},
+      {verb::put, "/api/v1/simulation/imu", R"({"up":[0,1]})"},
+      {verb::put, "/api/v1/simulation/imu", "up"},
+      {verb::put, "/api/v1/simulation/imu", R"({"up":[0,0,1]})", false},
+      {verb::put, "/api/v1/simulation/imu", R"({"up":[0,0,1]})", true, true, true, false, false},
+      {verb::delete_, "/api/v1/simulation/imu", ""},
+      {verb::delete_, "/api/v1/simulation/imu", "", false},
+      {verb::delete_, "/api/v1/simulation/imu", "", true, true, true, false, false},
       {verb::post, "/api/v1/sessions", ann},
+      {verb::post, "/api/v1/calibrations", field},            // a session runs: 409
+      {verb::post, "/api/v1/calibrations/1/activate", ""},    // a session runs: 409
       {verb::post, "/api/v1/sessions", ann},  // a second running session
       {verb::post, "/api/v1/sessions", R"({"athlete":{"age_years":30}})"},
       {verb::post, "/api/v1/sessions", ann, false},
@@ -277,6 +340,9 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
       if (spec.id == RouteId::sessions) body = ann;
       if (spec.id == RouteId::session_markers) body = R"({"text":"x","t_s":1})";
       if (spec.id == RouteId::athletes || spec.id == RouteId::athlete) body = R"({"name":"Dee"})";
+      if (spec.id == RouteId::calibrations) body = field;
+      if (spec.id == RouteId::calibration_retry) body = R"({"pose":1})";
+      if (spec.id == RouteId::calibration_import) body = R"({"sensor":"accel"})";
       if (op.method != verb::post && op.method != verb::put) body.clear();
       asks.push_back({op.method, target, body, true, true, true, true});
     }

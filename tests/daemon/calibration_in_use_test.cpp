@@ -36,8 +36,8 @@ TEST(CalibrationInUse, NoneStoredIsIdentityWithAWarningPerSensor) {
   EXPECT_FALSE(c.in_use.accel);
   EXPECT_FALSE(c.in_use.mag);
   ASSERT_EQ(c.warnings.size(), 2u);
-  EXPECT_EQ(c.warnings[0], "no accelerometer calibration stored: the accelerometer's raw values are used (identity)");
-  EXPECT_NE(c.warnings[1].find("no magnetometer calibration stored"), std::string::npos);
+  EXPECT_EQ(c.warnings[0], "no accelerometer calibration is active: the accelerometer's raw values are used (identity)");
+  EXPECT_NE(c.warnings[1].find("no magnetometer calibration is active"), std::string::npos);
   EXPECT_TRUE(c.record["accel"].is_null());
   EXPECT_TRUE(c.record["mag"].is_null());
   const drivers::imu::ImuSample s = a_sample();

@@ -41,7 +41,7 @@ constexpr double kAgeYears = 30.0;
 class Recorder final : public PipelineSink {
  public:
   explicit Recorder(SimulatedAthlete& athlete) : athlete_(athlete) {}
-  void imu_sample(double, const drivers::imu::ImuSample&) override {}
+  void imu_sample(double, const drivers::imu::ImuSample&, const drivers::imu::ImuSample&) override {}
   void stride(const phase::StrideEvent&) override {}
   void phase_change(const phase::PhaseChange& c) override { changes.push_back(c); }
   void breath(double, const signal::BreathRecord&, const BreathCleaning&) override { ++breaths; }

@@ -21,7 +21,7 @@ constexpr std::int64_t kNsPerS = 1'000'000'000;
 
 class Recorder final : public PipelineSink {
  public:
-  void imu_sample(double, const drivers::imu::ImuSample&) override {}
+  void imu_sample(double, const drivers::imu::ImuSample&, const drivers::imu::ImuSample&) override {}
   void stride(const phase::StrideEvent&) override {}
   void phase_change(const phase::PhaseChange&) override {}
   void breath(double t_s, const signal::BreathRecord&, const BreathCleaning& c) override {

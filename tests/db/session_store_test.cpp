@@ -242,21 +242,40 @@ TEST(SessionStore, RetentionDeletesOldRawImuOnlyAndKeepsBreathsEventsAndModels) 
   EXPECT_EQ(delete_imu_chunks_older_than(d, std::chrono::days{0}, now + std::chrono::days{365}), 0);
 }
 
-TEST(SessionStore, CalibrationsKeepTheLatestOfEachSensor) {
+TEST(SessionStore, EachSensorHasTheActiveCalibrationMadeActiveLast) {
   TempDir dir;
   Database d = Database::open(dir / "s.db");
-  EXPECT_FALSE(latest_calibration(d, "accel"));
-  add_calibration(d, "2026-12-01T08:00:00Z", R"({"sensor":"accel","o":[0,0,0]})");
+  EXPECT_FALSE(active_calibration(d, "accel"));
+  const auto old = add_calibration(d, "2026-12-01T08:00:00Z", R"({"sensor":"accel","o":[0,0,0]})");
   const auto accel = add_calibration(d, "2026-12-17T08:00:00Z", R"({"sensor":"accel","o":[1,2,3]})");
   const auto mag = add_calibration(d, "2026-12-17T09:00:00Z", R"({"sensor":"mag","o":[4,5,6]})");
-  add_calibration(d, "2026-12-17T10:00:00Z", "not JSON");
-  const auto c = latest_calibration(d, "accel");
+  const auto broken = add_calibration(d, "2026-12-17T10:00:00Z", "not JSON");
+  EXPECT_FALSE(active_calibration(d, "accel")) << "stored is not active";
+  EXPECT_TRUE(activate_calibration(d, accel, "2026-12-17T11:00:00Z"));
+  EXPECT_TRUE(activate_calibration(d, mag, "2026-12-17T11:00:00Z"));
+  EXPECT_FALSE(activate_calibration(d, broken, "2026-12-17T11:00:00Z")) << "names no sensor";
+  EXPECT_FALSE(activate_calibration(d, 999, "2026-12-17T11:00:00Z")) << "no such calibration";
+  auto c = active_calibration(d, "accel");
   ASSERT_TRUE(c);
   EXPECT_EQ(c->id, accel);
+  EXPECT_TRUE(c->active);
   EXPECT_EQ(c->json, R"({"sensor":"accel","o":[1,2,3]})");
-  ASSERT_TRUE(latest_calibration(d, "mag"));
-  EXPECT_EQ(latest_calibration(d, "mag")->id, mag);
-  EXPECT_FALSE(latest_calibration(d, "gyro"));
+  ASSERT_TRUE(active_calibration(d, "mag"));
+  EXPECT_EQ(active_calibration(d, "mag")->id, mag);
+  EXPECT_FALSE(active_calibration(d, "gyro"));
+  // Back to the older one: one active per sensor, the other sensor's untouched.
+  EXPECT_TRUE(activate_calibration(d, old, "2026-12-17T12:00:00Z"));
+  EXPECT_EQ(active_calibration(d, "accel")->id, old);
+  EXPECT_EQ(active_calibration(d, "mag")->id, mag);
+  const std::vector<StoredCalibration> all = list_calibrations(d);
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[0].id, broken) << "newest first";
+  int active = 0;
+  for (const StoredCalibration& s : all) active += s.active;
+  EXPECT_EQ(active, 2);
+  ASSERT_TRUE(find_calibration(d, accel));
+  EXPECT_FALSE(find_calibration(d, accel)->active);
+  EXPECT_FALSE(find_calibration(d, 999));
 }
 
 TEST(SessionStore, APagedReadDoesNotPinTheWalBetweenPages) {

@@ -129,6 +129,40 @@ class EchoBackend final : public api::Backend {
   api::ExportReply export_athlete(std::int64_t id) const override {
     return {api::Outcome::ok, "", "application/json", "a" + std::to_string(id) + ".json", "{}", {}};
   }
+  // The procedure's state and the stored calibrations carry the echo (a stored JSON's
+  // text and a refusal's reason), and every parsed pose and request reaches here.
+  api::ProcedureReply start_calibration(const api::ProcedureRequest&) override {
+    return {api::Outcome::created, "", procedure()};
+  }
+  api::ProcedureReply calibration_procedure() const override { return {api::Outcome::ok, "", procedure()}; }
+  api::ProcedureReply command_calibration(api::ProcedureCommand, std::optional<int> pose) override {
+    api::ProcedureStatus s = procedure();
+    s.progress.pose = pose.value_or(1) % 12;
+    return {api::Outcome::ok, "", s};
+  }
+  std::vector<api::CalibrationView> calibrations() const override { return {{1, echo, true, echo}}; }
+  api::CalibrationReply calibration(std::int64_t id) const override {
+    return {api::Outcome::ok, "", api::CalibrationView{id, echo, false, "{\"sensor\":\"accel\"}"}};
+  }
+  api::CalibrationReply activate_calibration(std::int64_t id) override {
+    return {api::Outcome::unprocessable, "calibration " + std::to_string(id) + echo, {}};
+  }
+  api::CalibrationReply import_calibration(const std::string& json) override {
+    return {api::Outcome::created, "", api::CalibrationView{1, echo, false, json}};
+  }
+  api::SimulationReply hold_simulated_imu(const std::optional<api::SimulatedPose>&) override {
+    return {api::Outcome::ok, echo};
+  }
+  api::ProcedureStatus procedure() const {
+    api::ProcedureStatus s;
+    s.progress.total = 12;
+    s.progress.pose = 0;
+    s.progress.target_text = echo;
+    s.progress.last_event.kind = physiod::calibration::EventKind::pose_refused;
+    s.progress.last_event.reason = echo;
+    s.reference.source = echo;
+    return s;
+  }
   api::AthleteView athlete_view(std::int64_t id, api::AthleteFields f) const {
     f.notes += echo;
     return {id, std::move(f), "", echo, {}};

@@ -293,7 +293,7 @@ TEST_F(PhysioCalibrate, BadInputIsOneLineAndTheRightExitCode) {
       {{"--csv", poses, "--sensor", "gyro"}, 2, "--sensor"},
       {{"--csv", poses, "--sensor", "mag", "--lat", "10", "--lon", "0", "--field-uT", "50", "--inclination-deg", "60"}, 2, "not both"},
       {{"--csv", poses, "--sensor", "mag", "--lat", "10", "--lon", "0", "--date", "2031-01-01"}, 1, "2030"},
-      {{"--csv", poses, "--sensor", "mag", "--lat", "10", "--lon", "0", "--date", "2025-02-30"}, 1, "--date"},
+      {{"--csv", poses, "--sensor", "mag", "--lat", "10", "--lon", "0", "--date", "2025-02-30"}, 1, "bad date"},
       {{"--csv", (dir / "missing.csv").string(), "--sensor", "accel"}, 1, "missing.csv"},
       {{"--csv", (dir / "nomag.csv").string(), "--sensor", "accel"}, 1, "no column 'mx'"},
       {{"--csv", (dir / "alike.csv").string(), "--sensor", "accel"}, 1, "too alike"},

@@ -68,17 +68,6 @@ std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
-class Api {
- public:
-  Api(int port, std::string token) : port_(port), authorization_("Bearer " + std::move(token)) {}
-  RawReply operator()(const std::string& method, const std::string& target, const std::string& body = {}) const {
-    return raw_exchange(port_, request_bytes(method, target, authorization_, body), 10s);
-  }
-
- private:
-  int port_;
-  std::string authorization_;
-};
 
 TEST(PhysiodRecords, AthletesMarkersExportsAndErasure) {
   TempDir dir;
@@ -88,11 +77,7 @@ TEST(PhysiodRecords, AthletesMarkersExportsAndErasure) {
   std::string url = daemon_url(daemon);
   ASSERT_FALSE(url.empty()) << daemon.output();
   url.pop_back();
-  const std::string token = [&] {
-    const std::string t = file_text(dir.path() / "token");
-    return t.substr(0, t.find('\n'));
-  }();
-  const Api api(port_of(url), token);
+  const TokenApi api(port_of(url), daemon_token(dir.path()));
 
   // An athlete, stored and edited; the session runs with what is stored at its start.
   RawReply r = api("POST", "/api/v1/athletes", R"({"name":"Bea","birth_year":1990,"mass_kg":60,"notes":"left knee"})");
@@ -263,8 +248,7 @@ TEST(PhysiodRecords, ALockedDatabaseIs503AndTheWriteSucceedsOnceItIsFree) {
   std::string url = daemon_url(daemon);
   ASSERT_FALSE(url.empty()) << daemon.output();
   url.pop_back();
-  const std::string t = file_text(dir.path() / "token");
-  const Api api(port_of(url), t.substr(0, t.find('\n')));
+  const TokenApi api(port_of(url), daemon_token(dir.path()));
   sqlite3* other = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(other);
@@ -309,9 +293,8 @@ TEST(PhysiodRecords, TheImuDownloadOfAWholeSessionReadSlowlyStreamsInBoundedMemo
   std::string url = daemon_url(daemon);
   ASSERT_FALSE(url.empty()) << daemon.output();
   url.pop_back();
-  const std::string t = file_text(dir.path() / "token");
-  const std::string token = t.substr(0, t.find('\n'));
-  const Api api(port_of(url), token);
+  const std::string token = daemon_token(dir.path());
+  const TokenApi api(port_of(url), token);
   ASSERT_EQ(api("POST", "/api/v1/sessions", R"({"athlete":{"name":"Ann","age_years":30}})").status, 201);
   std::this_thread::sleep_for(std::chrono::duration<double>(session_s / speed));
   ASSERT_EQ(api("POST", "/api/v1/sessions/1/stop").status, 200);

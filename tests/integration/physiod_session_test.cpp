@@ -33,12 +33,13 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   ASSERT_FALSE(url.empty()) << daemon->output();
   url.pop_back();  // no trailing '/'
 
-  // An accelerometer calibration in the samples' units (m/s^2) is stored, none of the
+  // An accelerometer calibration in the samples' units (m/s^2) is stored and active, none of the
   // magnetometer: session 1 runs with the first, identity for the second, and says so.
   ASSERT_TRUE(execute(db, R"(INSERT INTO calibrations (created_utc, json) VALUES ('2026-12-17T08:00:00Z', )"
                           R"('{"sensor":"accel","method":"accel9","status":"ok","G":[[1.01,0,0],[0,0.99,0],[0,0,1.02]],)"
                           R"("o":[0.05,-0.1,0.2],"convention":"v_cal = G*v_raw + o","units":{"raw":"m/s^2",)"
                           R"("calibrated":"m/s^2"},"quality":{"accepted":true}}'))"));
+  ASSERT_TRUE(execute(db, "INSERT INTO active_calibrations VALUES ('accel', 1, '2026-12-17T08:00:00Z')"));
   RunResult r = run({PHYSIO_BIN, "session", "start", "--name", "Ann", "--age", "30", "--mass-kg", "62", "--url", url, "--db", db.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json s = session_json(r);
@@ -49,7 +50,7 @@ TEST(PhysiodSession, StartStopStoreAndInterruptedAfterKill) {
   EXPECT_EQ(s["calibration"]["accel"]["calibration"]["o"], nlohmann::json::parse("[0.05,-0.1,0.2]"));
   EXPECT_TRUE(s["calibration"]["mag"].is_null());
   ASSERT_EQ(s["calibration"]["warnings"].size(), 1u) << s.dump();
-  EXPECT_NE(s["calibration"]["warnings"][0].get<std::string>().find("no magnetometer calibration stored"),
+  EXPECT_NE(s["calibration"]["warnings"][0].get<std::string>().find("no magnetometer calibration is active"),
             std::string::npos);
   EXPECT_EQ(s["state"], "running");
   EXPECT_EQ(s["athlete"]["hr_max_source"], "age");

@@ -175,7 +175,8 @@ TEST(Physiod, BadConfigurationExitsWithCode2AndNamesTheKey) {
   // The simulation's options need the simulated devices: hardware runs at real time.
   for (const std::vector<std::string>& args : {std::vector<std::string>{"--speed", "20"},
                                                {"--simulate-truth", (dir / "t.ndjson").string()},
-                                               {"--simulate-bus-drop", "10:1"}}) {
+                                               {"--simulate-bus-drop", "10:1"},
+                                               {"--simulate-imu-errors", (dir / "e.json").string()}}) {
     std::vector<std::string> argv{PHYSIOD_BIN, "--db", (dir / "x.db").string()};
     argv.insert(argv.end(), args.begin(), args.end());
     const RunResult r = run(argv);

@@ -1,9 +1,20 @@
 // A running physiod seen from outside (see daemon.h).
 #include "tests/support/daemon.h"
 
+#include "tests/support/temp_dir.h"
+
 #include <unistd.h>
 
 namespace physiod::test {
+
+std::string daemon_token(const std::filesystem::path& state_folder) {
+  const std::string t = read_file(state_folder / "token");
+  return t.substr(0, t.find('\n'));
+}
+
+RawReply TokenApi::operator()(const std::string& method, const std::string& target, const std::string& body) const {
+  return raw_exchange(port_, request_bytes(method, target, authorization_, body), std::chrono::seconds(10));
+}
 
 std::string daemon_url(Process& daemon) {
   const auto line = daemon.wait_for_line("dashboard at", std::chrono::seconds(20));
