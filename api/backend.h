@@ -107,7 +107,7 @@ struct SessionView {
 
 // How a request ended: ok (200), created (201), deleted (204 No Content), or the HTTP
 // status of the refusal, with a message that says why.
-enum class Outcome { ok, created, deleted, bad_request, not_found, conflict, unprocessable };
+enum class Outcome { ok, created, deleted, bad_request, not_found, conflict, unprocessable, too_many_requests };
 struct SessionReply {
   Outcome outcome = Outcome::ok;
   std::string message;
@@ -182,6 +182,16 @@ struct StreamedExport {
 // The session exports of GET /api/v1/sessions/{id}/{breaths.csv, session.csv, events,
 // models, models/vo2, models/vco2}.
 enum class SessionExport { breaths_csv, session_csv, events, models, vo2_model, vco2_model };
+
+// GET /api/v1/sessions/{id}/models/{output}?kernel=tc|ss|dc|di|auto&order=N: the output
+// fitted again on the session's stored grid with its whole-session model's options, the
+// kernel and order as asked (each left out: the stored one's).
+enum class ModelOutput { vo2, vco2 };
+struct RefitRequest {
+  ModelOutput output = ModelOutput::vo2;
+  std::optional<std::string> kernel;  // a kernel's name or "auto"
+  std::optional<int> order;
+};
 
 struct CalibrationReply {
   Outcome outcome = Outcome::ok;
@@ -264,6 +274,11 @@ class Backend {
   virtual CalibrationReply calibration(std::int64_t id) const = 0;
   virtual CalibrationReply activate_calibration(std::int64_t id) = 0;
   virtual CalibrationReply import_calibration(const std::string& json) = 0;
+  // A re-fit (the fitted-model JSON as the download), bounded in time (Unavailable when
+  // it runs out); too_many_requests while another runs. Thread-safe: re-fits run on
+  // threads of their own (ServerOptions::refit), so that one computing holds up neither
+  // the other routes nor the watch.
+  virtual ExportReply refit_model(std::int64_t session_id, const RefitRequest& request) const = 0;
   // --simulate only (not_found otherwise): a pose to hold, or none (back on the ankle).
   virtual SimulationReply hold_simulated_imu(const std::optional<SimulatedPose>& pose) = 0;
 };

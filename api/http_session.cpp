@@ -154,7 +154,9 @@ void HttpSession<Stream>::answer(Request req) {
     }
     if (!options_.backend) return deliver(routed(req, ctx_, caller_), req);
     auto job = std::make_shared<BackendJob>(BackendJob{std::move(req), ctx_.access ? *ctx_.access : AccessPolicy{}, {}});
-    boost::asio::post(options_.backend, [self = this->shared_from_this(), job, home = stream_.get_executor()] {
+    const boost::asio::any_io_executor& executor =
+        options_.refit && is_refit_request(job->req) ? options_.refit : options_.backend;
+    boost::asio::post(executor, [self = this->shared_from_this(), job, home = stream_.get_executor()] {
       RouteContext ctx = self->ctx_;
       ctx.access = &job->access;
       job->routed = routed(job->req, ctx, self->caller_);

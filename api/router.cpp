@@ -2,6 +2,7 @@
 #include "api/router.h"
 
 #include <boost/beast/websocket/rfc6455.hpp>
+#include <charconv>
 #include <fstream>
 #include <sstream>
 
@@ -13,12 +14,15 @@
 #include "api/routes.h"
 #include "api/session_json.h"
 #include "api/target.h"
+#include "model/identification/kernel.h"
 
 namespace physiod::api {
 namespace {
 
 constexpr std::string_view kRealm = "physiod";
 constexpr int kRetryAfterS = 5;  // 503's Retry-After, s
+// 429's while a re-fit runs: one is bounded to 10 s (backend.h refit_model).
+constexpr int kRefitRetryAfterS = 10;
 
 bool is_read(const Request& req) { return req.method() == http::verb::get || req.method() == http::verb::head; }
 
@@ -59,6 +63,7 @@ http::status status_of(Outcome o) {
     case Outcome::bad_request: return http::status::bad_request;
     case Outcome::not_found: return http::status::not_found;
     case Outcome::conflict: return http::status::conflict;
+    case Outcome::too_many_requests: return http::status::too_many_requests;
   }
   return http::status::internal_server_error;
 }
@@ -111,6 +116,11 @@ void set_download_headers(Message& res, const std::string& content_type, const s
 }
 
 Response export_response(const Request& req, const ExportReply& r) {
+  if (r.outcome == Outcome::too_many_requests) {
+    Response res = error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
+    res.set(http::field::retry_after, std::to_string(kRefitRetryAfterS));
+    return res;
+  }
   if (r.outcome != Outcome::ok) return error_response(status_of(r.outcome), r.message, req.version(), req.keep_alive());
   Response res{http::status::ok, req.version()};
   set_download_headers(res, r.content_type, r.filename, r.session_state);
@@ -149,6 +159,39 @@ std::variant<StreamedExport, Response> imu_export(const Request& req, std::int64
   StreamedExport s = ctx.backend.export_imu(id, std::get<ImuFormat>(format));
   if (s.outcome != Outcome::ok) return error_response(status_of(s.outcome), s.message, req.version(), req.keep_alive());
   return s;
+}
+
+// GET .../models/{output}: ?kernel and ?order ask for a re-fit (none: the stored model).
+constexpr int kMaxRefitOrder = 2000;  // lags: 33 min of the 1-s grid, beyond any session
+std::variant<std::optional<RefitRequest>, BodyError> parse_refit(std::string_view query, ModelOutput output) {
+  const std::optional<std::string_view> kernel = raw_query_parameter(query, "kernel");
+  const std::optional<std::string_view> order = raw_query_parameter(query, "order");
+  if (!kernel && !order) return std::optional<RefitRequest>{};
+  RefitRequest r;
+  r.output = output;
+  if (kernel) {
+    if (*kernel != "auto" && !identification::parse_kernel(*kernel))
+      return BodyError{http::status::bad_request, "query parameter kernel must be tc, ss, dc, di or auto"};
+    r.kernel = std::string(*kernel);
+  }
+  if (order) {
+    int n = 0;
+    const auto [end, ec] = std::from_chars(order->data(), order->data() + order->size(), n);
+    if (ec != std::errc() || end != order->data() + order->size() || n < 1 || n > kMaxRefitOrder)
+      return BodyError{http::status::bad_request,
+                       "query parameter order must be a whole number from 1 to " + std::to_string(kMaxRefitOrder)};
+    r.order = n;
+  }
+  return std::optional<RefitRequest>(r);
+}
+
+Response model_response(const Request& req, std::int64_t id, ModelOutput output, std::string_view query,
+                        const RouteContext& ctx) {
+  const auto refit = parse_refit(query, output);
+  if (const BodyError* e = std::get_if<BodyError>(&refit)) return body_error(req, *e);
+  if (const auto& r = std::get<std::optional<RefitRequest>>(refit)) return export_response(req, ctx.backend.refit_model(id, *r));
+  return export_response(req, ctx.backend.export_session(id, output == ModelOutput::vo2 ? SessionExport::vo2_model
+                                                                                       : SessionExport::vco2_model));
 }
 
 // DELETE /api/v1/athletes/{id}: ?cascade=true erases their sessions too; false or absent does not.
@@ -226,10 +269,8 @@ Response dispatch(const Request& req, const RouteMatch& m, std::string_view targ
       return res;
     }
     case RouteId::session_models: return export_response(req, ctx.backend.export_session(*m.id, SessionExport::models));
-    case RouteId::session_model_vo2:
-      return export_response(req, ctx.backend.export_session(*m.id, SessionExport::vo2_model));
-    case RouteId::session_model_vco2:
-      return export_response(req, ctx.backend.export_session(*m.id, SessionExport::vco2_model));
+    case RouteId::session_model_vo2: return model_response(req, *m.id, ModelOutput::vo2, target_query, ctx);
+    case RouteId::session_model_vco2: return model_response(req, *m.id, ModelOutput::vco2, target_query, ctx);
     case RouteId::athletes: {
       if (is_read(req)) return json_response(http::status::ok, to_json(ctx.backend.athletes()), req.version(), req.keep_alive());
       if (std::optional<Response> refused = refuse_non_json(req)) return std::move(*refused);
@@ -291,6 +332,15 @@ Response dispatch(const Request& req, const RouteMatch& m, std::string_view targ
 }
 
 }  // namespace
+
+bool is_refit_request(const Request& req) {
+  if (!is_read(req)) return false;
+  const auto target = parse_target(req.target());
+  if (!target) return false;
+  const std::optional<RouteMatch> m = match_route(target->path);
+  if (!m || (m->spec->id != RouteId::session_model_vo2 && m->spec->id != RouteId::session_model_vco2)) return false;
+  return raw_query_parameter(target->query, "kernel") || raw_query_parameter(target->query, "order");
+}
 
 bool is_watch_upgrade(const Request& req) {
   const auto target = parse_target(req.target());

@@ -30,6 +30,9 @@ struct Caller {
 // True when `req` asks to upgrade the connection to the watch (the HTTP session then
 // hands it to a WatchSession instead of calling route()).
 bool is_watch_upgrade(const Request& req);
+// A GET or HEAD of a session's output model asking for a re-fit (?kernel, ?order): the
+// HTTP session runs it on the re-fit executor (server_options.h), not the backend's.
+bool is_refit_request(const Request& req);
 
 // The 401 for a request the caller may not make (access.h), with
 // "WWW-Authenticate: Bearer" (RFC 6750 section 3); nullopt when it may. route() applies

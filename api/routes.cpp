@@ -30,6 +30,11 @@ const std::vector<RouteSpec>& table() {
   // A download: the file, or no such session / athlete.
   static const std::vector<http_status> kExportStatuses = {http_status::ok, http_status::unauthorized,
                                                            http_status::not_found};
+  // An output's model, or its re-fit: a bad kernel or order (400), a running session
+  // (409: its grid is stored at its end), a fit that failed (422), one already running (429).
+  static const std::vector<http_status> kModelStatuses = {
+      http_status::ok,       http_status::bad_request,          http_status::unauthorized,     http_status::not_found,
+      http_status::conflict, http_status::unprocessable_entity, http_status::too_many_requests};
   // skip, cancel, finish: the procedure's new state, or none is running.
   static const std::vector<Operation> kProcedureCommand = {
       {verb::post, {http_status::ok, http_status::unauthorized, http_status::conflict}}};
@@ -73,8 +78,8 @@ const std::vector<RouteSpec>& table() {
        read_only({http_status::ok, http_status::bad_request, http_status::unauthorized, http_status::not_found})},
       {RouteId::session_models, "/api/v1/sessions/{id}/models", read_only(kExportStatuses)},
       // One path per output (the matcher's variable segment is the id alone).
-      {RouteId::session_model_vo2, "/api/v1/sessions/{id}/models/vo2", read_only(kExportStatuses)},
-      {RouteId::session_model_vco2, "/api/v1/sessions/{id}/models/vco2", read_only(kExportStatuses)},
+      {RouteId::session_model_vo2, "/api/v1/sessions/{id}/models/vo2", read_only(kModelStatuses)},
+      {RouteId::session_model_vco2, "/api/v1/sessions/{id}/models/vco2", read_only(kModelStatuses)},
       {RouteId::athletes,
        "/api/v1/athletes",
        {{verb::get, {http_status::ok, http_status::unauthorized}},

@@ -33,6 +33,10 @@ struct ServerOptions {
   // that an export reading the store never holds up the event loop, which writes the
   // watch's frames. Empty: on the connection's own executor (the unit tests).
   boost::asio::any_io_executor backend;
+  // Where re-fits run (router.h is_refit_request): threads of their own, at least two, so
+  // that a re-fit computing for seconds holds up neither the other routes nor a second
+  // re-fit's 429. Empty: the backend's executor.
+  boost::asio::any_io_executor refit;
   LogSink log = [](int, std::string_view) {};
   // Where the connections count what they caught (shared with health).
   std::shared_ptr<FaultCounters> faults = std::make_shared<FaultCounters>();

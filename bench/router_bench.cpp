@@ -38,6 +38,7 @@ class StubBackend final : public Backend {
   SimulationReply hold_simulated_imu(const std::optional<SimulatedPose>&) override {
     return {Outcome::not_found, "none here"};
   }
+  ExportReply refit_model(std::int64_t, const RefitRequest&) const override { return {Outcome::not_found, "none here"}; }
 };
 
 void BM_RouteHealth(benchmark::State& state) {

@@ -6,8 +6,8 @@
 
 namespace physiod::daemon {
 
-BackendThread::BackendThread(Logger& log, api::FaultCounters& faults) : work_(ioc_.get_executor()) {
-  thread_ = std::thread([this, &log, &faults] {
+BackendThread::BackendThread(Logger& log, api::FaultCounters& faults, int threads) : work_(ioc_.get_executor()) {
+  for (int i = 0; i < threads; ++i) threads_.emplace_back([this, &log, &faults] {
     // The HTTP sessions catch what their jobs throw (http_session.h); this is the last
     // guard, as the event loop's in daemon.cpp: a job's exception is logged and counted,
     // and the thread goes on with the next.
@@ -28,7 +28,7 @@ BackendThread::BackendThread(Logger& log, api::FaultCounters& faults) : work_(io
 
 BackendThread::~BackendThread() {
   work_.reset();  // run() returns once the jobs handed over are done
-  thread_.join();
+  for (std::thread& t : threads_) t.join();
 }
 
 }  // namespace physiod::daemon

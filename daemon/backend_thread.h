@@ -11,6 +11,7 @@
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <thread>
+#include <vector>
 
 #include "api/fault_counters.h"
 #include "daemon/log.h"
@@ -19,7 +20,8 @@ namespace physiod::daemon {
 
 class BackendThread {
  public:
-  BackendThread(Logger& log, api::FaultCounters& faults);
+  // `threads` run the jobs (more than one: the jobs must be thread-safe, as re-fits are).
+  BackendThread(Logger& log, api::FaultCounters& faults, int threads = 1);
   ~BackendThread();
   BackendThread(const BackendThread&) = delete;
   BackendThread& operator=(const BackendThread&) = delete;
@@ -29,7 +31,7 @@ class BackendThread {
  private:
   boost::asio::io_context ioc_;
   boost::asio::executor_work_guard<boost::asio::io_context::executor_type> work_;
-  std::thread thread_;
+  std::vector<std::thread> threads_;
 };
 
 }  // namespace physiod::daemon

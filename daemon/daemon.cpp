@@ -294,7 +294,10 @@ int run_daemon(const CommandLine& args, Logger& log) {
   imu_service_options.pipeline = &pipeline->input();
   imu_service_options.athlete = athlete;
   imu_service_options.hand = hand;
-  CalibrationService calibration(*database, calibration_run, sessions, kVersion);
+  // What the calibrations and re-fits it makes say made them (as a session's models do).
+  const std::string software = "physiod " + std::string(kVersion);
+  CalibrationService calibration(*database, calibration_run, sessions, software);
+  const records::ModelRefits refits(db_path, software);
   if (args.simulate_bus_drop)
     imu_service_options.bus_drop = SimulatedBusDrop{args.simulate_bus_drop->first, args.simulate_bus_drop->second};
   auto imu = std::make_unique<ImuService>(std::move(imu_service_options), log, *faults);
@@ -318,7 +321,8 @@ int run_daemon(const CommandLine& args, Logger& log) {
       },
       calibration,
       hand ? DaemonBackend::SimulatedImu([hand](const std::optional<api::SimulatedPose>& pose) { hand->hold(pose); })
-           : DaemonBackend::SimulatedImu{});
+           : DaemonBackend::SimulatedImu{},
+      refits);
   const api::StaticFiles files(config.web_root.empty() ? fs::path(kDefaultWebRoot) : fs::path(config.web_root));
   if (!fs::is_directory(files.root())) log.warning("physiod: web root " + files.root().string() + " is not a folder");
   const api::RouteContext routes{backend, files, &watch, &access};
@@ -329,6 +333,10 @@ int run_daemon(const CommandLine& args, Logger& log) {
   // Every Backend call runs here, off the event loop (backend_thread.h).
   auto backend_thread = std::make_unique<BackendThread>(log, *faults);
   server_options.backend = backend_thread->executor();
+  // Re-fits on two threads of their own: one computing, the other free to answer a second
+  // re-fit's 429 at once (records/model_refits.h).
+  auto refit_threads = std::make_unique<BackendThread>(log, *faults, 2);
+  server_options.refit = refit_threads->executor();
 
   boost::asio::io_context ioc;
   // TLS beside plain HTTP on every listening port when tls.cert and tls.key load; a
@@ -484,6 +492,7 @@ int run_daemon(const CommandLine& args, Logger& log) {
     }
   }
   listeners.clear();
+  refit_threads.reset();
   backend_thread.reset();  // its last backend call done, before what the backend reads goes
   integrity.reset();  // waits for the check, which reads the database
   imu.reset();

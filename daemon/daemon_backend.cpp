@@ -7,7 +7,8 @@ namespace physiod::daemon {
 
 DaemonBackend::DaemonBackend(db::Database& database, IntegrityResult integrity, DeviceStates devices,
                              const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store,
-                             CalibrationService& calibration, SimulatedImu simulated_imu)
+                             CalibrationService& calibration, SimulatedImu simulated_imu,
+                             const records::ModelRefits& refits)
     : database_(database),
       integrity_(std::move(integrity)),
       devices_(std::move(devices)),
@@ -16,6 +17,7 @@ DaemonBackend::DaemonBackend(db::Database& database, IntegrityResult integrity, 
       store_(std::move(store)),
       calibration_(calibration),
       simulated_imu_(std::move(simulated_imu)),
+      refits_(refits),
       athletes_(database, [&sessions](std::int64_t id) { return sessions.view(id).session; }) {}
 
 api::SessionReply DaemonBackend::start_session(const api::SessionStart& r) {

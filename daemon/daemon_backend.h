@@ -10,6 +10,7 @@
 #include "daemon/calibration_service.h"
 #include "daemon/records/athlete_records.h"
 #include "daemon/records/imu_export.h"
+#include "daemon/records/model_refits.h"
 #include "daemon/records/session_exports.h"
 #include "daemon/session/session_manager.h"
 #include "db/database.h"
@@ -30,7 +31,7 @@ class DaemonBackend final : public api::Backend {
   using SimulatedImu = std::function<void(const std::optional<api::SimulatedPose>&)>;
   DaemonBackend(db::Database& database, IntegrityResult integrity, DeviceStates devices,
                 const api::FaultCounters& faults, session::SessionManager& sessions, StoreState store,
-                CalibrationService& calibration, SimulatedImu simulated_imu);
+                CalibrationService& calibration, SimulatedImu simulated_imu, const records::ModelRefits& refits);
   api::HealthReport health() const override;
   // Refused while a calibration runs: the IMU is in the coach's hand, not on the ankle.
   api::SessionReply start_session(const api::SessionStart& r) override;
@@ -81,6 +82,9 @@ class DaemonBackend final : public api::Backend {
     return guarded([&] { return calibration_.import(json); });
   }
   api::SimulationReply hold_simulated_imu(const std::optional<api::SimulatedPose>& pose) override;
+  api::ExportReply refit_model(std::int64_t id, const api::RefitRequest& r) const override {
+    return refits_.refit(id, r);
+  }
 
  private:
   // A store that cannot answer now (db::is_unavailable: locked, I/O, full) is the API's
@@ -103,6 +107,7 @@ class DaemonBackend final : public api::Backend {
   StoreState store_;
   CalibrationService& calibration_;
   SimulatedImu simulated_imu_;
+  const records::ModelRefits& refits_;
   records::AthleteRecords athletes_;
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };

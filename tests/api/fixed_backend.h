@@ -218,6 +218,16 @@ class FixedBackend final : public Backend {
     return {Outcome::ok, "held"};
   }
   bool simulated = false;
+  // A re-fit of a finished session; order 999 stands for another re-fit running (429),
+  // an order above 1000 for one the grid cannot hold (422).
+  ExportReply refit_model(std::int64_t id, const RefitRequest& r) const override {
+    check();
+    if (!sessions_.count(id)) return {Outcome::not_found, "no session " + std::to_string(id), "", "", "", {}};
+    if (live(id)) return {Outcome::conflict, "session " + std::to_string(id) + " is running", "", "", "", {}};
+    if (r.order == 999) return {Outcome::too_many_requests, "a re-fit is running", "", "", "", {}};
+    if (r.order && *r.order > 1000) return {Outcome::unprocessable, "the fit failed", "", "", "", {}};
+    return {Outcome::ok, "", "application/json", "model.json", "{}", "stopped"};
+  }
 
  // While set, every call but health throws Unavailable, as the daemon's backend does
   // when the store cannot answer (the router's 503).

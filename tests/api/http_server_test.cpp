@@ -45,6 +45,7 @@ class ThrowingBackend final : public Backend {
   CalibrationReply activate_calibration(std::int64_t) override { throw std::runtime_error("backend bug"); }
   CalibrationReply import_calibration(const std::string&) override { throw std::runtime_error("backend bug"); }
   SimulationReply hold_simulated_imu(const std::optional<SimulatedPose>&) override { throw std::runtime_error("backend bug"); }
+  ExportReply refit_model(std::int64_t, const RefitRequest&) const override { throw std::runtime_error("backend bug"); }
 };
 
 class Server {

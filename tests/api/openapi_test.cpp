@@ -328,6 +328,19 @@ TEST_F(OpenApiWalk, TheRouterAnswersWhatTheTableSays) {
       {verb::delete_, "/api/v1/athletes/1", ""},                // 404
       {verb::delete_, "/api/v1/athletes/2?cascade=true", ""},   // Cy's session runs: 409
   };
+  // Re-fits of the models: session 1 stopped, session 2 (Cy's) running.
+  {
+    const auto at = std::find_if(asks.begin(), asks.end(), [](const Ask& a) { return a.target == "/api/v1/sessions/1/breaths.csv"; });
+    std::vector<Ask> refits;
+    for (const char* output : {"vo2", "vco2"})
+      for (verb v : {verb::get, verb::head})
+        for (const char* query : {"?kernel=tc&order=100", "?kernel=xx", "?order=0", "?order=999", "?order=1500"}) {
+          refits.push_back({v, "/api/v1/sessions/1/models/" + std::string(output) + query, ""});
+          if (std::string_view(query) == "?kernel=xx") continue;
+          refits.push_back({v, "/api/v1/sessions/2/models/" + std::string(output) + "?kernel=auto", ""});
+        }
+    asks.insert(at, refits.begin(), refits.end());
+  }
   // Every route of the store with the store unavailable: 503 (with a body each accepts).
   for (const RouteSpec& spec : route_table())
     for (const Operation& op : spec.operations) {

@@ -153,6 +153,10 @@ class EchoBackend final : public api::Backend {
   api::SimulationReply hold_simulated_imu(const std::optional<api::SimulatedPose>&) override {
     return {api::Outcome::ok, echo};
   }
+  api::ExportReply refit_model(std::int64_t id, const api::RefitRequest& r) const override {
+    return {id % 2 ? api::Outcome::ok : api::Outcome::too_many_requests, "refit" + echo, "application/json",
+            "m.json", r.kernel.value_or("") + echo, "stopped"};
+  }
   api::ProcedureStatus procedure() const {
     api::ProcedureStatus s;
     s.progress.total = 12;

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <iterator>
 #include <map>
 #include <set>
@@ -41,6 +42,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
+// A re-fit's order, other than the session's models' (fit.h: lags of the 1-s grid).
+constexpr int kRefitOrder = 120;
 // The protocol's 720 s, then the 120-s recovery (issue 14), stopped with `physio session`
 // 20 session seconds (1 s of wall time) before the recovery would stop it by itself, so
 // that the stop asked is the one stored; 180 s under the sanitizers.
@@ -82,6 +85,9 @@ struct SessionRun {
   RawReply grid_download;         // GET /api/v1/sessions/1/session.csv once it stopped
   RawReply models_download;       // GET /api/v1/sessions/1/models
   RawReply vo2_model_download;    // GET /api/v1/sessions/1/models/vo2
+  RawReply refit_as_stored;       // ... ?kernel=K&order=N, the stored model's own
+  RawReply refit_tc;              // ... ?kernel=tc&order=kRefitOrder
+  std::vector<RawReply> refits_at_once;  // two of GET .../models/vco2?kernel=auto sent together
   std::vector<json> late_joiner;  // a watch client's frames before its first "imu", joined at kLateJoin_s
   std::string failure;            // set when the run itself failed
 };
@@ -141,6 +147,20 @@ void run_session() {
     run_state.grid_download = get("/api/v1/sessions/1/session.csv");
     run_state.models_download = get("/api/v1/sessions/1/models");
     run_state.vo2_model_download = get("/api/v1/sessions/1/models/vo2");
+    // Re-fits (issue 15): with the stored model's own kernel and order, with others, and
+    // two at once.
+    const json models = json::parse(run_state.models_download.body, nullptr, false);
+    if (models.is_object())
+      for (const json& m : models["models"])
+        if (m["output"] == "vo2")
+          run_state.refit_as_stored =
+              get("/api/v1/sessions/1/models/vo2?kernel=" + m["options"]["kernel"].get<std::string>() +
+                  "&order=" + std::to_string(m["options"]["order"].get<int>()));
+    run_state.refit_tc = get("/api/v1/sessions/1/models/vo2?kernel=tc&order=" + std::to_string(kRefitOrder));
+    std::vector<std::future<RawReply>> at_once;
+    for (int i = 0; i < 2; ++i)
+      at_once.push_back(std::async(std::launch::async, get, std::string("/api/v1/sessions/1/models/vco2?kernel=auto")));
+    for (auto& f : at_once) run_state.refits_at_once.push_back(f.get());
   }
   daemon.signal(SIGTERM);
   daemon.wait(10s);
@@ -392,6 +412,47 @@ void TheWholeSessionModelsArePhysioFitOnTheExportedCsv() {
   }
 }
 
+// A model fitted again on request (GET .../models/{output}?kernel&order): with the stored
+// model's own options it is that model exactly; with another kernel and order it is what
+// physio fit makes of the session.csv with them; a second re-fit while one runs is 429.
+void TheModelsAreFittedAgainOnRequest() {
+  ASSERT_EQ(r().refit_as_stored.status, 200) << r().refit_as_stored.body;
+  EXPECT_EQ(json::parse(r().refit_as_stored.body), json::parse(r().vo2_model_download.body));
+  ASSERT_EQ(r().refit_tc.status, 200) << r().refit_tc.body;
+  const json tc = json::parse(r().refit_tc.body);
+  EXPECT_EQ(tc["kernel"], "tc");
+  EXPECT_EQ(tc["order"], kRefitOrder);
+  const auto options = query(r().db, "SELECT options_json FROM models WHERE session_id = 1 AND output = 'vo2' AND "
+                                     "kind = 'whole_session'");
+  ASSERT_EQ(options.size(), 1u);
+  const fs::path csv = r().dir->path() / "refit-session.csv", out = r().dir->path() / "refit-tc.json";
+  std::ofstream(csv, std::ios::binary) << r().grid_download.body;
+  std::vector<std::string> argv{PHYSIO_BIN, "fit", "--csv", csv.string()};
+  const json stored_options = json::parse(options[0]);
+  for (const auto& [key, value] : stored_options.items()) {
+    std::string flag = "--" + key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    argv.push_back(flag);
+    argv.push_back(key == "kernel" ? std::string("tc") : key == "order" ? std::to_string(kRefitOrder)
+                   : value.is_string()                 ? value.get<std::string>()
+                                                       : value.dump());
+  }
+  argv.insert(argv.end(), {"--json", out.string()});
+  const RunResult rr = run(argv);
+  ASSERT_EQ(rr.exit_code, 0) << rr.err;
+  std::ifstream in(out);
+  const json fit = json::parse(in);
+  EXPECT_EQ(fit["impulse_response"], tc["impulse_response"]);
+  EXPECT_EQ(fit["hyperparameters"], tc["hyperparameters"]);
+  std::multiset<int> statuses;
+  for (const RawReply& x : r().refits_at_once) statuses.insert(x.status);
+  EXPECT_EQ(statuses, (std::multiset<int>{200, 429})) << "one re-fit at a time";
+  for (const RawReply& x : r().refits_at_once)
+    if (x.status == 429) {
+      EXPECT_NE(x.headers.find("Retry-After: 10"), std::string::npos) << x.headers;
+    }
+}
+
 // The bus drop is in the stored session: the driver's reconnection and the gap the
 // detector restarted at, as IMU events; and the analyser's artefacts (coughs, swallows:
 // model/kinetics/virtual_athlete.h) as breaths the live cleaning flagged.
@@ -444,6 +505,10 @@ TEST(PhysiodFullSession, TwelveMinutesAtSpeedAgainstTheSimulatorsTruth) {
   {
     SCOPED_TRACE("TheWholeSessionModelsArePhysioFitOnTheExportedCsv");
     TheWholeSessionModelsArePhysioFitOnTheExportedCsv();
+  }
+  {
+    SCOPED_TRACE("TheModelsAreFittedAgainOnRequest");
+    TheModelsAreFittedAgainOnRequest();
   }
   {
     SCOPED_TRACE("TheBusDropAndTheOutliersAreInTheStoredSession");
