@@ -86,6 +86,24 @@ struct SessionStart {
   std::optional<std::chrono::system_clock::time_point> client_utc;
 };
 
+// A device's state change or a gap in its samples during the session (its "device" events).
+struct DeviceProblem {
+  double t_s = 0.0;
+  std::string device, state, message;
+};
+struct SessionSummary {
+  double duration_s = 0.0;  // session time of its newest stored row
+  int periods = 0;          // the protocol's completed up-down periods
+  // The protocol's cues (go up, go down, stop) given, and those the athlete followed or not.
+  int cues_given = 0, cues_followed = 0, cues_not_followed = 0;
+  // Session seconds the heart rate spent below, in and above the zone (the protocol's
+  // thresholds of the HRmax the session ran with), each breath's HR held until the next.
+  double below_zone_s = 0.0, in_zone_s = 0.0, above_zone_s = 0.0;
+  int device_problem_count = 0;
+  std::vector<DeviceProblem> device_problems;  // the first kMaxListedProblems
+  static constexpr int kMaxListedProblems = 20;
+};
+
 struct SessionView {
   std::int64_t id = 0;
   std::string state;                    // running, recovering, stopped, interrupted
@@ -103,6 +121,8 @@ struct SessionView {
   std::string calibration_json = "{}";  // the IMU calibration in use (sessions.calibration_json)
   std::optional<bool> clock_synchronized;  // the wall clock at the start; none: unknown
   std::string started_utc_source;          // "gateway", "client" (its client_utc) or "" (unknown)
+  // What the stored rows say of the session so far (committed rows only).
+  SessionSummary summary;
 };
 
 // How a request ended: ok (200), created (201), deleted (204 No Content), or the HTTP

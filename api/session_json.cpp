@@ -24,6 +24,17 @@ constexpr int kLastPlausibleYear = 2099;
 BodyError shape(std::string message) { return shape_error(std::move(message)); }
 BodyError impossible(std::string message) { return impossible_error(std::move(message)); }
 
+nlohmann::json summary_json(const SessionSummary& m) {
+  nlohmann::json problems = nlohmann::json::array();
+  for (const DeviceProblem& p : m.device_problems)
+    problems.push_back({{"t_s", p.t_s}, {"device", p.device}, {"state", p.state}, {"message", p.message}});
+  return {{"duration_s", m.duration_s},
+          {"periods", m.periods},
+          {"cues", {{"given", m.cues_given}, {"followed", m.cues_followed}, {"not_followed", m.cues_not_followed}}},
+          {"time_in_zone_s", {{"below", m.below_zone_s}, {"in", m.in_zone_s}, {"above", m.above_zone_s}}},
+          {"device_problems", {{"count", m.device_problem_count}, {"events", std::move(problems)}}}};
+}
+
 }  // namespace
 
 std::variant<SessionStart, BodyError> parse_session_start(std::string_view body) {
@@ -90,7 +101,8 @@ nlohmann::json to_json(const SessionView& s) {
           {"software_version", s.software_version},
           {"calibration", calibration_of(s)},
           {"stored", {{"breaths", s.breaths}, {"vo2_sum_ml_min", s.vo2_sum_ml_min}, {"events", s.events},
-                      {"last_seq", s.last_seq}}}};
+                      {"last_seq", s.last_seq}}},
+          {"summary", summary_json(s.summary)}};
 }
 
 std::variant<SessionQuery, BodyError> parse_session_query(std::string_view raw_query) {

@@ -341,7 +341,59 @@ std::optional<api::SessionView> SessionManager::load(std::int64_t id) const {
   db::Statement e = database_.prepare("SELECT COUNT(*) FROM events WHERE session_id = ?");
   e.bind(1, id);
   if (e.step()) v.events = e.column_int(0);
+  v.summary = summary(id, s->last_t_s.value_or(0.0), protocol);
   return v;
+}
+
+api::SessionSummary SessionManager::summary(std::int64_t id, double last_t_s, const nlohmann::json& protocol) const {
+  api::SessionSummary m;
+  m.duration_s = last_t_s;
+  // The protocol's events (protocol_json.cpp: "event" the controller's kind, "periods").
+  db::Statement c = database_.prepare(
+      "SELECT COALESCE(MAX(json_extract(payload_json, '$.periods')), 0), "
+      "COALESCE(SUM(json_extract(payload_json, '$.event') = 'cue'), 0), "
+      "COALESCE(SUM(json_extract(payload_json, '$.event') = 'cue_followed'), 0), "
+      "COALESCE(SUM(json_extract(payload_json, '$.event') = 'cue_not_followed'), 0) "
+      "FROM events WHERE session_id = ? AND class = 'cue'");
+  c.bind(1, id);
+  if (c.step()) {
+    m.periods = static_cast<int>(c.column_int(0));
+    m.cues_given = static_cast<int>(c.column_int(1));
+    m.cues_followed = static_cast<int>(c.column_int(2));
+    m.cues_not_followed = static_cast<int>(c.column_int(3));
+  }
+  // Time in zone from the stored breaths' heart rates against the thresholds the session
+  // ran with (its protocol_json); a breath without HR leaves its interval out.
+  const auto number = [&protocol](const char* k) {
+    return protocol.is_object() && protocol.contains(k) && protocol[k].is_number() ? protocol[k].get<double>() : 0.0;
+  };
+  const double hr_max = number("hr_max_bpm"), lower = number("lower_fraction") * hr_max,
+               upper = number("upper_fraction") * hr_max;
+  if (hr_max > 0.0) {
+    db::Statement b = database_.prepare("SELECT t_s, hr_bpm FROM breaths WHERE session_id = ? ORDER BY t_s");
+    b.bind(1, id);
+    std::optional<std::pair<double, std::optional<double>>> previous;
+    const auto add = [&](double to_s) {
+      if (!previous || !previous->second) return;
+      const double dt = to_s - previous->first, hr = *previous->second;
+      (hr < lower ? m.below_zone_s : hr > upper ? m.above_zone_s : m.in_zone_s) += dt;
+    };
+    while (b.step()) {
+      const double t = b.column_double(0);
+      add(t);
+      previous = {t, b.column_is_null(1) ? std::nullopt : std::optional<double>(b.column_double(1))};
+    }
+  }
+  db::Statement d = database_.prepare(
+      "SELECT t_s, json_extract(payload_json, '$.device'), json_extract(payload_json, '$.state'), "
+      "json_extract(payload_json, '$.message') FROM events WHERE session_id = ? AND class = 'device' ORDER BY seq");
+  d.bind(1, id);
+  while (d.step()) {
+    ++m.device_problem_count;
+    if (static_cast<int>(m.device_problems.size()) < api::SessionSummary::kMaxListedProblems)
+      m.device_problems.push_back({d.column_double(0), d.column_text(1), d.column_text(2), d.column_text(3)});
+  }
+  return m;
 }
 
 }  // namespace physiod::daemon::session

@@ -18,6 +18,8 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "api/backend.h"
 #include "daemon/session/input_queue.h"
 #include "db/database.h"
@@ -63,6 +65,8 @@ class SessionManager {
 
  private:
   std::optional<api::SessionView> load(std::int64_t id) const;
+  // The summary of GET /api/v1/sessions/{id} from the stored rows; `protocol` its protocol_json.
+  api::SessionSummary summary(std::int64_t id, double last_t_s, const nlohmann::json& protocol) const;
   // A session stops by itself at the end of its recovery (session_stages.h): once the
   // store has it stopped, it is no longer the live one.
   void forget_finished();

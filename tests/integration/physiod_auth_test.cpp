@@ -84,8 +84,23 @@ TEST(PhysiodAuth, EveryWriteAndExportRouteIs401WithoutOrWithAWrongTokenAndServed
     std::string method, target, body;
     int served;  // the route's own status with the token (the three run in this order)
   };
-  // Athlete 1 is the session's (made with its start), athlete 2 is made here.
-  for (const Route& r : std::vector<Route>{{"POST", "/api/v1/sessions", kAthlete, 201},
+  // The calibration routes first: between sessions. Athlete 1 is the session's (made with
+  // its start), athlete 2 is made here.
+  for (const Route& r : std::vector<Route>{
+                                           {"GET", "/api/v1/sessions/1/models/vo2?kernel=tc", "", 404},  // no session yet
+                                           {"POST", "/api/v1/calibrations", R"({"field_uT":50,"inclination_deg":60})", 201},
+                                           {"GET", "/api/v1/calibrations/procedure", "", 200},
+                                           {"POST", "/api/v1/calibrations/procedure/skip", "", 200},
+                                           {"POST", "/api/v1/calibrations/procedure/retry", R"({"pose":1})", 200},
+                                           {"POST", "/api/v1/calibrations/procedure/cancel", "", 200},
+                                           {"POST", "/api/v1/calibrations/procedure/finish", "", 409},  // none runs
+                                           {"POST", "/api/v1/calibrations/import", R"({"sensor":"accel"})", 422},
+                                           {"GET", "/api/v1/calibrations", "", 200},
+                                           {"GET", "/api/v1/calibrations/1", "", 404},
+                                           {"POST", "/api/v1/calibrations/1/activate", "", 404},
+                                           {"PUT", "/api/v1/simulation/imu", R"({"up":[0,0,1]})", 200},
+                                           {"DELETE", "/api/v1/simulation/imu", "", 200},
+                                           {"POST", "/api/v1/sessions", kAthlete, 201},
                                            {"GET", "/api/v1/sessions/1", "", 200},
                                            {"POST", "/api/v1/sessions/1/markers", R"({"text":"felt dizzy"})", 201},
                                            {"GET", "/api/v1/sessions/1/breaths.csv", "", 200},
@@ -127,7 +142,8 @@ TEST(PhysiodAuth, EveryWriteAndExportRouteIs401WithoutOrWithAWrongTokenAndServed
   d.process.signal(SIGTERM);
   EXPECT_EQ(d.process.wait(10s), 0);
   EXPECT_EQ(d.process.output().find(token), std::string::npos) << d.process.output();
-  EXPECT_NE(d.process.output().find("refused POST /api/v1/sessions: no token"), std::string::npos)
+  // The first refusal (the log says one a second): the first route of the matrix.
+  EXPECT_NE(d.process.output().find("refused GET /api/v1/sessions/1/models/vo2"), std::string::npos)
       << d.process.output();
 }
 

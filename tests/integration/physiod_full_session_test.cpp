@@ -85,6 +85,7 @@ struct SessionRun {
   RawReply grid_download;         // GET /api/v1/sessions/1/session.csv once it stopped
   RawReply models_download;       // GET /api/v1/sessions/1/models
   RawReply vo2_model_download;    // GET /api/v1/sessions/1/models/vo2
+  RawReply session_view;          // GET /api/v1/sessions/1 once it stopped (its summary)
   RawReply refit_as_stored;       // ... ?kernel=K&order=N, the stored model's own
   RawReply refit_tc;              // ... ?kernel=tc&order=kRefitOrder
   std::vector<RawReply> refits_at_once;  // two of GET .../models/vco2?kernel=auto sent together
@@ -147,6 +148,7 @@ void run_session() {
     run_state.grid_download = get("/api/v1/sessions/1/session.csv");
     run_state.models_download = get("/api/v1/sessions/1/models");
     run_state.vo2_model_download = get("/api/v1/sessions/1/models/vo2");
+    run_state.session_view = get("/api/v1/sessions/1");
     // Re-fits (issue 15): with the stored model's own kernel and order, with others, and
     // two at once.
     const json models = json::parse(run_state.models_download.body, nullptr, false);
@@ -453,6 +455,36 @@ void TheModelsAreFittedAgainOnRequest() {
     }
 }
 
+// The session's summary (GET /api/v1/sessions/{id}) against the stored rows it sums: its
+// duration the stop's time, the cues and periods the protocol's events, the time in zone
+// the breaths' (every second after the first breath with HR in one of the three), and the
+// bus drop among the device problems.
+void TheSummarySaysHowTheSessionWent() {
+  ASSERT_EQ(r().session_view.status, 200) << r().session_view.body;
+  const json m = json::parse(r().session_view.body)["summary"];
+  EXPECT_NEAR(m["duration_s"].get<double>(), r().stop_s, 1e-9);
+  const auto count = [](const std::string& sql) { return std::stoi(query(r().db, sql).at(0)); };
+  EXPECT_EQ(m["cues"]["given"], count("SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'cue' AND "
+                                      "json_extract(payload_json, '$.event') = 'cue'"));
+  EXPECT_GE(m["cues"]["given"].get<int>(), 2);
+  EXPECT_EQ(m["cues"]["followed"], count("SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'cue' AND "
+                                         "json_extract(payload_json, '$.event') = 'cue_followed'"));
+  EXPECT_GE(m["periods"].get<int>(), 1);
+  const double below = m["time_in_zone_s"]["below"], in = m["time_in_zone_s"]["in"], above = m["time_in_zone_s"]["above"];
+  const auto span = query_rows(r().db, "SELECT MIN(t_s), MAX(t_s) FROM breaths WHERE session_id = 1 AND hr_bpm IS NOT NULL");
+  EXPECT_NEAR(below + in + above, std::stod(span.at(0)[1]) - std::stod(span.at(0)[0]), 1.0);
+  // Below at the rest baseline and in the recovery, in and above between: all three seen.
+  EXPECT_GT(below, 60.0);
+  EXPECT_GT(in, 60.0);
+  EXPECT_GT(above, 0.0);
+  EXPECT_EQ(m["device_problems"]["count"], count("SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'device'"));
+  EXPECT_GE(m["device_problems"]["count"].get<int>(), 2) << "the bus drop: a reconnection and a gap";
+  std::printf("[ measured ] summary: %.1f s, %d periods, cues %d given %d followed, zone below/in/above %.0f/%.0f/%.0f s, "
+              "%d device problems\n",
+              m["duration_s"].get<double>(), m["periods"].get<int>(), m["cues"]["given"].get<int>(),
+              m["cues"]["followed"].get<int>(), below, in, above, m["device_problems"]["count"].get<int>());
+}
+
 // The bus drop is in the stored session: the driver's reconnection and the gap the
 // detector restarted at, as IMU events; and the analyser's artefacts (coughs, swallows:
 // model/kinetics/virtual_athlete.h) as breaths the live cleaning flagged.
@@ -505,6 +537,10 @@ TEST(PhysiodFullSession, TwelveMinutesAtSpeedAgainstTheSimulatorsTruth) {
   {
     SCOPED_TRACE("TheWholeSessionModelsArePhysioFitOnTheExportedCsv");
     TheWholeSessionModelsArePhysioFitOnTheExportedCsv();
+  }
+  {
+    SCOPED_TRACE("TheSummarySaysHowTheSessionWent");
+    TheSummarySaysHowTheSessionWent();
   }
   {
     SCOPED_TRACE("TheModelsAreFittedAgainOnRequest");
