@@ -42,8 +42,9 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr double kSpeed = kSanitized ? 5.0 : 20.0;
-// A re-fit's order, other than the session's models' (fit.h: lags of the 1-s grid).
-constexpr int kRefitOrder = 120;
+// A re-fit's order, other than the session's models' (fit.h: lags of the 1-s grid), and
+// within what the sanitizers' 3-minute session holds (order <= N - 50: 117).
+constexpr int kRefitOrder = 100;
 // The protocol's 720 s, then the 120-s recovery (issue 14), stopped with `physio session`
 // 20 session seconds (1 s of wall time) before the recovery would stop it by itself, so
 // that the stop asked is the one stored; 180 s under the sanitizers.
@@ -468,17 +469,22 @@ void TheSummarySaysHowTheSessionWent() {
   const auto count = [](const std::string& sql) { return std::stoi(query(r().db, sql).at(0)); };
   EXPECT_EQ(m["cues"]["given"], count("SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'cue' AND "
                                       "json_extract(payload_json, '$.event') = 'cue'"));
-  EXPECT_GE(m["cues"]["given"].get<int>(), 2);
+
   EXPECT_EQ(m["cues"]["followed"], count("SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'cue' AND "
                                          "json_extract(payload_json, '$.event') = 'cue_followed'"));
-  EXPECT_GE(m["periods"].get<int>(), 1);
   const double below = m["time_in_zone_s"]["below"], in = m["time_in_zone_s"]["in"], above = m["time_in_zone_s"]["above"];
   const auto span = query_rows(r().db, "SELECT MIN(t_s), MAX(t_s) FROM breaths WHERE session_id = 1 AND hr_bpm IS NOT NULL");
   EXPECT_NEAR(below + in + above, std::stod(span.at(0)[1]) - std::stod(span.at(0)[0]), 1.0);
-  // Below at the rest baseline and in the recovery, in and above between: all three seen.
-  EXPECT_GT(below, 60.0);
-  EXPECT_GT(in, 60.0);
-  EXPECT_GT(above, 0.0);
+  EXPECT_GT(below, 60.0) << "the rest baseline";
+  // The whole protocol (the sanitizers' 3-minute session ends in the baseline's cue):
+  // cues, periods, and the heart rate in and above the zone between the baseline and the
+  // recovery.
+  if (!kSanitized) {
+    EXPECT_GE(m["cues"]["given"].get<int>(), 2);
+    EXPECT_GE(m["periods"].get<int>(), 1);
+    EXPECT_GT(in, 60.0);
+    EXPECT_GT(above, 0.0);
+  }
   EXPECT_EQ(m["device_problems"]["count"], count("SELECT COUNT(*) FROM events WHERE session_id = 1 AND class = 'device'"));
   EXPECT_GE(m["device_problems"]["count"].get<int>(), 2) << "the bus drop: a reconnection and a gap";
   std::printf("[ measured ] summary: %.1f s, %d periods, cues %d given %d followed, zone below/in/above %.0f/%.0f/%.0f s, "
