@@ -104,8 +104,13 @@ TEST(PhysioClient, SessionsAthletesAndEveryExportAreWhatTheRoutesServe) {
   // The athlete's export: one JSON document with the session in it.
   r = physio({"export", "--athlete", "1", "--out", (dir / "ann.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const json ann = json::parse(file_text(dir / "ann.json"));
-  EXPECT_EQ(ann, json::parse(served("/api/v1/athletes/1/export")));
+  json ann = json::parse(file_text(dir / "ann.json"));
+  json served_ann = json::parse(served("/api/v1/athletes/1/export"));
+  // The two exports were made a moment apart: their exported_utc may differ by a second.
+  ASSERT_TRUE(ann["exported_utc"].is_string() && served_ann["exported_utc"].is_string());
+  ann.erase("exported_utc");
+  served_ann.erase("exported_utc");
+  EXPECT_EQ(ann, served_ann);
   EXPECT_EQ(ann["athlete"]["name"], "Ann");
 
   // Refused: the file it would replace stays as it was, and nothing is left beside it.
