@@ -18,13 +18,6 @@ namespace {
 using api::ExportReply;
 using api::Outcome;
 
-ExportReply refused(Outcome outcome, std::string message) {
-  ExportReply r;
-  r.outcome = outcome;
-  r.message = std::move(message);
-  return r;
-}
-
 // The whole-session model's options as stored (live_model_json.cpp final_options_json):
 // the FIR options, and the output's column of the grid.
 struct StoredOptions {
@@ -64,20 +57,20 @@ ExportReply refit_stored_model(const db::Database& db, std::int64_t id, const ap
                                const std::string& software) {
   const std::string which = "session " + std::to_string(id);
   const std::optional<db::StoredSession> session = db::find_session(db, id);
-  if (!session) return refused(Outcome::not_found, "no " + which);
+  if (!session) return ExportReply{Outcome::not_found, "no " + which};
   if (session->state == db::SessionState::running || session->state == db::SessionState::recovering)
-    return refused(Outcome::conflict, which + " is " + db::to_text(session->state) +
-                                          ": its grid and whole-session models are stored at its end");
+    return ExportReply{Outcome::conflict, which + " is " + db::to_text(session->state) +
+                                          ": its grid and whole-session models are stored at its end"};
   const std::optional<db::StoredGrid> grid = db::read_grid(db, id);
   const db::ModelOutput output = request.output == api::ModelOutput::vo2 ? db::ModelOutput::vo2 : db::ModelOutput::vco2;
   std::optional<db::StoredModel> whole;
   for (const db::StoredModel& m : db::read_models(db, id, 0, SIZE_MAX))
     if (m.output == output && m.kind == db::kWholeSessionModel) whole = m;
   if (!grid || !whole)
-    return refused(Outcome::not_found, which + " has no whole-session " + db::to_text(output) +
-                                           " model to fit again (too short, or stored before physiod kept the grid)");
+    return ExportReply{Outcome::not_found, which + " has no whole-session " + db::to_text(output) +
+                                           " model to fit again (too short, or stored before physiod kept the grid)"};
   StoredOptions options = read_options(whole->options_json);
-  if (!options.error.empty()) return refused(Outcome::unprocessable, which + "'s " + db::to_text(output) + " model: " + options.error);
+  if (!options.error.empty()) return ExportReply{Outcome::unprocessable, which + "'s " + db::to_text(output) + " model: " + options.error};
   identification::FirOptions& o = options.fir;
   if (request.kernel) {
     o.auto_kernel = *request.kernel == "auto";
@@ -89,14 +82,14 @@ ExportReply refit_stored_model(const db::Database& db, std::int64_t id, const ap
   const signal::Channel* in = csv.find("phase");
   const signal::Channel* out = csv.find(options.column);
   if (csv.status != signal::CsvStatus::ok || !in || !out)
-    return refused(Outcome::unprocessable, which + "'s stored grid cannot be read (" + csv.message + ")");
+    return ExportReply{Outcome::unprocessable, which + "'s stored grid cannot be read (" + csv.message + ")"};
   const signal::GriddedPair g = signal::grid_input_output(in->series, out->series, o.sample_time_s);
-  if (g.status != signal::GridStatus::ok) return refused(Outcome::unprocessable, which + "'s grid: " + g.message);
+  if (g.status != signal::GridStatus::ok) return ExportReply{Outcome::unprocessable, which + "'s grid: " + g.message};
   const Eigen::VectorXd u = Eigen::Map<const Eigen::VectorXd>(g.input.data(), static_cast<Eigen::Index>(g.input.size()));
   const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(g.output.data(), static_cast<Eigen::Index>(g.output.size()));
   const identification::FirModel m = identification::fit_fir(u, y, o);
   if (m.status == identification::FitStatus::failed)
-    return refused(Outcome::unprocessable, which + ": the " + db::to_text(output) + " fit failed: " + m.message);
+    return ExportReply{Outcome::unprocessable, which + ": the " + db::to_text(output) + " fit failed: " + m.message};
   ExportReply r;
   r.content_type = "application/json";
   r.filename = "session-" + std::to_string(id) + "-" + db::to_text(output) + "-model-" +
@@ -111,8 +104,8 @@ ModelRefits::ModelRefits(std::filesystem::path database, std::string software, s
 
 ExportReply ModelRefits::refit(std::int64_t id, const api::RefitRequest& request) const {
   if (busy_->exchange(true))
-    return refused(Outcome::too_many_requests, "a re-fit is running; one at a time (each is bounded to " +
-                                                   std::to_string(kBound.count() / 1000) + " s)");
+    return ExportReply{Outcome::too_many_requests, "a re-fit is running; one at a time (each is bounded to " +
+                                                   std::to_string(kBound.count() / 1000) + " s)"};
   auto done = std::make_shared<std::promise<ExportReply>>();
   std::future<ExportReply> reply = done->get_future();
   std::thread([done, busy = busy_, path = database_, software = software_, id, request] {
